@@ -1,0 +1,247 @@
+//! Characteristic functions: the scalar whose zeros are the characteristic roots.
+//!
+//! For the drill string this is the closed-form quasi-polynomial of ERRATA §1,
+//!
+//! ```text
+//! D(λ) = ν²·det(λI − A − e^{−λΔτ}B) = [a₀ + (1−κ)E]·p_T − Ψ·E·a₀
+//! a₀ = ν²λ² + 2c_Aνλ + κ,  p_T = λ² + 2c_Tλ + 1,  E = 1 − e^{−λΔτ}
+//! ```
+//!
+//! which replaces the paper's eq. (25) (wrong as printed, ERRATA §2). It is written as
+//! D = P₀(λ) + P₁(λ)e^{−λΔτ} with P₀ = p_T(a₀ + 1 − κ) − Ψa₀, P₁ = Ψa₀ − (1−κ)p_T.
+
+use crate::params::DimensionlessParams;
+use crate::poly::{Poly, phi1};
+use num_complex::Complex64;
+use serde::Serialize;
+
+/// Value, derivative and rounding scale of a characteristic function at one point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CharValue {
+    /// D(λ).
+    pub value: Complex64,
+    /// dD/dλ.
+    pub derivative: Complex64,
+    /// The size of the terms that cancel in D(λ); |D|/scale is the relative residual.
+    pub scale: f64,
+}
+
+/// Which physical motion a characteristic root belongs to (drill string only).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Mode {
+    /// Axial-type root: the axial factor a₀ + (1−κ)E nearly vanishes.
+    Axial,
+    /// Torsional-type root: the torsional factor p_T − ΨE nearly vanishes.
+    Torsional,
+    /// Neither factor dominates.
+    Coupled,
+    /// Not a drill-string problem (general linear system).
+    #[serde(rename = "n/a")]
+    Unclassified,
+}
+
+impl Mode {
+    /// The label used in tables and JSON.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Mode::Axial => "axial",
+            Mode::Torsional => "torsional",
+            Mode::Coupled => "coupled",
+            Mode::Unclassified => "n/a",
+        }
+    }
+}
+
+/// A scalar characteristic function of a retarded delay equation: D(λ) ~ c·λⁿ for large |λ|
+/// on any right half-plane.
+pub trait CharacteristicFunction: Sync {
+    /// n, the degree of the principal term.
+    fn degree(&self) -> usize;
+    /// c, the coefficient of λⁿ.
+    fn leading_coefficient(&self) -> f64;
+    /// The delay τ.
+    fn delay(&self) -> f64;
+    /// D, dD/dλ and the rounding scale at λ.
+    fn eval(&self, lambda: Complex64) -> CharValue;
+    /// A frequency Ω* such that |D(σ+iω) / (c·(iω + 1)ⁿ) − 1| ≤ 1/2 for every ω ≥ Ω*
+    /// (so no root and no winding lies beyond it on the line Re λ = σ).
+    fn tail_frequency(&self, sigma: f64) -> f64;
+    /// Whether λ = 0 is a root for every parameter value (the rigid axial drift at κ = 0).
+    fn has_drift_root(&self) -> bool {
+        false
+    }
+    /// D(λ)/λ, accurate near λ = 0; only called when [`Self::has_drift_root`].
+    fn eval_deflated(&self, lambda: Complex64) -> Complex64 {
+        self.eval(lambda).value / lambda
+    }
+    /// Mode label and axial fraction in [0, 1] of a root.
+    fn mode(&self, _lambda: Complex64) -> (Mode, Option<f64>) {
+        (Mode::Unclassified, None)
+    }
+}
+
+/// The smallest ω (found by doubling, then bisection to 1e-3 relative) with `bound(ω) ≤ level`,
+/// for a `bound` that decreases with ω.
+pub(crate) fn first_frequency_below(bound: impl Fn(f64) -> f64, level: f64) -> f64 {
+    let mut hi = 1.0;
+    while bound(hi) > level {
+        hi *= 2.0;
+        if hi > 1e300 {
+            return f64::INFINITY;
+        }
+    }
+    let mut lo = 0.0;
+    while hi - lo > 1e-3 * hi {
+        let mid = 0.5 * (lo + hi);
+        if mid > 0.0 && bound(mid) <= level {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    hi
+}
+
+/// The drill string's D(λ) in closed form (ERRATA §1).
+#[derive(Debug, Clone, PartialEq)]
+pub struct DrillStringCharacteristic {
+    params: DimensionlessParams,
+    tau: f64,
+    p0: Poly,
+    p1: Poly,
+    /// (P₀ + P₁)/λ when κ = 0 (then P₀(0) + P₁(0) = κ = 0).
+    p_sum_over_lambda: Option<Poly>,
+    a0: Poly,
+    pt: Poly,
+}
+
+impl DrillStringCharacteristic {
+    /// Build D(λ) for validated parameters.
+    pub fn new(p: &DimensionlessParams) -> crate::Result<Self> {
+        p.validate()?;
+        let a0 = Poly(vec![p.kappa, 2.0 * p.c_axial * p.nu, p.nu * p.nu]);
+        let pt = Poly(vec![1.0, 2.0 * p.c_torsional, 1.0]);
+        let k1 = 1.0 - p.kappa;
+        let p0 = pt.mul(&a0.add(&Poly(vec![k1]))).add(&a0.scale(-p.psi));
+        let p1 = a0.scale(p.psi).add(&pt.scale(-k1));
+        let p_sum_over_lambda = (p.kappa == 0.0).then(|| {
+            let s = p0.add(&p1);
+            Poly(s.0[1..].to_vec())
+        });
+        Ok(Self {
+            params: *p,
+            tau: p.delay(),
+            p0,
+            p1,
+            p_sum_over_lambda,
+            a0,
+            pt,
+        })
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &DimensionlessParams {
+        &self.params
+    }
+
+    /// Coefficients of P₀ and P₁ (ascending powers of λ).
+    pub fn polynomials(&self) -> (&[f64], &[f64]) {
+        (&self.p0.0, &self.p1.0)
+    }
+
+    /// Axial and torsional factors f_A = a₀ + (1−κ)E, f_T = p_T − ΨE (D = f_A f_T + (1−κ)ΨE²).
+    pub fn factors(&self, lambda: Complex64) -> (Complex64, Complex64) {
+        let e = 1.0 - (-lambda * self.tau).exp();
+        let k1 = 1.0 - self.params.kappa;
+        let (a0, _) = self.a0.eval2(lambda);
+        let (pt, _) = self.pt.eval2(lambda);
+        (a0 + k1 * e, pt - self.params.psi * e)
+    }
+}
+
+impl CharacteristicFunction for DrillStringCharacteristic {
+    fn degree(&self) -> usize {
+        4
+    }
+    fn leading_coefficient(&self) -> f64 {
+        self.params.nu * self.params.nu
+    }
+    fn delay(&self) -> f64 {
+        self.tau
+    }
+
+    fn eval(&self, lambda: Complex64) -> CharValue {
+        let e = (-lambda * self.tau).exp();
+        let (p0, dp0) = self.p0.eval2(lambda);
+        let (p1, dp1) = self.p1.eval2(lambda);
+        let r = lambda.norm();
+        CharValue {
+            value: p0 + p1 * e,
+            derivative: dp0 + (dp1 - self.tau * p1) * e,
+            scale: (self.p0.abs_sum(r) + e.norm() * self.p1.abs_sum(r)).max(f64::MIN_POSITIVE),
+        }
+    }
+
+    /// Bound |D − c·q| ≤ Σ|d_k||s|^k + e^{−στ}Σ|p1_k||s|^k with q(s) = (s − σ + 1)⁴
+    /// (or s·(s − σ + 1)³ when the drift root is deflated) and |s| ≤ |σ| + ω, |q| ≥ ω⁴.
+    fn tail_frequency(&self, sigma: f64) -> f64 {
+        let c = self.leading_coefficient();
+        let q = if self.has_drift_root() {
+            Poly(vec![0.0, 1.0]).mul(&Poly::binomial_power(1.0 - sigma, 3))
+        } else {
+            Poly::binomial_power(1.0 - sigma, 4)
+        };
+        let d = self.p0.add(&q.scale(-c));
+        let growth = (-sigma * self.tau).exp();
+        let bound = |w: f64| {
+            let r = sigma.abs() + w;
+            (d.abs_sum(r) + growth * self.p1.abs_sum(r)) / (c * w.powi(4))
+        };
+        first_frequency_below(bound, 0.5)
+    }
+
+    fn has_drift_root(&self) -> bool {
+        self.p_sum_over_lambda.is_some()
+    }
+
+    /// D(λ)/λ = (P₀ + P₁)(λ)/λ + P₁(λ)·(e^{−λτ} − 1)/λ, with (e^{−λτ} − 1)/λ = −τ φ₁(−λτ).
+    fn eval_deflated(&self, lambda: Complex64) -> Complex64 {
+        match &self.p_sum_over_lambda {
+            Some(q) => {
+                let (qv, _) = q.eval2(lambda);
+                let (p1, _) = self.p1.eval2(lambda);
+                let (f, _) = phi1(-lambda * self.tau);
+                qv - p1 * self.tau * f
+            }
+            None => self.eval(lambda).value / lambda,
+        }
+    }
+
+    /// Axial fraction χ = ρ_T²/(ρ_A² + ρ_T²) from the normalised factor sizes
+    /// ρ_A = |f_A|/s_A, ρ_T = |f_T|/s_T (s_A, s_T: the sums of the factors' term sizes).
+    /// χ → 1 when the axial factor vanishes (axial root), → 0 for a torsional root; the label is
+    /// axial for χ > 0.9, torsional for χ < 0.1, coupled otherwise.
+    fn mode(&self, lambda: Complex64) -> (Mode, Option<f64>) {
+        let p = &self.params;
+        let (fa, ft) = self.factors(lambda);
+        let r = lambda.norm();
+        let ed = 1.0 + (-lambda * self.tau).exp().norm();
+        let sa = self.a0.abs_sum(r) + (1.0 - p.kappa) * ed;
+        let st = self.pt.abs_sum(r) + p.psi * ed;
+        let (ra, rt) = (fa.norm() / sa, ft.norm() / st);
+        let chi = if ra == 0.0 && rt == 0.0 {
+            0.5
+        } else {
+            rt * rt / (ra * ra + rt * rt)
+        };
+        let mode = if chi > 0.9 {
+            Mode::Axial
+        } else if chi < 0.1 {
+            Mode::Torsional
+        } else {
+            Mode::Coupled
+        };
+        (mode, Some(chi))
+    }
+}

@@ -1,0 +1,53 @@
+//! The library's one error type.
+
+use thiserror::Error;
+
+/// Everything that can go wrong in `drillstab`.
+///
+/// Variants carry the numbers that explain the failure, so that a caller can
+/// report them without parsing the message.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// A parameter is outside its allowed range (or not finite).
+    #[error("{name} must be {expected}, got {value}")]
+    InvalidParameter {
+        /// Parameter name as the user spells it (e.g. `omega`).
+        name: String,
+        /// The rejected value.
+        value: f64,
+        /// The allowed range, as words (e.g. `> 0`).
+        expected: String,
+    },
+    /// Matrices of a linear delay system do not fit together.
+    #[error("invalid linear system: {0}")]
+    InvalidSystem(String),
+    /// The dense eigenvalue solver did not converge.
+    #[error("eigenvalue solver did not converge on a {size}x{size} collocation matrix")]
+    EigenNoConvergence {
+        /// Matrix size.
+        size: usize,
+    },
+    /// The argument-principle count could not be completed.
+    #[error("root count on Re(lambda) = {sigma} failed: {reason}")]
+    CountFailed {
+        /// Abscissa of the counting line.
+        sigma: f64,
+        /// What went wrong.
+        reason: String,
+    },
+}
+
+impl Error {
+    /// Shorthand for [`Error::InvalidParameter`].
+    pub fn invalid(name: &str, value: f64, expected: &str) -> Self {
+        Error::InvalidParameter {
+            name: name.to_string(),
+            value,
+            expected: expected.to_string(),
+        }
+    }
+}
+
+/// `Result` with [`Error`].
+pub type Result<T> = std::result::Result<T, Error>;

@@ -1,0 +1,126 @@
+//! The dimensionless groups of eqs. (16)–(22), as corrected in ERRATA §1 and §3.
+
+use crate::error::{Error, Result};
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+
+/// The seven dimensionless parameters on which the linear problem depends (eq. 25's list).
+///
+/// Symbols and the paper's spelling of them:
+///
+/// | field | symbol | definition (eq. 22, ERRATA §1) |
+/// |---|---|---|
+/// | `n_blades` | N | number of blades |
+/// | `nu` | ν (printed `v`) | ω_T/ω_A, torsional over axial natural frequency |
+/// | `kappa` | κ (printed `k`) | k_A/(k_A + ζsaN) |
+/// | `c_axial` | c_A | β_A/(2mω_A); the paper's Q_A⁻¹ is 2c_A |
+/// | `c_torsional` | c_T | β_T/(2Iω_T); the paper's Q_T⁻¹ is 2c_T |
+/// | `psi` | Ψ (also printed ψ in eq. 25) | Nψ/(2π), the dimensionless cutting depth |
+/// | `omega` | Ω | Ω_rot/ω_T, the dimensionless rotary speed |
+///
+/// There is no `Default`: start from a named preset in [`crate::params::presets`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct DimensionlessParams {
+    /// Number of blades N (≥ 1).
+    pub n_blades: u32,
+    /// ν = ω_T/ω_A (> 0).
+    pub nu: f64,
+    /// κ = k_A/(k_A + ζsaN), in [0, 1].
+    pub kappa: f64,
+    /// Axial damping ratio c_A (≥ 0).
+    pub c_axial: f64,
+    /// Torsional damping ratio c_T (≥ 0).
+    pub c_torsional: f64,
+    /// Dimensionless cutting depth Ψ (≥ 0).
+    pub psi: f64,
+    /// Dimensionless rotary speed Ω (> 0).
+    pub omega: f64,
+}
+
+/// Names of the dimensionless parameters as the CLI spells them, in a fixed order.
+pub const PARAMETER_NAMES: [&str; 7] = ["blades", "nu", "kappa", "ca", "ct", "psi", "omega"];
+
+impl DimensionlessParams {
+    /// Check every range; the error names the parameter, its value and the allowed range.
+    pub fn validate(&self) -> Result<()> {
+        if self.n_blades == 0 {
+            return Err(Error::invalid("blades", 0.0, "an integer >= 1"));
+        }
+        check("nu", self.nu, |v| v > 0.0, "> 0")?;
+        check("kappa", self.kappa, |v| (0.0..=1.0).contains(&v), "in [0, 1]")?;
+        check("ca", self.c_axial, |v| v >= 0.0, ">= 0")?;
+        check("ct", self.c_torsional, |v| v >= 0.0, ">= 0")?;
+        check("psi", self.psi, |v| v >= 0.0, ">= 0")?;
+        check("omega", self.omega, |v| v > 0.0, "> 0")?;
+        Ok(())
+    }
+
+    /// Dimensionless delay Δτ = 2π/(NΩ) (eq. 22): the time for the bit to turn one blade spacing.
+    pub fn delay(&self) -> f64 {
+        2.0 * PI / (f64::from(self.n_blades) * self.omega)
+    }
+
+    /// The value of a real parameter by its CLI name (`nu`, `kappa`, `ca`, `ct`, `psi`, `omega`).
+    pub fn get(&self, name: &str) -> Option<f64> {
+        Some(match name {
+            "nu" => self.nu,
+            "kappa" => self.kappa,
+            "ca" => self.c_axial,
+            "ct" => self.c_torsional,
+            "psi" => self.psi,
+            "omega" => self.omega,
+            "blades" => f64::from(self.n_blades),
+            _ => return None,
+        })
+    }
+
+    /// Set a real parameter by its CLI name; returns `false` for an unknown name.
+    pub fn set(&mut self, name: &str, value: f64) -> bool {
+        match name {
+            "nu" => self.nu = value,
+            "kappa" => self.kappa = value,
+            "ca" => self.c_axial = value,
+            "ct" => self.c_torsional = value,
+            "psi" => self.psi = value,
+            "omega" => self.omega = value,
+            _ => return false,
+        }
+        true
+    }
+}
+
+/// Check a finite value against a range predicate.
+pub(crate) fn check(name: &str, value: f64, ok: impl Fn(f64) -> bool, expected: &str) -> Result<()> {
+    if value.is_finite() && ok(value) {
+        Ok(())
+    } else if !value.is_finite() {
+        Err(Error::invalid(name, value, &format!("finite and {expected}")))
+    } else {
+        Err(Error::invalid(name, value, expected))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::presets;
+
+    #[test]
+    fn messages_name_the_parameter_and_range() {
+        let mut p = presets::paper_typical();
+        p.omega = -1.0;
+        assert_eq!(p.validate().unwrap_err().to_string(), "omega must be > 0, got -1");
+        let mut p = presets::paper_typical();
+        p.kappa = 1.5;
+        assert_eq!(p.validate().unwrap_err().to_string(), "kappa must be in [0, 1], got 1.5");
+        let mut p = presets::paper_typical();
+        p.nu = f64::NAN;
+        assert_eq!(p.validate().unwrap_err().to_string(), "nu must be finite and > 0, got NaN");
+        let mut p = presets::paper_typical();
+        p.n_blades = 0;
+        assert_eq!(
+            p.validate().unwrap_err().to_string(),
+            "blades must be an integer >= 1, got 0"
+        );
+    }
+}

@@ -1,0 +1,12 @@
+//! Model parameters: physical (SI units) and dimensionless (the paper's groups).
+//!
+//! Physical units live only in [`physical`]; everything downstream of
+//! [`DimensionlessParams`] is dimensionless, and [`PhysicalParams::to_dimensionless`]
+//! is the one conversion (ERRATA §7).
+
+pub mod dimensionless;
+pub mod physical;
+pub mod presets;
+
+pub use dimensionless::DimensionlessParams;
+pub use physical::{PhysicalParams, SteadyState};

@@ -1,0 +1,130 @@
+//! The second, independent method: counting roots right of a vertical line by the argument
+//! principle (the continuous form of Stépán's formula).
+//!
+//! For a retarded characteristic function D(λ) ~ c λⁿ, let h(ω) = D(σ+iω)/(c·(iω + 1)ⁿ).
+//! The denominator's only zero lies left of the line, h → 1 as ω → ∞ and h(−ω) = conj h(ω),
+//! so the number of roots with Re λ > σ is
+//!
+//! ```text
+//! N(σ) = −(1/π)·Δ_{ω∈[0,∞)} arg h(σ + iω).
+//! ```
+//!
+//! The argument is tracked on [0, Ω*] with steps limited by |h′/h| (a root near the line
+//! forces small steps) and checked against the actual change of log h; beyond Ω*
+//! ([`CharacteristicFunction::tail_frequency`]) |h − 1| ≤ 1/2, so the rest of the change is
+//! −Arg h(Ω*) exactly. With a drift root (κ = 0) D(λ)/λ is counted instead.
+
+use crate::characteristic::CharacteristicFunction;
+use crate::error::{Error, Result};
+use num_complex::Complex64;
+use std::f64::consts::PI;
+
+/// Result of one count.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RootCount {
+    /// Number of roots (with multiplicity) with Re λ > σ.
+    pub count: usize,
+    /// Abscissa of the line.
+    pub sigma: f64,
+    /// The smallest |h|/|h′|·(1/scale) seen: a proxy for the distance of the nearest root to
+    /// the line (small means a root lies almost on the line).
+    pub closest_approach: f64,
+    /// Number of evaluations of D used.
+    pub evaluations: usize,
+}
+
+const MAX_ARG_STEP: f64 = 0.35;
+
+/// Count the roots with Re λ > σ (the drift root λ = 0 excluded when present).
+pub fn count_roots_right_of(cf: &dyn CharacteristicFunction, sigma: f64) -> Result<RootCount> {
+    let fail = |reason: String| Error::CountFailed { sigma, reason };
+    let deflate = cf.has_drift_root();
+    let n = cf.degree() - usize::from(deflate);
+    let c = cf.leading_coefficient();
+    let omega_max = cf.tail_frequency(sigma);
+    if !omega_max.is_finite() {
+        return Err(fail("no finite tail frequency".into()));
+    }
+    let tau = cf.delay();
+    // log h and d(log h)/dω at ω.
+    let eval = |w: f64| -> (Complex64, Complex64) {
+        let s = Complex64::new(sigma, w);
+        let q = Complex64::new(1.0, w);
+        let v = cf.eval(s);
+        let (value, dlog_d) = if deflate {
+            let dd = cf.eval_deflated(s);
+            // d/ds log(D/s) = D'/D − 1/s; near s = 0 use the deflated value's own ratio.
+            let ratio = if s.norm() > 1e-6 {
+                v.derivative / v.value - 1.0 / s
+            } else {
+                Complex64::new(0.0, 0.0)
+            };
+            (dd, ratio)
+        } else {
+            (v.value, v.derivative / v.value)
+        };
+        let logh = value.ln() - (c.ln() + n as f64 * q.ln());
+        // d/dω log h = i·(D'/D) − n·i/q
+        let dlog = Complex64::i() * dlog_d - Complex64::i() * (n as f64) / q;
+        (logh, dlog)
+    };
+    let (mut logh, mut dlog) = eval(0.0);
+    if !logh.re.is_finite() {
+        return Err(fail("a root lies on the line at omega = 0".into()));
+    }
+    // h(σ) is real: its argument is 0 or π.
+    let mut arg = logh.im;
+    let start_arg = arg;
+    let mut w = 0.0;
+    let mut evaluations = 1;
+    let mut closest = f64::INFINITY;
+    let min_step = 1e-13 * omega_max.max(1.0);
+    // The period 2π/τ of e^{−iωτ} bounds the step too: no feature is skipped between samples.
+    let max_step = (0.25 / tau.max(1e-12)).min(0.05 * omega_max.max(1.0));
+    while w < omega_max {
+        let rate = dlog.norm();
+        closest = closest.min(1.0 / rate.max(1e-300));
+        let mut step = (MAX_ARG_STEP / rate).min(max_step).min(omega_max - w);
+        loop {
+            if step < min_step {
+                return Err(fail(format!(
+                    "a root lies within {:.1e} of the line near omega = {w:.6}",
+                    1.0 / rate
+                )));
+            }
+            let (l2, d2) = eval(w + step);
+            evaluations += 1;
+            let change = l2 - logh;
+            // principal change of the argument
+            let darg = (change.im + PI).rem_euclid(2.0 * PI) - PI;
+            let predicted = 0.5 * (dlog + d2) * step;
+            let ok = l2.re.is_finite()
+                && darg.abs() <= MAX_ARG_STEP * 2.0
+                && (change.re - predicted.re).abs() <= 0.3
+                && (darg - predicted.im).abs() <= 0.3;
+            if ok {
+                arg += darg;
+                w += step;
+                logh = l2;
+                dlog = d2;
+                break;
+            }
+            step *= 0.5;
+        }
+    }
+    // Tail: |h − 1| ≤ 1/2 beyond Ω*, so arg h goes from its value at Ω* to the nearest
+    // multiple of 2π (h → 1) without winding: the remaining change is −Arg h(Ω*).
+    let principal = (arg + PI).rem_euclid(2.0 * PI) - PI;
+    let total_change = (arg - start_arg) - principal;
+    let raw = -total_change / PI;
+    let count = raw.round();
+    if (raw - count).abs() > 0.05 || count < 0.0 {
+        return Err(fail(format!("winding number {raw:.3} is not an integer")));
+    }
+    Ok(RootCount {
+        count: count as usize,
+        sigma,
+        closest_approach: closest,
+        evaluations,
+    })
+}

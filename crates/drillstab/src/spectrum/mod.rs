@@ -1,0 +1,428 @@
+//! Characteristic roots of a linear delay system: located by a spectral discretisation
+//! ([`chebyshev`]), polished by Newton on the scalar characteristic function ([`newton`]),
+//! and checked against an independent count by the argument principle ([`counting`]).
+//!
+//! The pipeline of [`compute_spectrum`]:
+//!
+//! 1. choose a floor σ (the user's, or an automatic one low enough to hold
+//!    [`SpectrumConfig::max_roots`] roots) and bound the frequencies of roots right of it by
+//!    [`CharacteristicFunction::tail_frequency`];
+//! 2. size the collocation from that bound and the delay (ERRATA §8: M ≳ |λ|τ/2), compute the
+//!    eigenvalues (one real eigenproblem, or frequency-shifted complex windows when one
+//!    problem would be too large), and Newton-polish every eigenvalue right of the floor;
+//! 3. count the roots right of the floor by the argument principle; if the polished roots fall
+//!    short, grow the collocation and repeat;
+//! 4. the verdict compares the polished roots right of 0 with the argument-principle count on
+//!    the imaginary axis; a disagreement, a failed count, or a rightmost real part within
+//!    [`SpectrumConfig::marginal_tolerance`] of zero gives [`Verdict::Marginal`].
+
+pub mod chebyshev;
+pub mod counting;
+pub mod newton;
+
+use crate::characteristic::{CharacteristicFunction, DrillStringCharacteristic, Mode};
+use crate::error::{Error, Result};
+use crate::linear_model::{LinearDelaySystem, drill_string_system};
+use crate::params::DimensionlessParams;
+pub use counting::{RootCount, count_roots_right_of};
+use num_complex::Complex64;
+use serde::Serialize;
+
+/// Tuning of [`compute_spectrum`]. Pub fields; [`Default`] holds the recommended values.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpectrumConfig {
+    /// Report every root with Re λ > this floor. `None`: an automatic floor (at 0 or below),
+    /// low enough that at least `max_roots` roots lie right of it, but not below −1.
+    pub min_real_part: Option<f64>,
+    /// With an automatic floor: the number of rightmost roots wanted (default 12).
+    pub max_roots: usize,
+    /// Smallest number of collocation nodes (default 16).
+    pub min_collocation: usize,
+    /// Largest number of nodes in one eigenproblem (default 160); larger problems are split
+    /// into frequency windows.
+    pub max_collocation: usize,
+    /// Nodes per frequency window (default 48).
+    pub window_collocation: usize,
+    /// Accepted relative residual |D(λ)|/scale of a polished root (default 1e-12).
+    pub root_tolerance: f64,
+    /// Newton iterations per root (default 60).
+    pub max_newton_iterations: usize,
+    /// |Re λ| below which the rightmost root counts as on the imaginary axis (default 1e-9):
+    /// the numerical uncertainty of a polished root's real part, not a safety margin.
+    pub marginal_tolerance: f64,
+    /// Most refinement rounds (growing the collocation) before giving up (default 6).
+    pub max_rounds: usize,
+}
+
+impl Default for SpectrumConfig {
+    fn default() -> Self {
+        Self {
+            min_real_part: None,
+            max_roots: 12,
+            min_collocation: 16,
+            max_collocation: 160,
+            window_collocation: 48,
+            root_tolerance: 1e-12,
+            max_newton_iterations: 60,
+            marginal_tolerance: 1e-9,
+            max_rounds: 6,
+        }
+    }
+}
+
+/// One characteristic root.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Root {
+    /// Real part.
+    pub re: f64,
+    /// Imaginary part.
+    pub im: f64,
+    /// Relative residual |D(λ)|/scale after Newton.
+    pub residual: f64,
+    /// Newton iterations used.
+    pub newton_iterations: usize,
+    /// 1, or 2 when D′(λ) also nearly vanishes (a hint, not a proof).
+    pub multiplicity: usize,
+    /// Mode label (drill string only).
+    pub mode: Mode,
+    /// Share of the root's motion in the axial factor (drill string only), see
+    /// [`CharacteristicFunction::mode`].
+    pub axial_fraction: Option<f64>,
+}
+
+impl Root {
+    /// λ as a complex number.
+    pub fn lambda(&self) -> Complex64 {
+        Complex64::new(self.re, self.im)
+    }
+}
+
+/// Stability of the steady state.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Verdict {
+    /// All roots have Re λ < 0 (the drift root aside).
+    Stable,
+    /// At least one root has Re λ > 0.
+    Unstable,
+    /// On the boundary within the numerical uncertainty, or the two methods disagree.
+    Marginal,
+}
+
+impl Verdict {
+    /// The label used in tables and JSON.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Verdict::Stable => "stable",
+            Verdict::Unstable => "unstable",
+            Verdict::Marginal => "marginal",
+        }
+    }
+}
+
+/// The rightmost characteristic roots, the verdict and how they were obtained.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Spectrum {
+    /// Roots with Re λ > `floor`, by decreasing real part, conjugates both listed.
+    pub roots: Vec<Root>,
+    /// The floor: the list holds every root right of it (when `complete`).
+    pub floor: f64,
+    /// Whether the roots right of the floor match the argument-principle count there.
+    pub complete: bool,
+    /// Roots right of the floor according to the argument principle.
+    pub count_right_of_floor: Option<usize>,
+    /// The verdict.
+    pub verdict: Verdict,
+    /// The largest real part of a root (drift root excluded); `NaN` if no root was found.
+    pub spectral_abscissa: f64,
+    /// Roots with Re λ > 0 by the argument principle (`None` if the count failed).
+    pub unstable_count: Option<usize>,
+    /// Roots with Re λ > 0 among the polished roots (`None` if the floor was above 0).
+    pub spectral_unstable_count: Option<usize>,
+    /// Whether the drift root λ = 0 (κ = 0, ERRATA §5) was found and set aside.
+    pub drift_root_removed: bool,
+    /// Collocation nodes in the last (largest) eigenproblem.
+    pub collocation_nodes: usize,
+    /// Frequency windows used (1: a single real eigenproblem).
+    pub windows: usize,
+    /// Why the verdict is marginal or the list incomplete.
+    pub notes: Vec<String>,
+}
+
+/// Rightmost roots and verdict of the drill string at `params` (ERRATA §1 model).
+pub fn drill_string_spectrum(params: &DimensionlessParams, config: &SpectrumConfig) -> Result<Spectrum> {
+    let sys = drill_string_system(params)?;
+    let cf = DrillStringCharacteristic::new(params)?;
+    compute_spectrum(&sys, &cf, config)
+}
+
+/// Rightmost roots and verdict of a general linear delay system.
+pub fn system_spectrum(sys: &LinearDelaySystem, config: &SpectrumConfig) -> Result<Spectrum> {
+    compute_spectrum(sys, sys, config)
+}
+
+/// The expert entry point: collocation of `sys`, polishing and counting on `cf`, which must
+/// be the characteristic function of `sys` (up to a constant factor).
+pub fn compute_spectrum(
+    sys: &LinearDelaySystem,
+    cf: &dyn CharacteristicFunction,
+    config: &SpectrumConfig,
+) -> Result<Spectrum> {
+    validate_config(config)?;
+    let tau = sys.tau();
+    let mut notes = Vec::new();
+    let auto = config.min_real_part.is_none();
+    let mut floor = config.min_real_part.unwrap_or(-(0.5f64).min(2.0 / tau));
+    let mut roots: Vec<Root>;
+    let mut complete;
+    let mut count_floor;
+    let mut last_nodes;
+    let mut windows;
+    loop {
+        let (c, f) = count_with_nudge(cf, floor);
+        floor = f;
+        count_floor = c.ok().map(|c| c.count);
+        let reach = cf.tail_frequency(floor);
+        let found = locate(sys, cf, config, floor, reach, count_floor)?;
+        roots = found.roots;
+        complete = found.complete;
+        last_nodes = found.nodes;
+        windows = found.windows;
+        let enough = roots.len() >= config.max_roots;
+        if !auto || enough || floor <= -1.0 || !complete {
+            break;
+        }
+        floor = (2.0 * floor).max(-1.0);
+    }
+    if !complete {
+        notes.push(format!(
+            "only {} roots located right of Re = {floor:.3e}, the argument principle counts {}",
+            roots.len(),
+            count_floor.map_or("?".to_string(), |c| c.to_string())
+        ));
+    }
+    let drift_root_removed = cf.has_drift_root();
+    let spectral_abscissa = roots.first().map_or(f64::NAN, |r| r.re);
+    let zero = count_roots_right_of(cf, 0.0);
+    let unstable_count = zero.as_ref().ok().map(|c| c.count);
+    if let Err(e) = &zero {
+        notes.push(e.to_string());
+    }
+    let spectral_unstable_count = (floor <= 0.0 && complete).then(|| {
+        roots.iter().filter(|r| r.re > 0.0).map(|r| r.multiplicity).sum()
+    });
+    let verdict = if spectral_abscissa.abs() <= config.marginal_tolerance {
+        notes.push(format!(
+            "rightmost root has |Re| = {:.2e} <= {:.0e}: on the stability boundary",
+            spectral_abscissa.abs(),
+            config.marginal_tolerance
+        ));
+        Verdict::Marginal
+    } else if let Some(n0) = unstable_count {
+        match spectral_unstable_count {
+            Some(ns) if ns != n0 => {
+                notes.push(format!(
+                    "methods disagree: {ns} polished roots right of 0, argument principle counts {n0}"
+                ));
+                Verdict::Marginal
+            }
+            _ if n0 > 0 && spectral_abscissa > 0.0 => Verdict::Unstable,
+            _ if n0 == 0 && spectral_abscissa < 0.0 => Verdict::Stable,
+            _ if n0 == 0 && spectral_abscissa.is_nan() => Verdict::Stable,
+            _ => {
+                notes.push(format!(
+                    "methods disagree: rightmost root Re = {spectral_abscissa:.3e}, count right of 0 = {n0}"
+                ));
+                Verdict::Marginal
+            }
+        }
+    } else {
+        Verdict::Marginal
+    };
+    Ok(Spectrum {
+        roots,
+        floor,
+        complete,
+        count_right_of_floor: count_floor,
+        verdict,
+        spectral_abscissa,
+        unstable_count,
+        spectral_unstable_count,
+        drift_root_removed,
+        collocation_nodes: last_nodes,
+        windows,
+        notes,
+    })
+}
+
+fn validate_config(c: &SpectrumConfig) -> Result<()> {
+    if let Some(f) = c.min_real_part
+        && !f.is_finite()
+    {
+        return Err(Error::invalid("min_real_part", f, "finite"));
+    }
+    if c.min_collocation < 4 || c.max_collocation < c.min_collocation || c.window_collocation < 8 {
+        return Err(Error::invalid(
+            "collocation",
+            c.min_collocation as f64,
+            "4 <= min_collocation <= max_collocation and window_collocation >= 8",
+        ));
+    }
+    if !(c.root_tolerance > 0.0 && c.root_tolerance < 1.0) {
+        return Err(Error::invalid("root_tolerance", c.root_tolerance, "in (0, 1)"));
+    }
+    Ok(())
+}
+
+/// Count right of `sigma`; if a root sits on that line, move the line left a little.
+fn count_with_nudge(cf: &dyn CharacteristicFunction, sigma: f64) -> (Result<RootCount>, f64) {
+    let mut s = sigma;
+    for k in 0..4 {
+        match count_roots_right_of(cf, s) {
+            Ok(c) => return (Ok(c), s),
+            Err(e) if k == 3 => return (Err(e), s),
+            Err(_) => s -= 1e-3 * s.abs().max(1e-3) * (k + 1) as f64,
+        }
+    }
+    unreachable!()
+}
+
+struct Located {
+    roots: Vec<Root>,
+    complete: bool,
+    nodes: usize,
+    windows: usize,
+}
+
+/// Locate all roots with Re λ > floor and |Im λ| ≤ reach, growing the collocation until they
+/// match `expected` (the argument-principle count), or rounds run out.
+fn locate(
+    sys: &LinearDelaySystem,
+    cf: &dyn CharacteristicFunction,
+    config: &SpectrumConfig,
+    floor: f64,
+    reach: f64,
+    expected: Option<usize>,
+) -> Result<Located> {
+    let tau = sys.tau();
+    // Nodes to resolve |λ| up to the reach (ERRATA §8), with the real extent of the region.
+    let mut resolution = 1.0;
+    let mut best: Option<Located> = None;
+    for _ in 0..config.max_rounds {
+        let need = resolution * (0.5 * reach * tau + 0.5 * floor.abs() * tau) + 12.0;
+        let single = need.ceil() as usize;
+        let (seeds, nodes, windows) = if single <= config.max_collocation {
+            let m = single.max(config.min_collocation);
+            (chebyshev::collocation_eigenvalues(sys, m, 0.0)?, m, 1)
+        } else {
+            let m = config.window_collocation;
+            // Half-width of a window that m nodes resolve, by the same rule.
+            let half = ((m as f64 - 12.0) / resolution - 0.5 * floor.abs() * tau).max(1.0)
+                / (0.5 * tau)
+                * 0.5;
+            let mut seeds = Vec::new();
+            let mut k = 0usize;
+            loop {
+                let centre = half * (2 * k) as f64;
+                if centre - half > reach {
+                    break;
+                }
+                let eig = chebyshev::collocation_eigenvalues(sys, m, centre)?;
+                seeds.extend(eig.into_iter().filter(|l| (l.im - centre).abs() <= 1.25 * half));
+                k += 1;
+            }
+            (seeds, m, k)
+        };
+        let roots = polish(cf, config, &seeds, floor, reach);
+        let total: usize = roots.iter().map(|r| r.multiplicity).sum();
+        let complete = expected == Some(total);
+        let done = Located {
+            roots,
+            complete,
+            nodes,
+            windows,
+        };
+        if complete {
+            return Ok(done);
+        }
+        if best.as_ref().is_none_or(|b| b.roots.len() < done.roots.len()) {
+            best = Some(done);
+        }
+        resolution *= 1.5;
+    }
+    Ok(best.expect("at least one round"))
+}
+
+/// Newton-polish the seeds right of the floor, merge duplicates, drop the drift root, mirror
+/// conjugates and sort by decreasing real part.
+fn polish(
+    cf: &dyn CharacteristicFunction,
+    config: &SpectrumConfig,
+    seeds: &[Complex64],
+    floor: f64,
+    reach: f64,
+) -> Vec<Root> {
+    let slack = 0.05 * (1.0 + floor.abs());
+    let mut found: Vec<newton::Refined> = Vec::new();
+    for &s in seeds {
+        if s.im < -1e-9 * s.norm().max(1.0) || s.re < floor - slack || s.im.abs() > 1.2 * reach + 1.0 {
+            continue;
+        }
+        let travel = 0.5 + 0.1 * s.norm();
+        let Some(mut r) = newton::refine(
+            cf,
+            s,
+            config.root_tolerance,
+            config.max_newton_iterations,
+            travel,
+        ) else {
+            continue;
+        };
+        if r.lambda.im.abs() <= 1e-12 * r.lambda.norm().max(1.0) {
+            if let Some(real) = newton::refine(
+                cf,
+                Complex64::new(r.lambda.re, 0.0),
+                config.root_tolerance,
+                config.max_newton_iterations,
+                travel,
+            ) {
+                r = real;
+            }
+            r.lambda.im = 0.0;
+        }
+        if r.lambda.im < 0.0 {
+            continue;
+        }
+        if cf.has_drift_root() && r.lambda.norm() <= 1e-7 {
+            continue;
+        }
+        let tol = 1e-8 * r.lambda.norm().max(1.0);
+        if let Some(prev) = found.iter_mut().find(|p| (p.lambda - r.lambda).norm() <= tol) {
+            if r.residual < prev.residual {
+                *prev = r;
+            }
+            continue;
+        }
+        found.push(r);
+    }
+    let mut roots = Vec::new();
+    for r in found.into_iter().filter(|r| r.lambda.re > floor) {
+        let (mode, axial_fraction) = cf.mode(r.lambda);
+        let multiplicity = if r.derivative_size < 1e-6 { 2 } else { 1 };
+        let root = Root {
+            re: r.lambda.re,
+            im: r.lambda.im,
+            residual: r.residual,
+            newton_iterations: r.iterations,
+            multiplicity,
+            mode,
+            axial_fraction,
+        };
+        roots.push(root);
+        if r.lambda.im > 0.0 {
+            roots.push(Root { im: -root.im, ..root });
+        }
+    }
+    roots.sort_by(|a, b| b.re.total_cmp(&a.re).then(b.im.total_cmp(&a.im)));
+    roots
+}
