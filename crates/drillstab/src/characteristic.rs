@@ -79,6 +79,11 @@ pub trait CharacteristicFunction: Sync {
     fn mode(&self, _lambda: Complex64) -> (Mode, Option<f64>) {
         (Mode::Unclassified, None)
     }
+    /// Frequency intervals in [0, `reach`] outside which no root with Re λ > σ is expected
+    /// (a screen, not a proof: the caller validates by counting). Default: all of [0, reach].
+    fn candidate_frequencies(&self, _sigma: f64, reach: f64) -> Vec<(f64, f64)> {
+        vec![(0.0, reach)]
+    }
 }
 
 /// The smallest ω (found by doubling, then bisection to 1e-3 relative) with `bound(ω) ≤ level`,
@@ -203,6 +208,47 @@ impl CharacteristicFunction for DrillStringCharacteristic {
 
     fn has_drift_root(&self) -> bool {
         self.p_sum_over_lambda.is_some()
+    }
+
+    /// A root λ with Re λ ≥ x needs |P₀(λ)| = |P₁(λ)|·|e^{−λτ}| ≤ |P₁(λ)|·e^{−xτ}. Screen cells of a
+    /// grid over Re ∈ [σ, Ω*(0)], Im ∈ [0, reach] by that test at the cell corners, with a
+    /// factor 8 of margin for the variation inside a cell.
+    fn candidate_frequencies(&self, sigma: f64, reach: f64) -> Vec<(f64, f64)> {
+        let top = self.tail_frequency(0.0).max(sigma.max(0.0) + 1.0);
+        let tau = self.tau;
+        // Real-part lines: fine near σ (where e^{−xτ} changes fastest), geometric beyond.
+        let mut xs = vec![sigma];
+        let mut dx = (0.25 / tau).min(0.05);
+        while *xs.last().unwrap() < top {
+            let next = xs.last().unwrap() + dx;
+            xs.push(next.min(top));
+            dx *= 1.5;
+        }
+        // Is the grid point column at frequency y flagged on any line?
+        let column = |y: f64| {
+            xs.iter().enumerate().any(|(k, &x)| {
+                let left = xs[k.saturating_sub(1)];
+                let l = Complex64::new(x, y);
+                self.p0.eval2(l).0.norm() <= 8.0 * (-left * tau).exp() * self.p1.eval2(l).0.norm()
+            })
+        };
+        let mut flagged: Vec<(f64, f64)> = Vec::new();
+        let mut w = 0.0;
+        let mut here = column(0.0);
+        while w < reach {
+            let dw = (0.02 * (1.0 + w)).min(reach - w).max(1e-9);
+            let next = column(w + dw);
+            if here || next {
+                let (a, b) = ((w - dw).max(0.0), w + 2.0 * dw);
+                match flagged.last_mut() {
+                    Some(last) if last.1 >= a => last.1 = b,
+                    _ => flagged.push((a, b)),
+                }
+            }
+            here = next;
+            w += dw;
+        }
+        flagged
     }
 
     /// D(λ)/λ = (P₀ + P₁)(λ)/λ + P₁(λ)·(e^{−λτ} − 1)/λ, with (e^{−λτ} − 1)/λ = −τ φ₁(−λτ).

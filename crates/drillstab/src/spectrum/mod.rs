@@ -169,31 +169,24 @@ pub fn compute_spectrum(
     config: &SpectrumConfig,
 ) -> Result<Spectrum> {
     validate_config(config)?;
-    let tau = sys.tau();
     let mut notes = Vec::new();
-    let auto = config.min_real_part.is_none();
-    let mut floor = config.min_real_part.unwrap_or(-(0.5f64).min(2.0 / tau));
-    let mut roots: Vec<Root>;
-    let mut complete;
-    let mut count_floor;
-    let mut last_nodes;
-    let mut windows;
-    loop {
-        let (c, f) = count_with_nudge(cf, floor);
-        floor = f;
-        count_floor = c.ok().map(|c| c.count);
-        let reach = cf.tail_frequency(floor);
-        let found = locate(sys, cf, config, floor, reach, count_floor)?;
-        roots = found.roots;
-        complete = found.complete;
-        last_nodes = found.nodes;
-        windows = found.windows;
-        let enough = roots.len() >= config.max_roots;
-        if !auto || enough || floor <= -1.0 || !complete {
-            break;
+    let zero = count_roots_right_of(cf, 0.0);
+    let floor = match config.min_real_part {
+        Some(f) => f,
+        None => automatic_floor(cf, zero.as_ref().ok().map(|c| c.count), config.max_roots),
+    };
+    let (c, floor) = count_with_nudge(cf, floor);
+    let count_floor = c.ok().map(|c| c.count);
+    let reach = cf.tail_frequency(floor);
+    let found = match count_floor {
+        Some(n) if n > MAX_LOCATED => {
+            notes.push(format!("{n} roots lie right of Re = {floor:.3e}: raise the floor to list them"));
+            Located { roots: Vec::new(), complete: false, nodes: 0, windows: 0 }
         }
-        floor = (2.0 * floor).max(-1.0);
-    }
+        _ => locate(sys, cf, config, floor, reach, count_floor)?,
+    };
+    let (roots, complete, last_nodes, windows) =
+        (found.roots, found.complete, found.nodes, found.windows);
     if !complete {
         notes.push(format!(
             "only {} roots located right of Re = {floor:.3e}, the argument principle counts {}",
@@ -203,7 +196,6 @@ pub fn compute_spectrum(
     }
     let drift_root_removed = cf.has_drift_root();
     let spectral_abscissa = roots.first().map_or(f64::NAN, |r| r.re);
-    let zero = count_roots_right_of(cf, 0.0);
     let unstable_count = zero.as_ref().ok().map(|c| c.count);
     if let Err(e) = &zero {
         notes.push(e.to_string());
@@ -274,6 +266,83 @@ fn validate_config(c: &SpectrumConfig) -> Result<()> {
     Ok(())
 }
 
+/// Most roots that one call will locate.
+const MAX_LOCATED: usize = 4000;
+
+/// A floor σ with between `want` and 3·`want` roots right of it where possible: above 0 when
+/// there are many unstable roots, down to −1 when there are few. Monotone search on the
+/// argument-principle count.
+fn automatic_floor(cf: &dyn CharacteristicFunction, n0: Option<usize>, want: usize) -> f64 {
+    let tau = cf.delay();
+    let count = |s: f64| count_roots_right_of(cf, s).ok().map(|c| c.count);
+    let Some(n0) = n0 else {
+        return -(0.5f64).min(2.0 / tau);
+    };
+    let good = |c: usize| c >= want && c <= 3 * want;
+    // Bracket: lo has at least `want` roots right of it, hi fewer.
+    let (mut lo, mut hi);
+    if n0 >= want {
+        if good(n0) {
+            return 0.0;
+        }
+        lo = 0.0;
+        let mut s = 0.5 / tau;
+        loop {
+            match count(s) {
+                Some(c) if c >= want => {
+                    if good(c) {
+                        return s;
+                    }
+                    lo = s;
+                    s *= 2.0;
+                }
+                Some(_) => {
+                    hi = s;
+                    break;
+                }
+                None => s *= 1.01,
+            }
+            if s > 1e6 {
+                return lo;
+            }
+        }
+    } else {
+        hi = 0.0;
+        let mut s = -(0.5 / tau).min(0.05);
+        loop {
+            match count(s) {
+                Some(c) if c >= want => {
+                    if good(c) {
+                        return s;
+                    }
+                    lo = s;
+                    break;
+                }
+                Some(_) => hi = s,
+                None => {}
+            }
+            if s <= -1.0 {
+                return -1.0;
+            }
+            s = (2.0 * s).max(-1.0);
+        }
+    }
+    for _ in 0..40 {
+        let mid = 0.5 * (lo + hi);
+        match count(mid) {
+            Some(c) if c >= want => {
+                lo = mid;
+                if good(c) {
+                    break;
+                }
+            }
+            Some(_) => hi = mid,
+            None => lo = mid - 1e-6 * (hi - lo),
+        }
+    }
+    lo
+}
+
 /// Count right of `sigma`; if a root sits on that line, move the line left a little.
 fn count_with_nudge(cf: &dyn CharacteristicFunction, sigma: f64) -> (Result<RootCount>, f64) {
     let mut s = sigma;
@@ -305,33 +374,43 @@ fn locate(
     expected: Option<usize>,
 ) -> Result<Located> {
     let tau = sys.tau();
-    // Nodes to resolve |λ| up to the reach (ERRATA §8), with the real extent of the region.
     let mut resolution = 1.0;
+    let mut screened = true;
     let mut best: Option<Located> = None;
     for _ in 0..config.max_rounds {
-        let need = resolution * (0.5 * reach * tau + 0.5 * floor.abs() * tau) + 12.0;
-        let single = need.ceil() as usize;
-        let (seeds, nodes, windows) = if single <= config.max_collocation {
+        let intervals = if screened {
+            cf.candidate_frequencies(floor, reach)
+        } else {
+            vec![(0.0, reach)]
+        };
+        let top = intervals.last().map_or(0.0, |i| i.1.min(reach));
+        // Nodes to resolve |λ| up to `top` (ERRATA §8: M ≳ |λ|τ/2), plus the real extent.
+        let extent = 0.5 * floor.abs() * tau;
+        let single = (resolution * (0.5 * top * tau + extent) + 12.0).ceil() as usize;
+        let (seeds, nodes, windows) = if intervals.is_empty() {
+            (Vec::new(), 0, 0)
+        } else if single <= config.max_collocation {
             let m = single.max(config.min_collocation);
             (chebyshev::collocation_eigenvalues(sys, m, 0.0)?, m, 1)
         } else {
             let m = config.window_collocation;
-            // Half-width of a window that m nodes resolve, by the same rule.
-            let half = ((m as f64 - 12.0) / resolution - 0.5 * floor.abs() * tau).max(1.0)
-                / (0.5 * tau)
-                * 0.5;
+            // Half-width of the frequency window that m nodes resolve, by the same rule.
+            let half = (((m as f64 - 12.0) / resolution - extent) / (0.5 * tau)).max(2.0 / tau);
             let mut seeds = Vec::new();
-            let mut k = 0usize;
-            loop {
-                let centre = half * (2 * k) as f64;
-                if centre - half > reach {
-                    break;
+            let mut windows = 0;
+            for &(a, b) in &intervals {
+                let mut centre = a + half;
+                loop {
+                    let eig = chebyshev::collocation_eigenvalues(sys, m, centre)?;
+                    seeds.extend(eig.into_iter().filter(|l| (l.im - centre).abs() <= 1.2 * half));
+                    windows += 1;
+                    if centre + half >= b {
+                        break;
+                    }
+                    centre += 2.0 * half;
                 }
-                let eig = chebyshev::collocation_eigenvalues(sys, m, centre)?;
-                seeds.extend(eig.into_iter().filter(|l| (l.im - centre).abs() <= 1.25 * half));
-                k += 1;
             }
-            (seeds, m, k)
+            (seeds, m, windows)
         };
         let roots = polish(cf, config, &seeds, floor, reach);
         let total: usize = roots.iter().map(|r| r.multiplicity).sum();
@@ -342,13 +421,17 @@ fn locate(
             nodes,
             windows,
         };
-        if complete {
+        if complete || expected.is_none() {
             return Ok(done);
         }
         if best.as_ref().is_none_or(|b| b.roots.len() < done.roots.len()) {
             best = Some(done);
         }
-        resolution *= 1.5;
+        if screened {
+            screened = false;
+        } else {
+            resolution *= 1.5;
+        }
     }
     Ok(best.expect("at least one round"))
 }
