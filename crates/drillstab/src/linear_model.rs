@@ -29,7 +29,9 @@ impl LinearDelaySystem {
         let n = a.len();
         let a = flatten(a, n, "a")?;
         let b = flatten(b, n, "b")?;
-        let cols: Vec<usize> = (0..n).filter(|&j| (0..n).any(|i| b[i * n + j] != 0.0)).collect();
+        let cols: Vec<usize> = (0..n)
+            .filter(|&j| (0..n).any(|i| b[i * n + j] != 0.0))
+            .collect();
         let r = cols.len();
         let mut u = vec![0.0; n * r];
         let mut v = vec![0.0; n * r];
@@ -79,9 +81,19 @@ impl LinearDelaySystem {
             return Err(Error::invalid("tau", tau, "finite and > 0"));
         }
         if let Some(x) = a.iter().chain(&b).find(|x| !x.is_finite()) {
-            return Err(Error::InvalidSystem(format!("matrix entries must be finite, got {x}")));
+            return Err(Error::InvalidSystem(format!(
+                "matrix entries must be finite, got {x}"
+            )));
         }
-        Ok(Self { n, a, b, u, v, r, tau })
+        Ok(Self {
+            n,
+            a,
+            b,
+            u,
+            v,
+            r,
+            tau,
+        })
     }
 
     /// Dimension n.
@@ -137,10 +149,14 @@ impl LinearDelaySystem {
 
 fn flatten(m: Vec<Vec<f64>>, n: usize, name: &str) -> Result<Vec<f64>> {
     if n == 0 {
-        return Err(Error::InvalidSystem(format!("{name} must have at least one row")));
+        return Err(Error::InvalidSystem(format!(
+            "{name} must have at least one row"
+        )));
     }
     if m.iter().any(|row| row.len() != n) {
-        return Err(Error::InvalidSystem(format!("{name} must be square ({n}x{n})")));
+        return Err(Error::InvalidSystem(format!(
+            "{name} must be square ({n}x{n})"
+        )));
     }
     Ok(m.into_iter().flatten().collect())
 }
@@ -197,7 +213,13 @@ impl CharacteristicFunction for LinearDelaySystem {
         let n = self.n;
         let mut m = self.characteristic_matrix(lambda);
         let scale: f64 = (0..n)
-            .map(|i| m[i * n..(i + 1) * n].iter().map(|x| x.norm_sqr()).sum::<f64>().sqrt())
+            .map(|i| {
+                m[i * n..(i + 1) * n]
+                    .iter()
+                    .map(|x| x.norm_sqr())
+                    .sum::<f64>()
+                    .sqrt()
+            })
             .product();
         let mut perm = vec![0; n];
         let det = lu_det(&mut m, n, &mut perm);

@@ -25,9 +25,13 @@ impl Poly {
 
     pub fn add(&self, other: &Poly) -> Poly {
         let n = self.0.len().max(other.0.len());
-        Poly((0..n)
-            .map(|k| self.0.get(k).copied().unwrap_or(0.0) + other.0.get(k).copied().unwrap_or(0.0))
-            .collect())
+        Poly(
+            (0..n)
+                .map(|k| {
+                    self.0.get(k).copied().unwrap_or(0.0) + other.0.get(k).copied().unwrap_or(0.0)
+                })
+                .collect(),
+        )
     }
 
     pub fn scale(&self, s: f64) -> Poly {
@@ -81,7 +85,11 @@ mod tests {
 
     #[test]
     fn phi1_series_matches_direct_formula_at_the_switch() {
-        for z in [Complex64::new(0.49, 0.0), Complex64::new(0.1, 0.48), Complex64::new(-0.3, -0.39)] {
+        for z in [
+            Complex64::new(0.49, 0.0),
+            Complex64::new(0.1, 0.48),
+            Complex64::new(-0.3, -0.39),
+        ] {
             let (v, d) = phi1(z);
             let ez = z.exp();
             let v2 = (ez - 1.0) / z;

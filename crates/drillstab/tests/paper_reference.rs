@@ -26,7 +26,10 @@ fn reference_points() -> Vec<Point> {
         };
         match points.last_mut() {
             Some(p) if p.params == params => p.roots.push((f[8], f[9])),
-            _ => points.push(Point { params, roots: vec![(f[8], f[9])] }),
+            _ => points.push(Point {
+                params,
+                roots: vec![(f[8], f[9])],
+            }),
         }
     }
     points
@@ -54,11 +57,24 @@ fn rightmost_roots_match_dde_biftool_to_1e_10() {
         for (k, r) in p.roots.iter().enumerate() {
             let ours = (s.roots[k].re, s.roots[k].im);
             let matched = close(ours, *r)
-                || (r.1 != 0.0 && close((ours.0, -ours.1), *r) && close((s.roots[k ^ 1].re, s.roots[k ^ 1].im), *r));
-            assert!(matched, "{:?} rank {}: ours {:?}, reference {:?}", p.params, k + 1, ours, r);
+                || (r.1 != 0.0
+                    && close((ours.0, -ours.1), *r)
+                    && close((s.roots[k ^ 1].re, s.roots[k ^ 1].im), *r));
+            assert!(
+                matched,
+                "{:?} rank {}: ours {:?}, reference {:?}",
+                p.params,
+                k + 1,
+                ours,
+                r
+            );
         }
         let unstable = p.roots[0].0 > 0.0;
-        let expected = if unstable { Verdict::Unstable } else { Verdict::Stable };
+        let expected = if unstable {
+            Verdict::Unstable
+        } else {
+            Verdict::Stable
+        };
         assert_eq!(s.verdict, expected, "{:?}", p.params);
     }
 }

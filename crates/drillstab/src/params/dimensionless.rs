@@ -47,7 +47,12 @@ impl DimensionlessParams {
             return Err(Error::invalid("blades", 0.0, "an integer >= 1"));
         }
         check("nu", self.nu, |v| v > 0.0, "> 0")?;
-        check("kappa", self.kappa, |v| (0.0..=1.0).contains(&v), "in [0, 1]")?;
+        check(
+            "kappa",
+            self.kappa,
+            |v| (0.0..=1.0).contains(&v),
+            "in [0, 1]",
+        )?;
         check("ca", self.c_axial, |v| v >= 0.0, ">= 0")?;
         check("ct", self.c_torsional, |v| v >= 0.0, ">= 0")?;
         check("psi", self.psi, |v| v >= 0.0, ">= 0")?;
@@ -90,11 +95,20 @@ impl DimensionlessParams {
 }
 
 /// Check a finite value against a range predicate.
-pub(crate) fn check(name: &str, value: f64, ok: impl Fn(f64) -> bool, expected: &str) -> Result<()> {
+pub(crate) fn check(
+    name: &str,
+    value: f64,
+    ok: impl Fn(f64) -> bool,
+    expected: &str,
+) -> Result<()> {
     if value.is_finite() && ok(value) {
         Ok(())
     } else if !value.is_finite() {
-        Err(Error::invalid(name, value, &format!("finite and {expected}")))
+        Err(Error::invalid(
+            name,
+            value,
+            &format!("finite and {expected}"),
+        ))
     } else {
         Err(Error::invalid(name, value, expected))
     }
@@ -102,20 +116,28 @@ pub(crate) fn check(name: &str, value: f64, ok: impl Fn(f64) -> bool, expected: 
 
 #[cfg(test)]
 mod tests {
-    use super::*;
     use crate::params::presets;
 
     #[test]
     fn messages_name_the_parameter_and_range() {
         let mut p = presets::paper_typical();
         p.omega = -1.0;
-        assert_eq!(p.validate().unwrap_err().to_string(), "omega must be > 0, got -1");
+        assert_eq!(
+            p.validate().unwrap_err().to_string(),
+            "omega must be > 0, got -1"
+        );
         let mut p = presets::paper_typical();
         p.kappa = 1.5;
-        assert_eq!(p.validate().unwrap_err().to_string(), "kappa must be in [0, 1], got 1.5");
+        assert_eq!(
+            p.validate().unwrap_err().to_string(),
+            "kappa must be in [0, 1], got 1.5"
+        );
         let mut p = presets::paper_typical();
         p.nu = f64::NAN;
-        assert_eq!(p.validate().unwrap_err().to_string(), "nu must be finite and > 0, got NaN");
+        assert_eq!(
+            p.validate().unwrap_err().to_string(),
+            "nu must be finite and > 0, got NaN"
+        );
         let mut p = presets::paper_typical();
         p.n_blades = 0;
         assert_eq!(

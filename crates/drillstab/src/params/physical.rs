@@ -78,17 +78,26 @@ impl PhysicalParams {
         if self.n_blades == 0 {
             return Err(Error::invalid("n_blades", 0.0, "an integer >= 1"));
         }
-        pos("intrinsic_specific_energy_pa", self.intrinsic_specific_energy_pa)?;
+        pos(
+            "intrinsic_specific_energy_pa",
+            self.intrinsic_specific_energy_pa,
+        )?;
         pos("cutting_force_ratio", self.cutting_force_ratio)?;
         nonneg("contact_strength_pa", self.contact_strength_pa)?;
         nonneg("friction_coefficient", self.friction_coefficient)?;
         nonneg("wear_flat_length_m", self.wear_flat_length_m)?;
         nonneg("axial_stiffness_n_per_m", self.axial_stiffness_n_per_m)?;
-        pos("torsional_stiffness_n_m_per_rad", self.torsional_stiffness_n_m_per_rad)?;
+        pos(
+            "torsional_stiffness_n_m_per_rad",
+            self.torsional_stiffness_n_m_per_rad,
+        )?;
         pos("mass_kg", self.mass_kg)?;
         pos("inertia_kg_m2", self.inertia_kg_m2)?;
         nonneg("axial_damping_n_s_per_m", self.axial_damping_n_s_per_m)?;
-        nonneg("torsional_damping_n_m_s_per_rad", self.torsional_damping_n_m_s_per_rad)?;
+        nonneg(
+            "torsional_damping_n_m_s_per_rad",
+            self.torsional_damping_n_m_s_per_rad,
+        )?;
         pos("rotary_speed_rad_per_s", self.rotary_speed_rad_per_s)?;
         nonneg("feed_velocity_m_per_s", self.feed_velocity_m_per_s)?;
         Ok(())
@@ -141,11 +150,9 @@ impl PhysicalParams {
         let ss = self.steady_state()?;
         let n = f64::from(self.n_blades);
         let k_cut = self.cutting_stiffness_n_per_m();
-        let psi_small = self.intrinsic_specific_energy_pa
-            * self.bit_radius_m.powi(2)
-            * n
-            * ss.depth_of_cut_m
-            / (2.0 * self.torsional_stiffness_n_m_per_rad);
+        let psi_small =
+            self.intrinsic_specific_energy_pa * self.bit_radius_m.powi(2) * n * ss.depth_of_cut_m
+                / (2.0 * self.torsional_stiffness_n_m_per_rad);
         let p = DimensionlessParams {
             n_blades: self.n_blades,
             nu: ss.torsional_frequency_rad_per_s / ss.axial_frequency_rad_per_s,
@@ -176,7 +183,11 @@ impl PhysicalParams {
             ));
         }
         if p.kappa >= 1.0 {
-            return Err(Error::invalid("kappa", p.kappa, "< 1 for a physical string"));
+            return Err(Error::invalid(
+                "kappa",
+                p.kappa,
+                "< 1 for a physical string",
+            ));
         }
         let mut out = *reference;
         let n = f64::from(p.n_blades);
@@ -244,7 +255,10 @@ mod tests {
             (back.axial_stiffness_n_per_m, p.axial_stiffness_n_per_m),
             (back.mass_kg, p.mass_kg),
             (back.axial_damping_n_s_per_m, p.axial_damping_n_s_per_m),
-            (back.torsional_damping_n_m_s_per_rad, p.torsional_damping_n_m_s_per_rad),
+            (
+                back.torsional_damping_n_m_s_per_rad,
+                p.torsional_damping_n_m_s_per_rad,
+            ),
             (back.rotary_speed_rad_per_s, p.rotary_speed_rad_per_s),
             (back.feed_velocity_m_per_s, p.feed_velocity_m_per_s),
         ] {
@@ -256,6 +270,9 @@ mod tests {
     fn bad_physical_values_are_named() {
         let mut p = presets::rgd_physical();
         p.mass_kg = -3.0;
-        assert_eq!(p.validate().unwrap_err().to_string(), "mass_kg must be > 0, got -3");
+        assert_eq!(
+            p.validate().unwrap_err().to_string(),
+            "mass_kg must be > 0, got -3"
+        );
     }
 }

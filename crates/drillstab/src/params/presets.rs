@@ -30,10 +30,10 @@ pub fn cli_example() -> DimensionlessParams {
 /// s = 60 MPa, ζ = 0.6, σ = 60 MPa, μ = 0.6. Damping is set to c_A = c_T = 0.05 and the
 /// operating point to 60 RPM and 10 m/h; the wear-flat length 1 mm is an assumption.
 pub fn rgd_physical() -> PhysicalParams {
-    let (k_t, inertia, mass, k_a) = (938.0, 116.0, 3.4e4, 7.0e5);
+    let (k_t, inertia, mass, k_a): (f64, f64, f64, f64) = (938.0, 116.0, 3.4e4, 7.0e5);
     let k_cut = 0.6 * 60.0e6 * 0.108 * 4.0;
-    let omega_t: f64 = (k_t / inertia as f64).sqrt();
-    let omega_a: f64 = ((k_a + k_cut) / mass as f64).sqrt();
+    let omega_t: f64 = (k_t / inertia).sqrt();
+    let omega_a: f64 = ((k_a + k_cut) / mass).sqrt();
     PhysicalParams {
         bit_radius_m: 0.108,
         n_blades: 4,

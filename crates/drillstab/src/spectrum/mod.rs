@@ -150,7 +150,10 @@ pub struct Spectrum {
 }
 
 /// Rightmost roots and verdict of the drill string at `params` (ERRATA §1 model).
-pub fn drill_string_spectrum(params: &DimensionlessParams, config: &SpectrumConfig) -> Result<Spectrum> {
+pub fn drill_string_spectrum(
+    params: &DimensionlessParams,
+    config: &SpectrumConfig,
+) -> Result<Spectrum> {
     let sys = drill_string_system(params)?;
     let cf = DrillStringCharacteristic::new(params)?;
     compute_spectrum(&sys, &cf, config)
@@ -180,8 +183,15 @@ pub fn compute_spectrum(
     let reach = cf.tail_frequency(floor);
     let found = match count_floor {
         Some(n) if n > MAX_LOCATED => {
-            notes.push(format!("{n} roots lie right of Re = {floor:.3e}: raise the floor to list them"));
-            Located { roots: Vec::new(), complete: false, nodes: 0, windows: 0 }
+            notes.push(format!(
+                "{n} roots lie right of Re = {floor:.3e}: raise the floor to list them"
+            ));
+            Located {
+                roots: Vec::new(),
+                complete: false,
+                nodes: 0,
+                windows: 0,
+            }
         }
         _ => locate(sys, cf, config, floor, reach, count_floor)?,
     };
@@ -201,7 +211,11 @@ pub fn compute_spectrum(
         notes.push(e.to_string());
     }
     let spectral_unstable_count = (floor <= 0.0 && complete).then(|| {
-        roots.iter().filter(|r| r.re > 0.0).map(|r| r.multiplicity).sum()
+        roots
+            .iter()
+            .filter(|r| r.re > 0.0)
+            .map(|r| r.multiplicity)
+            .sum()
     });
     let verdict = if spectral_abscissa.abs() <= config.marginal_tolerance {
         notes.push(format!(
@@ -261,7 +275,11 @@ fn validate_config(c: &SpectrumConfig) -> Result<()> {
         ));
     }
     if !(c.root_tolerance > 0.0 && c.root_tolerance < 1.0) {
-        return Err(Error::invalid("root_tolerance", c.root_tolerance, "in (0, 1)"));
+        return Err(Error::invalid(
+            "root_tolerance",
+            c.root_tolerance,
+            "in (0, 1)",
+        ));
     }
     Ok(())
 }
@@ -402,7 +420,10 @@ fn locate(
                 let mut centre = a + half;
                 loop {
                     let eig = chebyshev::collocation_eigenvalues(sys, m, centre)?;
-                    seeds.extend(eig.into_iter().filter(|l| (l.im - centre).abs() <= 1.2 * half));
+                    seeds.extend(
+                        eig.into_iter()
+                            .filter(|l| (l.im - centre).abs() <= 1.2 * half),
+                    );
                     windows += 1;
                     if centre + half >= b {
                         break;
@@ -424,7 +445,10 @@ fn locate(
         if complete || expected.is_none() {
             return Ok(done);
         }
-        if best.as_ref().is_none_or(|b| b.roots.len() < done.roots.len()) {
+        if best
+            .as_ref()
+            .is_none_or(|b| b.roots.len() < done.roots.len())
+        {
             best = Some(done);
         }
         if screened {
@@ -448,7 +472,10 @@ fn polish(
     let slack = 0.05 * (1.0 + floor.abs());
     let mut found: Vec<newton::Refined> = Vec::new();
     for &s in seeds {
-        if s.im < -1e-9 * s.norm().max(1.0) || s.re < floor - slack || s.im.abs() > 1.2 * reach + 1.0 {
+        if s.im < -1e-9 * s.norm().max(1.0)
+            || s.re < floor - slack
+            || s.im.abs() > 1.2 * reach + 1.0
+        {
             continue;
         }
         let travel = 0.5 + 0.1 * s.norm();
@@ -480,7 +507,10 @@ fn polish(
             continue;
         }
         let tol = 1e-8 * r.lambda.norm().max(1.0);
-        if let Some(prev) = found.iter_mut().find(|p| (p.lambda - r.lambda).norm() <= tol) {
+        if let Some(prev) = found
+            .iter_mut()
+            .find(|p| (p.lambda - r.lambda).norm() <= tol)
+        {
             if r.residual < prev.residual {
                 *prev = r;
             }
@@ -503,7 +533,10 @@ fn polish(
         };
         roots.push(root);
         if r.lambda.im > 0.0 {
-            roots.push(Root { im: -root.im, ..root });
+            roots.push(Root {
+                im: -root.im,
+                ..root
+            });
         }
     }
     roots.sort_by(|a, b| b.re.total_cmp(&a.re).then(b.im.total_cmp(&a.im)));

@@ -1,0 +1,67 @@
+//! Command-line arguments as parsed (clap), before validation by the library.
+
+use clap::{Args, Parser, Subcommand};
+use std::path::PathBuf;
+
+/// Stick-slip stability of drill strings: characteristic roots of the delayed
+/// axial–torsional model (Shi & Li, corrected by ERRATA).
+#[derive(Debug, Parser)]
+#[command(name = "drillstab", version, about)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Rightmost characteristic roots and the stability verdict at one parameter point.
+    Roots(RootsArgs),
+}
+
+/// The dimensionless point (defaults: the paper's N = 4, ν = 0.1, c_A = c_T = 0.05 with
+/// κ = 0.5, Ψ = 2, Ω = 1).
+#[derive(Debug, Clone, Args)]
+pub struct PointArgs {
+    /// Number of blades N (integer >= 1).
+    #[arg(long, default_value_t = 4, allow_negative_numbers = true)]
+    pub blades: i64,
+    /// ν = ω_T/ω_A, torsional over axial natural frequency (> 0).
+    #[arg(long, default_value_t = 0.1, allow_negative_numbers = true)]
+    pub nu: f64,
+    /// κ = k_A/(k_A + ζsaN), axial stiffness of the string relative to the rock (in [0, 1]).
+    #[arg(long, default_value_t = 0.5, allow_negative_numbers = true)]
+    pub kappa: f64,
+    /// Axial damping ratio c_A (>= 0).
+    #[arg(long, default_value_t = 0.05, allow_negative_numbers = true)]
+    pub ca: f64,
+    /// Torsional damping ratio c_T (>= 0).
+    #[arg(long, default_value_t = 0.05, allow_negative_numbers = true)]
+    pub ct: f64,
+    /// Dimensionless cutting depth Ψ (>= 0).
+    #[arg(long, default_value_t = 2.0, allow_negative_numbers = true)]
+    pub psi: f64,
+    /// Dimensionless rotary speed Ω = Ω_rot/ω_T (> 0).
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+    pub omega: f64,
+}
+
+#[derive(Debug, Clone, Args)]
+pub struct RootsArgs {
+    #[command(flatten)]
+    pub point: PointArgs,
+    /// Physical parameters (TOML, SI units in the key names) instead of the flags above.
+    #[arg(long, conflicts_with = "system")]
+    pub config: Option<PathBuf>,
+    /// A general linear delay system x' = A x + B x(t - tau) (TOML: a, b, tau).
+    #[arg(long)]
+    pub system: Option<PathBuf>,
+    /// List at most K roots.
+    #[arg(long, value_name = "K")]
+    pub count: Option<usize>,
+    /// List every root with Re λ above this floor (default: automatic, the rightmost dozen).
+    #[arg(long, allow_negative_numbers = true)]
+    pub floor: Option<f64>,
+    /// Print one JSON object instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}

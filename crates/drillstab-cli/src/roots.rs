@@ -1,0 +1,175 @@
+//! `drillstab roots`: table or JSON of the rightmost roots and the verdict.
+
+use crate::args::{PointArgs, RootsArgs};
+use crate::config;
+use anyhow::Result;
+use drillstab::DimensionlessParams;
+use drillstab::spectrum::{Root, Spectrum, SpectrumConfig, drill_string_spectrum, system_spectrum};
+use serde::Serialize;
+use std::io::Write;
+use std::process::ExitCode;
+
+/// The dimensionless point from the flags, validated by the library.
+pub fn point(a: &PointArgs) -> Result<DimensionlessParams> {
+    if a.blades < 1 || a.blades > i64::from(u32::MAX) {
+        anyhow::bail!("blades must be an integer >= 1, got {}", a.blades);
+    }
+    let p = DimensionlessParams {
+        n_blades: a.blades as u32,
+        nu: a.nu,
+        kappa: a.kappa,
+        c_axial: a.ca,
+        c_torsional: a.ct,
+        psi: a.psi,
+        omega: a.omega,
+    };
+    p.validate()?;
+    Ok(p)
+}
+
+#[derive(Serialize)]
+struct JsonOut<'a> {
+    verdict: &'static str,
+    spectral_abscissa: Option<f64>,
+    unstable_count: Option<usize>,
+    spectral_unstable_count: Option<usize>,
+    drift_root_removed: bool,
+    roots: &'a [Root],
+    floor: f64,
+    complete: bool,
+    count_right_of_floor: Option<usize>,
+    collocation_nodes: usize,
+    windows: usize,
+    notes: &'a [String],
+    #[serde(skip_serializing_if = "Option::is_none")]
+    parameters: Option<DimensionlessParams>,
+}
+
+pub fn run(a: &RootsArgs) -> Result<ExitCode> {
+    if let Some(k) = a.count
+        && k == 0
+    {
+        anyhow::bail!("count must be >= 1, got 0");
+    }
+    let cfg = SpectrumConfig {
+        min_real_part: a.floor,
+        ..SpectrumConfig::default()
+    };
+    if let Some(f) = a.floor
+        && !f.is_finite()
+    {
+        anyhow::bail!("floor must be finite, got {f}");
+    }
+    let (spectrum, params, title) = if let Some(path) = &a.system {
+        let sys = config::system(path)?;
+        let title = format!(
+            "linear system of dimension {} with delay tau = {}",
+            sys.dim(),
+            sys.tau()
+        );
+        (system_spectrum(&sys, &cfg)?, None, title)
+    } else {
+        let p = match &a.config {
+            Some(path) => config::physical(path)?.to_dimensionless()?,
+            None => point(&a.point)?,
+        };
+        let title = format!(
+            "drill string: N = {}, nu = {}, kappa = {}, c_A = {}, c_T = {}, Psi = {}, Omega = {} (delay {:.6})",
+            p.n_blades,
+            p.nu,
+            p.kappa,
+            p.c_axial,
+            p.c_torsional,
+            p.psi,
+            p.omega,
+            p.delay()
+        );
+        (drill_string_spectrum(&p, &cfg)?, Some(p), title)
+    };
+    let shown = a.count.unwrap_or(usize::MAX).min(spectrum.roots.len());
+    let mut out = std::io::stdout().lock();
+    if a.json {
+        let j = JsonOut {
+            verdict: spectrum.verdict.as_str(),
+            spectral_abscissa: spectrum
+                .spectral_abscissa
+                .is_finite()
+                .then_some(spectrum.spectral_abscissa),
+            unstable_count: spectrum.unstable_count,
+            spectral_unstable_count: spectrum.spectral_unstable_count,
+            drift_root_removed: spectrum.drift_root_removed,
+            roots: &spectrum.roots[..shown],
+            floor: spectrum.floor,
+            complete: spectrum.complete,
+            count_right_of_floor: spectrum.count_right_of_floor,
+            collocation_nodes: spectrum.collocation_nodes,
+            windows: spectrum.windows,
+            notes: &spectrum.notes,
+            parameters: params,
+        };
+        serde_json::to_writer_pretty(&mut out, &j)?;
+        writeln!(out)?;
+    } else {
+        write_table(&mut out, &title, &spectrum, shown)?;
+    }
+    out.flush()?;
+    Ok(ExitCode::SUCCESS)
+}
+
+fn write_table(out: &mut impl Write, title: &str, s: &Spectrum, shown: usize) -> Result<()> {
+    writeln!(out, "{title}")?;
+    let count = s.unstable_count.map_or("count failed".to_string(), |c| {
+        format!("{c} roots with Re > 0")
+    });
+    writeln!(out, "verdict: {} ({count})", s.verdict.as_str())?;
+    if s.spectral_abscissa.is_finite() {
+        writeln!(out, "spectral abscissa: {:+.12e}", s.spectral_abscissa)?;
+    }
+    if s.drift_root_removed {
+        writeln!(
+            out,
+            "drift root lambda = 0 (kappa = 0, rigid axial drift) set aside"
+        )?;
+    }
+    writeln!(
+        out,
+        "{:>4}  {:>20}  {:>20}  {:>9}  {:<9}  {:>6}",
+        "#", "Re lambda", "Im lambda", "residual", "mode", "axial"
+    )?;
+    for (k, r) in s.roots.iter().take(shown).enumerate() {
+        let axial = r
+            .axial_fraction
+            .map_or("-".to_string(), |x| format!("{x:.3}"));
+        let mult = if r.multiplicity > 1 { " (double?)" } else { "" };
+        writeln!(
+            out,
+            "{:>4}  {:>+20.12e}  {:>+20.12e}  {:>9.1e}  {:<9}  {:>6}{mult}",
+            k + 1,
+            r.re,
+            r.im,
+            r.residual,
+            r.mode.as_str(),
+            axial
+        )?;
+    }
+    if shown < s.roots.len() {
+        writeln!(out, "  ... {} more (use --count)", s.roots.len() - shown)?;
+    }
+    writeln!(
+        out,
+        "{} roots right of Re = {:.4e} ({}), {} collocation nodes, {} window(s)",
+        s.roots.len(),
+        s.floor,
+        if s.complete {
+            "all, confirmed by the argument principle"
+        } else {
+            "INCOMPLETE"
+        },
+        s.collocation_nodes,
+        s.windows
+    )?;
+    for n in &s.notes {
+        writeln!(out, "note: {n}")?;
+    }
+    Ok(())
+}
