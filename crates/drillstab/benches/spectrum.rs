@@ -19,9 +19,10 @@ fn spectrum(c: &mut Criterion) {
                 omega,
                 ..presets::cli_example()
             };
-            c.bench_function(&format!("spectrum kappa={kappa} psi={psi} omega={omega}"), |b| {
-                b.iter(|| drill_string_spectrum(black_box(&p), &config).unwrap())
-            });
+            c.bench_function(
+                &format!("spectrum kappa={kappa} psi={psi} omega={omega}"),
+                |b| b.iter(|| drill_string_spectrum(black_box(&p), &config).unwrap()),
+            );
         }
     }
     let p = drillstab::DimensionlessParams {

@@ -208,22 +208,28 @@ impl CharacteristicFunction for LinearDelaySystem {
     }
 
     /// det Δ(λ) by LU; d/dλ det Δ = det Δ · tr(Δ⁻¹ Δ′) with Δ′ = I + τ e^{−λτ} B (Jacobi);
-    /// scale = Π ‖row_i Δ‖₂ (Hadamard's bound on |det Δ|).
+    /// scale = Hadamard's bound Π_i ‖T_i‖₂ on the matrix T of the sizes of the terms of Δ.
     fn eval(&self, lambda: Complex64) -> CharValue {
         let n = self.n;
         let mut m = self.characteristic_matrix(lambda);
+        let e = (-lambda * self.tau).exp();
+        let (ln, en) = (lambda.norm(), e.norm());
+        // Hadamard's bound on the matrix of term sizes |λ|δ_ij + |A_ij| + |B_ij||e^{−λτ}|.
         let scale: f64 = (0..n)
             .map(|i| {
-                m[i * n..(i + 1) * n]
-                    .iter()
-                    .map(|x| x.norm_sqr())
+                (0..n)
+                    .map(|j| {
+                        let t = self.a[i * n + j].abs()
+                            + en * self.b[i * n + j].abs()
+                            + if i == j { ln } else { 0.0 };
+                        t * t
+                    })
                     .sum::<f64>()
                     .sqrt()
             })
             .product();
         let mut perm = vec![0; n];
         let det = lu_det(&mut m, n, &mut perm);
-        let e = (-lambda * self.tau).exp();
         // tr(Δ⁻¹ Δ′) = Σ_j (Δ⁻¹ Δ′ e_j)_j: solve for each column of Δ′.
         let mut trace = Complex64::new(0.0, 0.0);
         let singular = (0..n).any(|k| m[k * n + k].norm() == 0.0);

@@ -84,9 +84,10 @@ pub fn count_roots_right_of(cf: &dyn CharacteristicFunction, sigma: f64) -> Resu
     while w < omega_max {
         let rate = dlog.norm();
         closest = closest.min(1.0 / rate.max(1e-300));
-        let mut step = (MAX_ARG_STEP / rate).min(max_step).min(omega_max - w);
+        let remaining = omega_max - w;
+        let mut step = (MAX_ARG_STEP / rate).min(max_step).min(remaining);
         loop {
-            if step < min_step {
+            if step < min_step && step < remaining {
                 return Err(fail(format!(
                     "a root lies within {:.1e} of the line near omega = {w:.6}",
                     1.0 / rate
@@ -104,7 +105,11 @@ pub fn count_roots_right_of(cf: &dyn CharacteristicFunction, sigma: f64) -> Resu
                 && (darg - predicted.im).abs() <= 0.3;
             if ok {
                 arg += darg;
-                w += step;
+                w = if step == remaining {
+                    omega_max
+                } else {
+                    w + step
+                };
                 logh = l2;
                 dlog = d2;
                 break;
