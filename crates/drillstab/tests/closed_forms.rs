@@ -25,7 +25,9 @@ fn point(kappa: f64, c_axial: f64, c_torsional: f64, psi: f64, omega: f64) -> Di
 }
 
 fn verdict(p: &DimensionlessParams) -> Verdict {
-    drill_string_spectrum(p, &SpectrumConfig::default()).unwrap().verdict
+    drill_string_spectrum(p, &SpectrumConfig::default())
+        .unwrap()
+        .verdict
 }
 
 /// Ω at which lobe m (m = 0, 1, …) has e^{−iωτ} = z at frequency ω (|z| = 1).
@@ -43,21 +45,43 @@ fn torsional_lobes_all_touch_two_ct_one_minus_ct() {
         let w = (1.0 - 2.0 * ct).sqrt();
         let pt = Complex64::new(1.0 - w * w, 2.0 * ct * w);
         let z = 1.0 - pt / psi_min; // e^{−iωτ} on the boundary
-        assert!((z.norm() - 1.0).abs() < 1e-14, "closed form puts |e^(-i w tau)| = {}", z.norm());
+        assert!(
+            (z.norm() - 1.0).abs() < 1e-14,
+            "closed form puts |e^(-i w tau)| = {}",
+            z.norm()
+        );
         for m in 0..4 {
             let omega = omega_for_phase(z, w, m, 4);
             let at = point(1.0, 0.05, ct, psi_min, omega);
             let s = drill_string_spectrum(&at, &SpectrumConfig::default()).unwrap();
-            assert_eq!(s.verdict, Verdict::Marginal, "ct={ct} lobe {m}: {:?}", s.roots.first());
+            assert_eq!(
+                s.verdict,
+                Verdict::Marginal,
+                "ct={ct} lobe {m}: {:?}",
+                s.roots.first()
+            );
             let top = s.roots.iter().find(|r| r.im > 0.0).unwrap();
-            assert!(top.re.abs() < 1e-9 && (top.im - w).abs() < 1e-9, "ct={ct} m={m}: {top:?}");
-            assert_eq!(verdict(&point(1.0, 0.05, ct, psi_min * (1.0 - 1e-4), omega)), Verdict::Stable);
-            assert_eq!(verdict(&point(1.0, 0.05, ct, psi_min * (1.0 + 1e-4), omega)), Verdict::Unstable);
+            assert!(
+                top.re.abs() < 1e-9 && (top.im - w).abs() < 1e-9,
+                "ct={ct} m={m}: {top:?}"
+            );
+            assert_eq!(
+                verdict(&point(1.0, 0.05, ct, psi_min * (1.0 - 1e-4), omega)),
+                Verdict::Stable
+            );
+            assert_eq!(
+                verdict(&point(1.0, 0.05, ct, psi_min * (1.0 + 1e-4), omega)),
+                Verdict::Unstable
+            );
         }
         // Below the minimum the torsional system is stable at every speed.
         for k in 0..40 {
             let omega = 0.05 * 1.2f64.powi(k);
-            assert_eq!(verdict(&point(1.0, 0.05, ct, 0.999 * psi_min, omega)), Verdict::Stable, "Ω={omega}");
+            assert_eq!(
+                verdict(&point(1.0, 0.05, ct, 0.999 * psi_min, omega)),
+                Verdict::Stable,
+                "Ω={omega}"
+            );
         }
     }
 }
@@ -77,7 +101,11 @@ fn torsional_boundary_formula_holds_along_the_lobe() {
         let v = cf.eval(Complex64::new(0.0, w));
         assert!(v.value.norm() / v.scale < 1e-14, "D(iω) = {}", v.value);
         let s = drill_string_spectrum(&p, &SpectrumConfig::default()).unwrap();
-        assert!(s.roots.iter().any(|r| r.re.abs() < 1e-9 && (r.im - w).abs() < 1e-9));
+        assert!(
+            s.roots
+                .iter()
+                .any(|r| r.re.abs() < 1e-9 && (r.im - w).abs() < 1e-9)
+        );
     }
 }
 
@@ -126,13 +154,25 @@ fn axial_lobe_tips_at_kappa_max() {
         assert!((z.norm() - 1.0).abs() < 1e-13, "|z| = {}", z.norm());
         for m in 0..3 {
             let omega = omega_for_phase(z, w, m, 4);
-            let s = drill_string_spectrum(&point(kappa_max, ca, 0.05, 0.0, omega), &SpectrumConfig::default())
-                .unwrap();
+            let s = drill_string_spectrum(
+                &point(kappa_max, ca, 0.05, 0.0, omega),
+                &SpectrumConfig::default(),
+            )
+            .unwrap();
             assert_eq!(s.verdict, Verdict::Marginal, "ca={ca} m={m}");
             let top = s.roots.iter().find(|r| r.im > 0.0).unwrap();
-            assert!(top.re.abs() < 1e-9 && (top.im - w).abs() < 1e-8 * w, "{top:?}");
-            assert_eq!(verdict(&point(kappa_max + 1e-4, ca, 0.05, 0.0, omega)), Verdict::Stable);
-            assert_eq!(verdict(&point(kappa_max - 1e-4, ca, 0.05, 0.0, omega)), Verdict::Unstable);
+            assert!(
+                top.re.abs() < 1e-9 && (top.im - w).abs() < 1e-8 * w,
+                "{top:?}"
+            );
+            assert_eq!(
+                verdict(&point(kappa_max + 1e-4, ca, 0.05, 0.0, omega)),
+                Verdict::Stable
+            );
+            assert_eq!(
+                verdict(&point(kappa_max - 1e-4, ca, 0.05, 0.0, omega)),
+                Verdict::Unstable
+            );
         }
     }
 }
@@ -149,12 +189,23 @@ fn axial_region_ends_at_omega_max_of_eq_27() {
         let omega_phase = omega_for_phase(z, w, 0, 4);
         let omega_max = 1.0 / (nu * 4.0) * 2.0 * PI * (2.0 - 4.0 * ca * ca).sqrt()
             / (2.0 * PI - (4.0 * ca * ca - 1.0).acos());
-        assert!((omega_phase / omega_max - 1.0).abs() < 1e-12, "{omega_phase} vs {omega_max}");
-        let below = drill_string_spectrum(&point(0.0, ca, 0.05, 0.0, omega_max * (1.0 - 1e-3)), &SpectrumConfig::default()).unwrap();
+        assert!(
+            (omega_phase / omega_max - 1.0).abs() < 1e-12,
+            "{omega_phase} vs {omega_max}"
+        );
+        let below = drill_string_spectrum(
+            &point(0.0, ca, 0.05, 0.0, omega_max * (1.0 - 1e-3)),
+            &SpectrumConfig::default(),
+        )
+        .unwrap();
         assert!(below.drift_root_removed);
         assert_eq!(below.verdict, Verdict::Unstable);
         for f in [1.001, 1.1, 2.0, 10.0] {
-            assert_eq!(verdict(&point(0.0, ca, 0.05, 0.0, omega_max * f)), Verdict::Stable, "Ω = {f}·Ω_max");
+            assert_eq!(
+                verdict(&point(0.0, ca, 0.05, 0.0, omega_max * f)),
+                Verdict::Stable,
+                "Ω = {f}·Ω_max"
+            );
         }
     }
 }
@@ -165,7 +216,11 @@ fn no_axial_instability_above_kappa_max() {
         let kappa_max = 1.0 - 2.0 * ca * (1.0 - ca * ca).sqrt();
         for k in 0..30 {
             let omega = 0.1 * 1.25f64.powi(k);
-            assert_eq!(verdict(&point(kappa_max + 1e-3, ca, 0.05, 0.0, omega)), Verdict::Stable, "ca={ca} Ω={omega}");
+            assert_eq!(
+                verdict(&point(kappa_max + 1e-3, ca, 0.05, 0.0, omega)),
+                Verdict::Stable,
+                "ca={ca} Ω={omega}"
+            );
         }
     }
 }
