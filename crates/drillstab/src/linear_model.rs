@@ -108,19 +108,19 @@ impl LinearDelaySystem {
     pub fn tau(&self) -> f64 {
         self.tau
     }
-    /// Entry A[i][j].
+    /// Entry (i, j) of A.
     pub fn a(&self, i: usize, j: usize) -> f64 {
         self.a[i * self.n + j]
     }
-    /// Entry B[i][j].
+    /// Entry (i, j) of B.
     pub fn b(&self, i: usize, j: usize) -> f64 {
         self.b[i * self.n + j]
     }
-    /// Entry U[i][k].
+    /// Entry (i, k) of U.
     pub fn u(&self, i: usize, k: usize) -> f64 {
         self.u[i * self.r + k]
     }
-    /// Entry V[i][k].
+    /// Entry (i, k) of V.
     pub fn v(&self, i: usize, k: usize) -> f64 {
         self.v[i * self.r + k]
     }

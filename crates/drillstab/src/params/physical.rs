@@ -14,58 +14,58 @@ use std::f64::consts::PI;
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PhysicalParams {
-    /// Bit radius a [m].
+    /// Bit radius a (m).
     pub bit_radius_m: f64,
     /// Number of blades N.
     pub n_blades: u32,
-    /// Intrinsic specific energy s [Pa] (the paper's ε in eq. 22).
+    /// Intrinsic specific energy s (Pa) (the paper's ε in eq. 22).
     pub intrinsic_specific_energy_pa: f64,
     /// ζ, ratio of normal to tangential cutting force (eq. 1).
     pub cutting_force_ratio: f64,
-    /// Maximum contact stress σ at the wear flat [Pa] (eq. 2).
+    /// Maximum contact stress σ at the wear flat (Pa) (eq. 2).
     pub contact_strength_pa: f64,
     /// Friction coefficient μ at the wear flat (eq. 2).
     pub friction_coefficient: f64,
-    /// Wear-flat length ℓ [m] (eq. 2).
+    /// Wear-flat length ℓ (m) (eq. 2).
     pub wear_flat_length_m: f64,
-    /// Axial stiffness of the string k_A [N/m].
+    /// Axial stiffness of the string k_A (N/m).
     pub axial_stiffness_n_per_m: f64,
-    /// Torsional stiffness of the string k_T [N·m/rad].
+    /// Torsional stiffness of the string k_T (N·m/rad).
     pub torsional_stiffness_n_m_per_rad: f64,
-    /// Bit-side mass m [kg].
+    /// Bit-side mass m (kg).
     pub mass_kg: f64,
-    /// Bit-side moment of inertia I [kg·m²].
+    /// Bit-side moment of inertia I (kg·m²).
     pub inertia_kg_m2: f64,
-    /// Axial damping β_A [N·s/m].
+    /// Axial damping β_A (N·s/m).
     pub axial_damping_n_s_per_m: f64,
-    /// Torsional damping β_T [N·m·s/rad].
+    /// Torsional damping β_T (N·m·s/rad).
     pub torsional_damping_n_m_s_per_rad: f64,
-    /// Rotary speed imposed by the rig Ω_rot [rad/s].
+    /// Rotary speed imposed by the rig Ω_rot (rad/s).
     pub rotary_speed_rad_per_s: f64,
-    /// Feed velocity imposed by the rig V₀ [m/s].
+    /// Feed velocity imposed by the rig V₀ (m/s).
     pub feed_velocity_m_per_s: f64,
 }
 
 /// The steady state of eqs. (3)–(5), (8)–(9): constant rotation and feed, no vibration.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct SteadyState {
-    /// Depth of cut per blade d₀ = 2πV₀/(NΩ_rot) [m] (eq. 9).
+    /// Depth of cut per blade d₀ = 2πV₀/(NΩ_rot) (m) (eq. 9).
     pub depth_of_cut_m: f64,
-    /// Cutting weight W_c = ζsaNd₀ [N] (eq. 4).
+    /// Cutting weight W_c = ζsaNd₀ (N) (eq. 4).
     pub cutting_weight_n: f64,
-    /// Friction weight W_f = σaNℓ [N] (eq. 5).
+    /// Friction weight W_f = σaNℓ (N) (eq. 5).
     pub friction_weight_n: f64,
-    /// Weight on bit W₀ = W_c + W_f [N] (eq. 3).
+    /// Weight on bit W₀ = W_c + W_f (N) (eq. 3).
     pub weight_on_bit_n: f64,
-    /// Cutting torque T_c = aW_c/(2ζ) [N·m] (eq. 4).
+    /// Cutting torque T_c = aW_c/(2ζ) (N·m) (eq. 4).
     pub cutting_torque_n_m: f64,
-    /// Friction torque T_f = μaW_f/2 [N·m] (eq. 5).
+    /// Friction torque T_f = μaW_f/2 (N·m) (eq. 5).
     pub friction_torque_n_m: f64,
-    /// Torque on bit T₀ = T_c + T_f [N·m] (eq. 3).
+    /// Torque on bit T₀ = T_c + T_f (N·m) (eq. 3).
     pub torque_on_bit_n_m: f64,
-    /// Torsional natural frequency ω_T = √(k_T/I) [rad/s] (eq. 17).
+    /// Torsional natural frequency ω_T = √(k_T/I) (rad/s) (eq. 17).
     pub torsional_frequency_rad_per_s: f64,
-    /// Axial natural frequency ω_A = √((k_A + ζsaN)/m) [rad/s] (eq. 22).
+    /// Axial natural frequency ω_A = √((k_A + ζsaN)/m) (rad/s) (eq. 22).
     pub axial_frequency_rad_per_s: f64,
 }
 
@@ -103,7 +103,7 @@ impl PhysicalParams {
         Ok(())
     }
 
-    /// ζsaN: the axial stiffness of the cutting process [N/m] (§3.1).
+    /// ζsaN: the axial stiffness of the cutting process (N/m) (§3.1).
     pub fn cutting_stiffness_n_per_m(&self) -> f64 {
         self.cutting_force_ratio
             * self.intrinsic_specific_energy_pa

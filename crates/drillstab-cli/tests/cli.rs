@@ -1,0 +1,162 @@
+//! The `drillstab` binary from outside: exit codes, messages, JSON names.
+
+use std::process::{Command, Output};
+
+fn drillstab(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_drillstab"))
+        .args(args)
+        .output()
+        .expect("binary runs")
+}
+
+fn json(args: &[&str]) -> serde_json::Value {
+    let out = drillstab(args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("one JSON object")
+}
+
+fn data(name: &str) -> String {
+    format!("{}/tests/data/{name}", env!("CARGO_MANIFEST_DIR"))
+}
+
+#[test]
+fn roots_json_has_the_fixed_names_and_sorted_roots() {
+    let v = json(&[
+        "roots", "--blades", "4", "--nu", "0.1", "--kappa", "0.01", "--ca", "0.05", "--ct", "0.05",
+        "--psi", "0.5", "--omega", "1", "--json",
+    ]);
+    assert_eq!(v["verdict"], "unstable");
+    assert_eq!(v["unstable_count"], 6);
+    assert_eq!(v["drift_root_removed"], false);
+    // DDE-BIFTOOL reference (tests/data of the library): rightmost 0.75359444516602303 ± 10.70045080484581i
+    let a = v["spectral_abscissa"].as_f64().unwrap();
+    assert!((a - 0.753_594_445_166_023).abs() < 1e-10);
+    let roots = v["roots"].as_array().unwrap();
+    let re: Vec<f64> = roots.iter().map(|r| r["re"].as_f64().unwrap()).collect();
+    assert!(
+        re.windows(2).all(|w| w[0] >= w[1]),
+        "sorted by decreasing real part"
+    );
+    assert!((roots[0]["im"].as_f64().unwrap() + roots[1]["im"].as_f64().unwrap()).abs() < 1e-12);
+    for r in roots {
+        assert!(r["residual"].as_f64().unwrap() <= 1e-12);
+        assert!(["axial", "torsional", "coupled"].contains(&r["mode"].as_str().unwrap()));
+    }
+}
+
+#[test]
+fn count_limits_the_list() {
+    let v = json(&["roots", "--json", "--count", "3"]);
+    assert_eq!(v["roots"].as_array().unwrap().len(), 3);
+}
+
+#[test]
+fn kappa_zero_sets_the_drift_root_aside() {
+    let v = json(&["roots", "--json", "--kappa", "0"]);
+    assert_eq!(v["drift_root_removed"], true);
+    let roots = v["roots"].as_array().unwrap();
+    assert!(
+        roots
+            .iter()
+            .all(|r| r["re"].as_f64().unwrap().hypot(r["im"].as_f64().unwrap()) > 1e-6)
+    );
+}
+
+#[test]
+fn bad_input_exits_2_with_one_line_naming_the_parameter() {
+    for (args, message) in [
+        (vec!["roots", "--omega", "-1"], "omega must be > 0, got -1"),
+        (
+            vec!["roots", "--kappa", "2"],
+            "kappa must be in [0, 1], got 2",
+        ),
+        (
+            vec!["roots", "--nu", "NaN"],
+            "nu must be finite and > 0, got NaN",
+        ),
+        (
+            vec!["roots", "--blades", "0"],
+            "blades must be an integer >= 1, got 0",
+        ),
+        (vec!["roots", "--psi", "-0.5"], "psi must be >= 0, got -0.5"),
+    ] {
+        let out = drillstab(&args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(err.contains(message), "{args:?}: {err}");
+        assert!(out.stdout.is_empty());
+    }
+}
+
+#[test]
+fn scalar_system_file_gives_lambert_w_pair() {
+    let dir = std::env::temp_dir().join(format!("drillstab-cli-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("sys.toml");
+    std::fs::write(&path, "a = [[0.0]]\nb = [[-1.0]]\ntau = 1.0\n").unwrap();
+    let v = json(&[
+        "roots",
+        "--system",
+        path.to_str().unwrap(),
+        "--json",
+        "--count",
+        "2",
+    ]);
+    // x' = -x(t-1): rightmost pair -0.318132 ± 1.337236i (W_0(-1))
+    let r = &v["roots"][0];
+    assert!((r["re"].as_f64().unwrap() + 0.318132).abs() < 1e-6);
+    assert!((r["im"].as_f64().unwrap().abs() - 1.337236).abs() < 1e-6);
+    assert_eq!(v["verdict"], "stable");
+    std::fs::write(&path, "a = [[0.0, 1.0]]\nb = [[-1.0]]\ntau = 1.0\n").unwrap();
+    let out = drillstab(&["roots", "--system", path.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("must be square"));
+}
+
+#[test]
+fn physical_config_matches_its_dimensionless_point() {
+    let v = json(&["roots", "--config", &data("rig.toml"), "--json"]);
+    let p = &v["parameters"];
+    let nu = p["nu"].as_f64().unwrap();
+    let kappa = p["kappa"].as_f64().unwrap();
+    // ERRATA §7: ν ≈ 0.13, κ ≈ 0.04 for this rig
+    assert!(
+        (nu - 0.13).abs() < 0.005 && (kappa - 0.043).abs() < 0.002,
+        "{p}"
+    );
+    let flags: Vec<String> = ["nu", "kappa", "psi", "omega"]
+        .iter()
+        .flat_map(|k| [format!("--{k}"), p[*k].as_f64().unwrap().to_string()])
+        .chain(["--ca".into(), p["c_axial"].as_f64().unwrap().to_string()])
+        .chain([
+            "--ct".into(),
+            p["c_torsional"].as_f64().unwrap().to_string(),
+        ])
+        .collect();
+    let mut args = vec!["roots", "--json"];
+    args.extend(flags.iter().map(String::as_str));
+    let w = json(&args);
+    assert_eq!(v["verdict"], w["verdict"]);
+    assert_eq!(v["spectral_abscissa"], w["spectral_abscissa"]);
+}
+
+#[test]
+fn unknown_config_key_is_named() {
+    let dir = std::env::temp_dir().join(format!("drillstab-cli-cfg-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("bad.toml");
+    let text = std::fs::read_to_string(data("rig.toml")).unwrap() + "bit_colour = 3\n";
+    std::fs::write(&path, text).unwrap();
+    let out = drillstab(&["roots", "--config", path.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("bit_colour") && err.lines().count() == 1,
+        "{err}"
+    );
+}
