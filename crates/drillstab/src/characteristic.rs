@@ -108,6 +108,10 @@ pub(crate) fn first_frequency_below(bound: impl Fn(f64) -> f64, level: f64) -> f
     hi
 }
 
+/// Margin of the frequency screen of [`DrillStringCharacteristic`]: a cell is kept when
+/// |P₀| ≤ margin·|P₁|e^{−xτ} at one of its corners.
+pub const SCREEN_MARGIN: f64 = 2.0;
+
 /// The drill string's D(λ) in closed form (ERRATA §1).
 #[derive(Debug, Clone, PartialEq)]
 pub struct DrillStringCharacteristic {
@@ -212,7 +216,8 @@ impl CharacteristicFunction for DrillStringCharacteristic {
 
     /// A root λ with Re λ ≥ x needs |P₀(λ)| = |P₁(λ)|·|e^{−λτ}| ≤ |P₁(λ)|·e^{−xτ}. Screen cells of a
     /// grid over Re ∈ [σ, Ω*(0)], Im ∈ [0, reach] by that test at the cell corners, with a
-    /// factor 8 of margin for the variation inside a cell.
+    /// factor [`SCREEN_MARGIN`] for the variation inside a cell. A root the screen misses shows
+    /// up as a count mismatch, and the caller repeats without the screen.
     fn candidate_frequencies(&self, sigma: f64, reach: f64) -> Vec<(f64, f64)> {
         let top = self.tail_frequency(0.0).max(sigma.max(0.0) + 1.0);
         let tau = self.tau;
@@ -229,7 +234,8 @@ impl CharacteristicFunction for DrillStringCharacteristic {
             xs.iter().enumerate().any(|(k, &x)| {
                 let left = xs[k.saturating_sub(1)];
                 let l = Complex64::new(x, y);
-                self.p0.eval2(l).0.norm() <= 8.0 * (-left * tau).exp() * self.p1.eval2(l).0.norm()
+                self.p0.eval2(l).0.norm()
+                    <= SCREEN_MARGIN * (-left * tau).exp() * self.p1.eval2(l).0.norm()
             })
         };
         let mut flagged: Vec<(f64, f64)> = Vec::new();

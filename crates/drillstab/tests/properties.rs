@@ -1,5 +1,5 @@
-//! Properties that must hold for every parameter set (proptest, seeded by the committed
-//! regressions file when one exists).
+//! Properties that must hold for every parameter set (proptest with a fixed seed; failures
+//! found are kept in `properties.proptest-regressions` and replayed first).
 
 use approx::assert_relative_eq;
 use drillstab::DimensionlessParams;
@@ -8,6 +8,7 @@ use drillstab::linear_model::drill_string_system;
 use drillstab::spectrum::{SpectrumConfig, Verdict, drill_string_spectrum};
 use num_complex::Complex64;
 use proptest::prelude::*;
+use proptest::test_runner::RngSeed;
 
 fn params() -> impl Strategy<Value = DimensionlessParams> {
     (
@@ -45,7 +46,7 @@ fn nu2_det(p: &DimensionlessParams, l: Complex64) -> Complex64 {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(200))]
+    #![proptest_config(ProptestConfig { rng_seed: RngSeed::Fixed(0x5eed), ..ProptestConfig::with_cases(400) })]
 
     #[test]
     fn closed_form_equals_nu2_det_delta((p, l) in params_and_lambda()) {
@@ -99,8 +100,10 @@ proptest! {
         prop_assert!((cf.eval(l).value - (a0 + (1.0 - p.kappa) * e) * pt).norm() <= 1e-12 * cf.eval(l).scale);
         // D(0) = κ
         let cf = DrillStringCharacteristic::new(&p).unwrap();
+        // the constant coefficients are formed as 1·(κ + 1 − κ) − Ψκ and Ψκ − (1 − κ): their
+        // rounding is a few ε times the summands 1, κ and Ψκ (which may cancel to far less)
         let zero = cf.eval(Complex64::new(0.0, 0.0));
-        prop_assert!((zero.value - p.kappa).norm() <= 4.0 * f64::EPSILON * zero.scale);
+        prop_assert!((zero.value - p.kappa).norm() <= 8.0 * f64::EPSILON * (1.0 + p.kappa + p.psi * p.kappa));
     }
 
     #[test]
@@ -120,7 +123,7 @@ proptest! {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(40))]
+    #![proptest_config(ProptestConfig { rng_seed: RngSeed::Fixed(0x5eed), ..ProptestConfig::with_cases(60) })]
 
     /// Over the whole range (Ω ∈ [0.01, 1000], N ∈ 1..8, κ ∈ [0, 1], ν ∈ [0.01, 1],
     /// Ψ ∈ [0, 100]): the polished roots right of the floor match the argument-principle

@@ -38,7 +38,7 @@ pub struct SpectrumConfig {
     pub max_roots: usize,
     /// Smallest number of collocation nodes (default 16).
     pub min_collocation: usize,
-    /// Largest number of nodes in one eigenproblem (default 160); larger problems are split
+    /// Largest number of nodes in one eigenproblem (default 64); larger problems are split
     /// into frequency windows.
     pub max_collocation: usize,
     /// Nodes per frequency window (default 48).
@@ -60,7 +60,7 @@ impl Default for SpectrumConfig {
             min_real_part: None,
             max_roots: 12,
             min_collocation: 16,
-            max_collocation: 160,
+            max_collocation: 64,
             window_collocation: 48,
             root_tolerance: 1e-12,
             max_newton_iterations: 60,
@@ -178,7 +178,10 @@ pub fn compute_spectrum(
         Some(f) => f,
         None => automatic_floor(cf, zero.as_ref().ok().map(|c| c.count), config.max_roots),
     };
-    let (c, floor) = count_with_nudge(cf, floor);
+    let (c, floor) = match &zero {
+        Ok(z) if floor == 0.0 => (Ok(*z), 0.0),
+        _ => count_with_nudge(cf, floor),
+    };
     let count_floor = c.ok().map(|c| c.count);
     let reach = cf.tail_frequency(floor);
     let found = match count_floor {
