@@ -65,14 +65,21 @@ fn torsional_lobes_all_touch_two_ct_one_minus_ct() {
                 top.re.abs() < 1e-9 && (top.im - w).abs() < 1e-9,
                 "ct={ct} m={m}: {top:?}"
             );
-            assert_eq!(
-                verdict(&point(1.0, 0.05, ct, psi_min * (1.0 - 1e-4), omega)),
-                Verdict::Stable
-            );
-            assert_eq!(
-                verdict(&point(1.0, 0.05, ct, psi_min * (1.0 + 1e-4), omega)),
-                Verdict::Unstable
-            );
+            // 1e-6 relative moves the root by ~1e-7, far outside the numerical uncertainty
+            // (marginal only within 1e-9): the verdict must be confident on both sides.
+            for eps in [1e-4, 1e-6] {
+                let at = |f: f64| point(1.0, 0.05, ct, psi_min * f, omega);
+                assert_eq!(
+                    verdict(&at(1.0 - eps)),
+                    Verdict::Stable,
+                    "ct={ct} m={m} eps={eps}"
+                );
+                assert_eq!(
+                    verdict(&at(1.0 + eps)),
+                    Verdict::Unstable,
+                    "ct={ct} m={m} eps={eps}"
+                );
+            }
         }
         // Below the minimum the torsional system is stable at every speed.
         for k in 0..40 {
