@@ -257,9 +257,26 @@ impl CharacteristicFunction for LinearDelaySystem {
                 trace += col[j];
             }
         }
+        // At an exact root (a zero pivot) Jacobi's formula in the form det·tr(Δ⁻¹Δ′) fails; use
+        // d det/dλ = Σ_j det(Δ with column j replaced by column j of Δ′) instead.
+        let derivative = if singular {
+            let base = self.characteristic_matrix(lambda);
+            (0..n)
+                .map(|j| {
+                    let mut mj = base.clone();
+                    for i in 0..n {
+                        let d = self.tau * e * self.b[i * n + j];
+                        mj[i * n + j] = if i == j { d + 1.0 } else { d };
+                    }
+                    lu_det(&mut mj, n, &mut vec![0; n])
+                })
+                .sum()
+        } else {
+            det * trace
+        };
         CharValue {
             value: det,
-            derivative: det * trace,
+            derivative,
             scale: scale.max(f64::MIN_POSITIVE),
         }
     }
@@ -297,4 +314,27 @@ pub fn drill_string_system(p: &DimensionlessParams) -> Result<LinearDelaySystem>
     let u = vec![vec![k1 / nu2], vec![0.0], vec![1.0], vec![0.0]];
     let v = vec![vec![0.0], vec![1.0], vec![0.0], vec![-psi]];
     LinearDelaySystem::with_factorization(a, u, v, p.delay())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn derivative_at_an_exact_root_is_not_zero() {
+        // x' = -x + x(t - 2): D(λ) = λ + 1 − e^{−2λ}, D(0) = 0 exactly, D'(0) = 1 + 2 = 3.
+        let sys = LinearDelaySystem::new(vec![vec![-1.0]], vec![vec![1.0]], 2.0).unwrap();
+        let v = sys.eval(Complex64::new(0.0, 0.0));
+        assert_eq!(v.value, Complex64::new(0.0, 0.0));
+        assert!((v.derivative - 3.0).norm() < 1e-15, "{}", v.derivative);
+        // 2×2 with a zero pivot: Δ(0) = [[0, 1], [1, 0]] − 0, det = −1, derivative from columns.
+        let sys = LinearDelaySystem::new(
+            vec![vec![0.0, -1.0], vec![-1.0, 0.0]],
+            vec![vec![0.0; 2]; 2],
+            1.0,
+        )
+        .unwrap();
+        let v = sys.eval(Complex64::new(0.0, 0.0));
+        assert!((v.value + 1.0).norm() < 1e-15 && v.derivative.norm() < 1e-15);
+    }
 }

@@ -172,7 +172,11 @@ fn a_two_dimensional_system_matches_its_scalar_factors() {
         ..SpectrumConfig::default()
     };
     let s = system_spectrum(&sys, &config).unwrap();
-    assert!(s.complete);
+    assert!(
+        s.complete,
+        "{:?} {} {} {:?}",
+        s.notes, s.collocation_nodes, s.windows, s.roots
+    );
     assert_eq!(s.roots.len(), expected.len());
     for l in &expected {
         assert!(
