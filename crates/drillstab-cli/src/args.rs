@@ -16,6 +16,43 @@ pub struct Cli {
 pub enum Command {
     /// Rightmost characteristic roots and the stability verdict at one parameter point.
     Roots(RootsArgs),
+    /// Every crossing of the imaginary axis along a line of one parameter.
+    Critical(CriticalArgs),
+}
+
+/// Which crossings count.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ModeArg {
+    /// Every crossing.
+    All,
+    /// Axial-type crossings (axial fraction >= 1/2).
+    Axial,
+    /// Torsional-type crossings (the stick-slip limit).
+    Torsional,
+}
+
+#[derive(Debug, Clone, Args)]
+pub struct CriticalArgs {
+    #[command(flatten)]
+    pub point: PointArgs,
+    /// Physical parameters (TOML) for the fixed parameters instead of the flags.
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// The parameter to vary: omega, psi, kappa, nu, ca or ct.
+    #[arg(long)]
+    pub vary: String,
+    /// Start of the line (the walk goes from here towards --to).
+    #[arg(long, allow_negative_numbers = true)]
+    pub from: f64,
+    /// End of the line (may be below --from).
+    #[arg(long, allow_negative_numbers = true)]
+    pub to: f64,
+    /// Which crossings count.
+    #[arg(long, value_enum, default_value_t = ModeArg::All)]
+    pub mode: ModeArg,
+    /// Print one JSON object instead of a table.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// The dimensionless point (defaults: the paper's N = 4, ν = 0.1, c_A = c_T = 0.05 with

@@ -5,6 +5,7 @@
 
 mod args;
 mod config;
+mod critical;
 mod roots;
 
 use clap::Parser;
@@ -33,6 +34,7 @@ fn main() -> ExitCode {
 fn run(cli: args::Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
         args::Command::Roots(a) => roots::run(&a),
+        args::Command::Critical(a) => critical::run(&a),
     }
 }
 

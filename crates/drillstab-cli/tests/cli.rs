@@ -160,3 +160,62 @@ fn unknown_config_key_is_named() {
         "{err}"
     );
 }
+
+#[test]
+fn critical_json_names_and_torsional_minimum() {
+    // κ = 1 (pure torsion): the first instability along Ψ is on the closed-form boundary
+    // Ψ(ω) = [(1−ω²)² + 4c_T²ω²] / (2(1−ω²)) at the crossing frequency (ERRATA §4).
+    let v = json(&[
+        "critical", "--vary", "psi", "--from", "0", "--to", "30", "--kappa", "1", "--omega", "1",
+        "--json",
+    ]);
+    assert_eq!(v["unstable_at_start"], false);
+    let t = &v["transitions"][0];
+    assert_eq!(t["direction"], "destabilizing");
+    assert_eq!(t["mode"], "torsional");
+    let w = t["frequency"].as_f64().unwrap();
+    let psi = ((1.0 - w * w).powi(2) + 4.0 * 0.05f64.powi(2) * w * w) / (2.0 * (1.0 - w * w));
+    assert!((t["value"].as_f64().unwrap() / psi - 1.0).abs() < 1e-10);
+    assert_eq!(v["first_instability"], t["value"]);
+}
+
+#[test]
+fn critical_walks_downwards_and_filters_modes() {
+    let v = json(&[
+        "critical", "--vary", "kappa", "--from", "1", "--to", "0", "--psi", "0", "--json",
+    ]);
+    let values: Vec<f64> = v["transitions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|t| t["value"].as_f64().unwrap())
+        .collect();
+    assert!(
+        !values.is_empty() && values.windows(2).all(|w| w[0] > w[1]),
+        "{values:?}"
+    );
+    let t = json(&[
+        "critical",
+        "--vary",
+        "psi",
+        "--from",
+        "0",
+        "--to",
+        "30",
+        "--mode",
+        "torsional",
+        "--json",
+    ]);
+    assert!(
+        t["transitions"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|x| x["mode"] != "axial")
+    );
+    let out = drillstab(&["critical", "--vary", "speed", "--from", "0", "--to", "1"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("vary must be one of"));
+    let out = drillstab(&["critical", "--vary", "omega", "--from", "-1", "--to", "1"]);
+    assert!(String::from_utf8_lossy(&out.stderr).contains("omega must be > 0, got -1"));
+}

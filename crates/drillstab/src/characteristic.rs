@@ -10,7 +10,7 @@
 //! which replaces the paper's eq. (25) (wrong as printed, ERRATA §2). It is written as
 //! D = P₀(λ) + P₁(λ)e^{−λΔτ} with P₀ = p_T(a₀ + 1 − κ) − Ψa₀, P₁ = Ψa₀ − (1−κ)p_T.
 
-use crate::params::DimensionlessParams;
+use crate::params::{DimensionlessParams, Parameter};
 use crate::poly::{Poly, phi1};
 use num_complex::Complex64;
 use serde::Serialize;
@@ -157,6 +157,29 @@ impl DrillStringCharacteristic {
     /// Coefficients of P₀ and P₁ (ascending powers of λ).
     pub fn polynomials(&self) -> (&[f64], &[f64]) {
         (&self.p0.0, &self.p1.0)
+    }
+
+    /// ∂D/∂p at fixed λ for one of the six real parameters, in closed form from
+    /// D = [a₀ + (1−κ)E]p_T − ΨEa₀ (ERRATA §1), with ∂E/∂Ω = −λτe^{−λτ}/Ω (τ = 2π/(NΩ)).
+    pub fn parameter_derivative(&self, lambda: Complex64, parameter: Parameter) -> Complex64 {
+        let p = &self.params;
+        let ex = (-lambda * self.tau).exp();
+        let e = 1.0 - ex;
+        let (a0, _) = self.a0.eval2(lambda);
+        let (pt, _) = self.pt.eval2(lambda);
+        let d_a0 = pt - p.psi * e; // ∂D/∂a₀
+        let d_pt = a0 + (1.0 - p.kappa) * e; // ∂D/∂p_T
+        match parameter {
+            Parameter::Psi => -e * a0,
+            Parameter::Kappa => d_a0 - e * pt,
+            Parameter::Nu => d_a0 * (2.0 * p.nu * lambda * lambda + 2.0 * p.c_axial * lambda),
+            Parameter::CAxial => d_a0 * (2.0 * p.nu * lambda),
+            Parameter::CTorsional => d_pt * (2.0 * lambda),
+            Parameter::Omega => {
+                // ∂D/∂E = (1−κ)p_T − Ψa₀, ∂E/∂Ω = −λτ e^{−λτ}/Ω
+                ((1.0 - p.kappa) * pt - p.psi * a0) * (-lambda * self.tau * ex / p.omega)
+            }
+        }
     }
 
     /// Axial and torsional factors f_A = a₀ + (1−κ)E, f_T = p_T − ΨE (D = f_A f_T + (1−κ)ΨE²).

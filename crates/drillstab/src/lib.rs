@@ -38,6 +38,7 @@
 //! | eq. (25) — wrong as printed (ERRATA §2); D(λ) of ERRATA §1 instead | [`characteristic::DrillStringCharacteristic`] |
 //! | roots, verdict | [`spectrum::compute_spectrum`], [`spectrum::count_roots_right_of`] |
 
+pub mod boundary;
 pub mod characteristic;
 pub mod error;
 pub mod linear_model;
@@ -46,4 +47,4 @@ pub(crate) mod poly;
 pub mod spectrum;
 
 pub use error::{Error, Result};
-pub use params::{DimensionlessParams, PhysicalParams, SteadyState, presets};
+pub use params::{DimensionlessParams, Parameter, PhysicalParams, SteadyState, presets};

@@ -146,3 +146,76 @@ mod tests {
         );
     }
 }
+
+/// One of the six real parameters a chart axis or a line can vary.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Parameter {
+    /// Ω, dimensionless rotary speed.
+    Omega,
+    /// Ψ, dimensionless cutting depth.
+    Psi,
+    /// κ, relative axial stiffness.
+    Kappa,
+    /// ν, frequency ratio.
+    Nu,
+    /// c_A, axial damping ratio.
+    #[serde(rename = "ca")]
+    CAxial,
+    /// c_T, torsional damping ratio.
+    #[serde(rename = "ct")]
+    CTorsional,
+}
+
+impl Parameter {
+    /// All six, in a fixed order.
+    pub const ALL: [Parameter; 6] = [
+        Parameter::Omega,
+        Parameter::Psi,
+        Parameter::Kappa,
+        Parameter::Nu,
+        Parameter::CAxial,
+        Parameter::CTorsional,
+    ];
+
+    /// The CLI name (`omega`, `psi`, `kappa`, `nu`, `ca`, `ct`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Parameter::Omega => "omega",
+            Parameter::Psi => "psi",
+            Parameter::Kappa => "kappa",
+            Parameter::Nu => "nu",
+            Parameter::CAxial => "ca",
+            Parameter::CTorsional => "ct",
+        }
+    }
+
+    /// The symbol for axis labels.
+    pub fn symbol(self) -> &'static str {
+        match self {
+            Parameter::Omega => "Ω",
+            Parameter::Psi => "Ψ",
+            Parameter::Kappa => "κ",
+            Parameter::Nu => "ν",
+            Parameter::CAxial => "c_A",
+            Parameter::CTorsional => "c_T",
+        }
+    }
+
+    /// Parse a CLI name.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|p| p.name() == name)
+    }
+
+    /// Its value in `p`.
+    pub fn get(self, p: &DimensionlessParams) -> f64 {
+        p.get(self.name()).expect("known name")
+    }
+
+    /// `p` with this parameter set to `value` (not validated).
+    pub fn with(self, p: &DimensionlessParams, value: f64) -> DimensionlessParams {
+        let mut q = *p;
+        q.set(self.name(), value);
+        q
+    }
+}

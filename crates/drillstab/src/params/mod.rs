@@ -8,5 +8,5 @@ pub mod dimensionless;
 pub mod physical;
 pub mod presets;
 
-pub use dimensionless::DimensionlessParams;
+pub use dimensionless::{DimensionlessParams, Parameter};
 pub use physical::{PhysicalParams, SteadyState};

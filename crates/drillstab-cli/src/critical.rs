@@ -1,0 +1,168 @@
+//! `drillstab critical`: crossings of the imaginary axis along a line.
+
+use crate::args::{CriticalArgs, ModeArg};
+use crate::{config, roots};
+use anyhow::Result;
+use drillstab::Parameter;
+use drillstab::boundary::{CrossingConfig, LineCrossings, ModeFilter, crossings_along};
+use serde::Serialize;
+use std::io::Write;
+use std::process::ExitCode;
+
+#[derive(Serialize)]
+struct Transition {
+    value: f64,
+    direction: &'static str,
+    frequency: f64,
+    mode: &'static str,
+    lobe: u32,
+    axial_fraction: Option<f64>,
+    residual: f64,
+}
+
+#[derive(Serialize)]
+struct JsonOut<'a> {
+    parameter: &'static str,
+    from: f64,
+    to: f64,
+    mode_filter: &'static str,
+    transitions: Vec<Transition>,
+    unstable_at_start: bool,
+    count_at_start: Option<usize>,
+    first_instability: Option<f64>,
+    counts_agree: bool,
+    notes: &'a [String],
+}
+
+pub fn run(a: &CriticalArgs) -> Result<ExitCode> {
+    let vary = Parameter::from_name(&a.vary).ok_or_else(|| {
+        anyhow::anyhow!(
+            "vary must be one of omega, psi, kappa, nu, ca, ct, got {}",
+            a.vary
+        )
+    })?;
+    for (name, v) in [("from", a.from), ("to", a.to)] {
+        if !v.is_finite() {
+            anyhow::bail!("{name} must be finite, got {v}");
+        }
+    }
+    let mut base = match &a.config {
+        Some(path) => config::physical(path)?.to_dimensionless()?,
+        None => {
+            // the varied parameter's own flag is ignored: validate the rest at the start value
+            let mut point = a.point.clone();
+            match vary {
+                Parameter::Omega => point.omega = a.from,
+                Parameter::Psi => point.psi = a.from,
+                Parameter::Kappa => point.kappa = a.from,
+                Parameter::Nu => point.nu = a.from,
+                Parameter::CAxial => point.ca = a.from,
+                Parameter::CTorsional => point.ct = a.from,
+            }
+            roots::point(&point)?
+        }
+    };
+    base = vary.with(&base, a.from);
+    let mode = match a.mode {
+        ModeArg::All => ModeFilter::All,
+        ModeArg::Axial => ModeFilter::Axial,
+        ModeArg::Torsional => ModeFilter::Torsional,
+    };
+    let config = CrossingConfig {
+        mode,
+        ..CrossingConfig::default()
+    };
+    let r = crossings_along(&base, vary, a.from, a.to, &config)?;
+    let mut out = std::io::stdout().lock();
+    if a.json {
+        let j = JsonOut {
+            parameter: vary.name(),
+            from: a.from,
+            to: a.to,
+            mode_filter: match a.mode {
+                ModeArg::All => "all",
+                ModeArg::Axial => "axial",
+                ModeArg::Torsional => "torsional",
+            },
+            transitions: r
+                .transitions
+                .iter()
+                .map(|t| Transition {
+                    value: t.value,
+                    direction: match t.direction {
+                        drillstab::boundary::Direction::Destabilizing => "destabilizing",
+                        drillstab::boundary::Direction::Stabilizing => "stabilizing",
+                    },
+                    frequency: t.frequency,
+                    mode: t.mode.as_str(),
+                    lobe: t.lobe,
+                    axial_fraction: t.axial_fraction,
+                    residual: t.residual,
+                })
+                .collect(),
+            unstable_at_start: r.unstable_at_start,
+            count_at_start: r.count_at_start,
+            first_instability: r.first_instability,
+            counts_agree: r.counts_agree,
+            notes: &r.notes,
+        };
+        serde_json::to_writer_pretty(&mut out, &j)?;
+        writeln!(out)?;
+    } else {
+        write_table(&mut out, &r, vary)?;
+    }
+    out.flush()?;
+    Ok(ExitCode::SUCCESS)
+}
+
+fn write_table(out: &mut impl Write, r: &LineCrossings, vary: Parameter) -> Result<()> {
+    writeln!(
+        out,
+        "{} from {} to {}: {} at the start ({} unstable roots)",
+        vary.name(),
+        r.from,
+        r.to,
+        if r.unstable_at_start {
+            "unstable"
+        } else {
+            "stable"
+        },
+        r.count_at_start.map_or("?".into(), |c| c.to_string())
+    )?;
+    match r.first_instability {
+        Some(v) => writeln!(out, "first instability at {} = {v:.10e}", vary.name())?,
+        None => writeln!(out, "first instability: none on this line")?,
+    }
+    writeln!(
+        out,
+        "{:>4}  {:>18}  {:>14}  {:<14}  {:<9}  {:>4}",
+        "#",
+        vary.name(),
+        "frequency",
+        "direction",
+        "mode",
+        "lobe"
+    )?;
+    for (k, t) in r.transitions.iter().enumerate() {
+        writeln!(
+            out,
+            "{:>4}  {:>18.10e}  {:>14.8e}  {:<14}  {:<9}  {:>4}",
+            k + 1,
+            t.value,
+            t.frequency,
+            format!("{:?}", t.direction).to_lowercase(),
+            t.mode.as_str(),
+            t.lobe
+        )?;
+    }
+    if !r.counts_agree {
+        writeln!(
+            out,
+            "WARNING: the argument-principle counts disagree with the crossings"
+        )?;
+    }
+    for n in &r.notes {
+        writeln!(out, "note: {n}")?;
+    }
+    Ok(())
+}

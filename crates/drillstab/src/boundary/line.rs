@@ -1,0 +1,530 @@
+//! Every crossing of the imaginary axis along a line of one parameter.
+
+use crate::characteristic::{CharacteristicFunction, DrillStringCharacteristic, Mode};
+use crate::error::{Error, Result};
+use crate::params::{DimensionlessParams, Parameter};
+use crate::spectrum::{SpectrumConfig, count_roots_right_of, drill_string_spectrum};
+use num_complex::Complex64;
+use serde::Serialize;
+use std::f64::consts::PI;
+
+/// Whether a pair of roots enters or leaves the right half-plane as the line is walked.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Direction {
+    /// A pair enters the right half-plane.
+    Destabilizing,
+    /// A pair leaves it.
+    Stabilizing,
+}
+
+/// Which crossings count (`--mode`): by the crossing root's axial fraction χ
+/// ([`CharacteristicFunction::mode`]), axial for χ ≥ 1/2, torsional below.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ModeFilter {
+    /// Every crossing.
+    All,
+    /// Axial-type crossings only.
+    Axial,
+    /// Torsional-type crossings only (the stick-slip limit).
+    Torsional,
+}
+
+impl ModeFilter {
+    fn accepts(self, axial_fraction: Option<f64>) -> bool {
+        let chi = axial_fraction.unwrap_or(0.5);
+        match self {
+            ModeFilter::All => true,
+            ModeFilter::Axial => chi >= 0.5,
+            ModeFilter::Torsional => chi < 0.5,
+        }
+    }
+}
+
+/// One crossing of the imaginary axis by a pair ±iω.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Crossing {
+    /// Parameter value at the crossing.
+    pub value: f64,
+    /// Crossing frequency ω > 0.
+    pub frequency: f64,
+    /// In the walking direction.
+    pub direction: Direction,
+    /// Mode label of the crossing root.
+    pub mode: Mode,
+    /// Axial fraction of the crossing root.
+    pub axial_fraction: Option<f64>,
+    /// Lobe k = ⌊ωΔτ/2π⌋ + 1 (see the module doc).
+    pub lobe: u32,
+    /// Relative residual |D(iω)|/scale after Newton.
+    pub residual: f64,
+    /// Re dλ/dp at the crossing (per unit of the parameter, increasing p).
+    pub real_part_rate: f64,
+}
+
+/// Tuning of [`crossings_along`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct CrossingConfig {
+    /// Which crossings count.
+    pub mode: ModeFilter,
+    /// Cells across the parameter range at the start (default 48).
+    pub parameter_cells: usize,
+    /// Largest phase change of e^{−iωΔτ} across one cell, radians (default 0.5).
+    pub phase_step: f64,
+    /// Deepest cell splitting (default 12).
+    pub max_depth: usize,
+    /// Check the count between crossings with the argument principle (default true).
+    pub check_counts: bool,
+}
+
+impl Default for CrossingConfig {
+    fn default() -> Self {
+        Self {
+            mode: ModeFilter::All,
+            parameter_cells: 48,
+            phase_step: 0.5,
+            max_depth: 12,
+            check_counts: true,
+        }
+    }
+}
+
+/// The crossings on a line, in walking order, with the stability bookkeeping.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LineCrossings {
+    /// The varied parameter.
+    pub parameter: Parameter,
+    /// Start of the walk.
+    pub from: f64,
+    /// End of the walk.
+    pub to: f64,
+    /// Crossings in walking order (those the mode filter accepts).
+    pub transitions: Vec<Crossing>,
+    /// Whether the (mode-restricted) system is unstable at the start.
+    pub unstable_at_start: bool,
+    /// Unstable roots at the start (argument principle; mode-restricted from the spectrum).
+    pub count_at_start: Option<usize>,
+    /// First value where the system goes from stable to unstable, if it does.
+    pub first_instability: Option<f64>,
+    /// Whether every count between crossings equalled the count implied by the crossings.
+    pub counts_agree: bool,
+    /// Anything the caller should know.
+    pub notes: Vec<String>,
+}
+
+/// Find every crossing along `vary` ∈ [from, to] (either order) with the other parameters of
+/// `base`. Errors name the parameter when an end point is out of range.
+pub fn crossings_along(
+    base: &DimensionlessParams,
+    vary: Parameter,
+    from: f64,
+    to: f64,
+    config: &CrossingConfig,
+) -> Result<LineCrossings> {
+    for v in [from, to] {
+        vary.with(base, v).validate()?;
+    }
+    if from == to {
+        return Err(Error::invalid(
+            "to",
+            to,
+            &format!("different from from = {from}"),
+        ));
+    }
+    let (lo, hi) = if from < to { (from, to) } else { (to, from) };
+    let at = |v: f64| vary.with(base, v);
+    let cf_at = |v: f64| DrillStringCharacteristic::new(&at(v)).expect("validated end points");
+    // Tail bound: no crossing above ω_max (rigorous at each sample, padded between).
+    let samples: Vec<f64> = (0..=8)
+        .map(|k| lo + (hi - lo) * f64::from(k) / 8.0)
+        .collect();
+    let omega_max = samples
+        .iter()
+        .map(|&v| cf_at(v).tail_frequency(0.0))
+        .fold(0.0, f64::max)
+        * 1.1;
+    let candidates = if vary == Parameter::Omega {
+        omega_candidates(base, lo, hi, omega_max)
+    } else {
+        cell_candidates(&cf_at, lo, hi, omega_max, base.delay(), config)
+    };
+    let mut found: Vec<(f64, f64)> = Vec::new();
+    let mut notes = Vec::new();
+    for (v0, w0) in candidates {
+        match polish(&at, vary, v0, w0) {
+            Some((v, w))
+                if v >= lo - 1e-12 * lo.abs().max(1.0) && v <= hi + 1e-12 * hi.abs().max(1.0) =>
+            {
+                let dup = found.iter().any(|&(a, b)| {
+                    (a - v).abs() <= 1e-9 * a.abs().max(1.0) && (b - w).abs() <= 1e-9 * b.max(1.0)
+                });
+                if !dup {
+                    found.push((v.clamp(lo, hi), w));
+                }
+            }
+            Some(_) => {}
+            None => notes.push(format!(
+                "a winding cell near {} = {v0:.6e}, omega = {w0:.6e} did not converge",
+                vary.name()
+            )),
+        }
+    }
+    let upward = to > from;
+    let mut transitions: Vec<Crossing> = found
+        .into_iter()
+        .map(|(v, w)| describe(&at(v), vary, v, w, upward))
+        .filter(|c| config.mode.accepts(c.axial_fraction))
+        .collect();
+    transitions.sort_by(|a, b| {
+        if upward {
+            a.value.total_cmp(&b.value)
+        } else {
+            b.value.total_cmp(&a.value)
+        }
+    });
+    // Bookkeeping: the count at the start, then ±2 per crossing.
+    let start = at(from);
+    let count_at_start = if config.mode == ModeFilter::All {
+        count_roots_right_of(&cf_at(from), 0.0)
+            .ok()
+            .map(|c| c.count)
+    } else {
+        let s = drill_string_spectrum(
+            &start,
+            &SpectrumConfig {
+                min_real_part: Some(0.0),
+                ..SpectrumConfig::default()
+            },
+        )?;
+        s.complete.then(|| {
+            s.roots
+                .iter()
+                .filter(|r| r.re > 0.0 && config.mode.accepts(r.axial_fraction))
+                .count()
+        })
+    };
+    if count_at_start.is_none() {
+        notes.push(format!(
+            "the count at the start ({} = {from}) failed: a root is on the axis",
+            vary.name()
+        ));
+    }
+    let mut counts_agree = true;
+    let mut first_instability = None;
+    if let Some(c0) = count_at_start {
+        let mut c = c0 as i64;
+        for (k, t) in transitions.iter().enumerate() {
+            let step = if t.direction == Direction::Destabilizing {
+                2
+            } else {
+                -2
+            };
+            if c == 0 && step > 0 && first_instability.is_none() {
+                first_instability = Some(t.value);
+            }
+            c += step;
+            if c < 0 {
+                counts_agree = false;
+            }
+            if config.check_counts && config.mode == ModeFilter::All {
+                let next = transitions.get(k + 1).map_or(to, |n| n.value);
+                let mid = 0.5 * (t.value + next);
+                if let Ok(actual) = count_roots_right_of(&cf_at(mid), 0.0)
+                    && actual.count as i64 != c
+                {
+                    counts_agree = false;
+                    notes.push(format!(
+                        "after the crossing at {} = {:.9e} the count is {}, the crossings imply {c}",
+                        vary.name(),
+                        t.value,
+                        actual.count
+                    ));
+                    c = actual.count as i64;
+                }
+            }
+        }
+    }
+    Ok(LineCrossings {
+        parameter: vary,
+        from,
+        to,
+        transitions,
+        unstable_at_start: count_at_start.is_some_and(|c| c > 0),
+        count_at_start,
+        first_instability,
+        counts_agree,
+        notes,
+    })
+}
+
+/// Ω varies: the crossing frequencies do not depend on Ω (only the phase does). They are the
+/// positive zeros of G(ω) = |P₀(iω)|² − |P₁(iω)|²; each gives Ω_m = 2πω/(N(θ + 2πm)),
+/// θ = −arg(−P₀/P₁) ∈ [0, 2π), m = 0, 1, …
+fn omega_candidates(
+    base: &DimensionlessParams,
+    lo: f64,
+    hi: f64,
+    omega_max: f64,
+) -> Vec<(f64, f64)> {
+    let cf = DrillStringCharacteristic::new(base).expect("validated");
+    let (p0, p1) = cf.polynomials();
+    let ev = |c: &[f64], w: f64| {
+        let z = Complex64::new(0.0, w);
+        c.iter()
+            .rev()
+            .fold(Complex64::new(0.0, 0.0), |acc, &k| acc * z + k)
+    };
+    let g = |w: f64| ev(p0, w).norm_sqr() - ev(p1, w).norm_sqr();
+    let mut roots = Vec::new();
+    let mut w = 1e-9;
+    let mut gw = g(w);
+    while w < omega_max {
+        let next = (w * 1.002).max(w + 1e-4 * omega_max.min(1.0));
+        let gn = g(next);
+        if gw == 0.0 || gw * gn < 0.0 {
+            let (mut a, mut b) = (w, next);
+            for _ in 0..200 {
+                let m = 0.5 * (a + b);
+                if g(a) * g(m) <= 0.0 {
+                    b = m;
+                } else {
+                    a = m;
+                }
+            }
+            roots.push(0.5 * (a + b));
+        }
+        w = next;
+        gw = gn;
+    }
+    let n = f64::from(base.n_blades);
+    let mut out = Vec::new();
+    for w in roots {
+        let z = -ev(p0, w) / ev(p1, w);
+        let theta = (-z.arg()).rem_euclid(2.0 * PI);
+        for m in 0.. {
+            let phase = theta + 2.0 * PI * f64::from(m);
+            if phase <= 0.0 {
+                continue;
+            }
+            let omega = 2.0 * PI * w / (n * phase);
+            if omega < lo * (1.0 - 1e-9) {
+                break;
+            }
+            if omega <= hi * (1.0 + 1e-9) {
+                out.push((omega, w));
+            }
+        }
+    }
+    out
+}
+
+/// Any other parameter: winding numbers of D(iω; p) around the cells of a grid over
+/// [lo, hi] × (0, ω_max].
+fn cell_candidates(
+    cf_at: &dyn Fn(f64) -> DrillStringCharacteristic,
+    lo: f64,
+    hi: f64,
+    omega_max: f64,
+    tau: f64,
+    config: &CrossingConfig,
+) -> Vec<(f64, f64)> {
+    // ω nodes: geometric near 0, then at most phase_step/τ apart.
+    let mut ws = vec![1e-7 * omega_max.min(1.0)];
+    while *ws.last().unwrap() < omega_max {
+        let w = *ws.last().unwrap();
+        let step = (config.phase_step / tau).min(0.05 * (0.05 + w));
+        ws.push((w + step).min(omega_max));
+    }
+    let n_p = config.parameter_cells.max(2);
+    let ps: Vec<f64> = (0..=n_p)
+        .map(|k| lo + (hi - lo) * k as f64 / n_p as f64)
+        .collect();
+    let eval_column = |p: f64| {
+        let cf = cf_at(p);
+        ws.iter()
+            .map(|&w| cf.eval(Complex64::new(0.0, w)).value)
+            .collect::<Vec<_>>()
+    };
+    let mut out = Vec::new();
+    let mut left = eval_column(ps[0]);
+    for i in 0..n_p {
+        let right = eval_column(ps[i + 1]);
+        for j in 0..ws.len() - 1 {
+            let corners = [left[j], right[j], right[j + 1], left[j + 1]];
+            cell(
+                cf_at,
+                (ps[i], ps[i + 1]),
+                (ws[j], ws[j + 1]),
+                corners,
+                config.max_depth,
+                (1e-3 * (hi - lo) / n_p as f64, 1e-4),
+                &mut out,
+            );
+        }
+        left = right;
+    }
+    out
+}
+
+fn arg_step(a: Complex64, b: Complex64) -> f64 {
+    (b / a).arg()
+}
+
+/// Winding of D around one cell (corners counter-clockwise: (p0,w0), (p1,w0), (p1,w1), (p0,w1));
+/// cells whose edges turn by more than 3π/4 are split.
+fn cell(
+    cf_at: &dyn Fn(f64) -> DrillStringCharacteristic,
+    (p0, p1): (f64, f64),
+    (w0, w1): (f64, f64),
+    c: [Complex64; 4],
+    depth: usize,
+    min_size: (f64, f64),
+    out: &mut Vec<(f64, f64)>,
+) {
+    if c.iter().any(|z| z.norm() == 0.0 || !z.is_finite()) {
+        out.push((0.5 * (p0 + p1), 0.5 * (w0 + w1)));
+        return;
+    }
+    let steps = [
+        arg_step(c[0], c[1]),
+        arg_step(c[1], c[2]),
+        arg_step(c[2], c[3]),
+        arg_step(c[3], c[0]),
+    ];
+    let total: f64 = steps.iter().sum();
+    let fast = steps.iter().any(|s| s.abs() > 0.75 * PI);
+    let winding = (total / (2.0 * PI)).round() != 0.0;
+    // A cell with a crossing is split a few more times so that Newton starts close to it.
+    let coarse = winding && depth > 0 && (p1 - p0) > min_size.0 && (w1 - w0) > min_size.1 * w1;
+    if (fast || coarse) && depth > 0 {
+        let (pm, wm) = (0.5 * (p0 + p1), 0.5 * (w0 + w1));
+        let f = |p: f64, w: f64| cf_at(p).eval(Complex64::new(0.0, w)).value;
+        let (b, r, t, l, m) = (f(pm, w0), f(p1, wm), f(pm, w1), f(p0, wm), f(pm, wm));
+        cell(
+            cf_at,
+            (p0, pm),
+            (w0, wm),
+            [c[0], b, m, l],
+            depth - 1,
+            min_size,
+            out,
+        );
+        cell(
+            cf_at,
+            (pm, p1),
+            (w0, wm),
+            [b, c[1], r, m],
+            depth - 1,
+            min_size,
+            out,
+        );
+        cell(
+            cf_at,
+            (pm, p1),
+            (wm, w1),
+            [m, r, c[2], t],
+            depth - 1,
+            min_size,
+            out,
+        );
+        cell(
+            cf_at,
+            (p0, pm),
+            (wm, w1),
+            [l, m, t, c[3]],
+            depth - 1,
+            min_size,
+            out,
+        );
+        return;
+    }
+    if winding {
+        out.push((0.5 * (p0 + p1), 0.5 * (w0 + w1)));
+    }
+}
+
+/// Newton in (p, ω) on D(iω; p) = 0.
+fn polish(
+    at: &dyn Fn(f64) -> DimensionlessParams,
+    vary: Parameter,
+    v0: f64,
+    w0: f64,
+) -> Option<(f64, f64)> {
+    let (mut v, mut w) = (v0, w0);
+    for _ in 0..60 {
+        let p = at(v);
+        p.validate().ok()?;
+        let cf = DrillStringCharacteristic::new(&p).ok()?;
+        let l = Complex64::new(0.0, w);
+        let e = cf.eval(l);
+        if e.value.norm() <= 4.0 * f64::EPSILON * e.scale {
+            return Some((v, w));
+        }
+        let dp = cf.parameter_derivative(l, vary);
+        let dw = Complex64::i() * e.derivative;
+        // Solve [dp dw] [δv δw]ᵀ = −F as a real 2×2 system.
+        let det = dp.re * dw.im - dw.re * dp.im;
+        if det == 0.0 || !det.is_finite() {
+            return None;
+        }
+        let (fr, fi) = (-e.value.re, -e.value.im);
+        let mut dv = (fr * dw.im - dw.re * fi) / det;
+        let mut dwv = (dp.re * fi - fr * dp.im) / det;
+        // Damped: halve the step until |D| decreases (narrow valleys near ωΔτ = 2πm, ERRATA §8).
+        let merit = e.value.norm();
+        let mut accepted = false;
+        for _ in 0..40 {
+            let (nv, nw) = (v + dv, w + dwv);
+            if nv.is_finite() && nw.is_finite() && nw > 0.0 {
+                let q = at(nv);
+                if q.validate().is_ok() {
+                    let f = DrillStringCharacteristic::new(&q)
+                        .ok()?
+                        .eval(Complex64::new(0.0, nw));
+                    if f.value.norm() < merit {
+                        accepted = true;
+                        break;
+                    }
+                }
+            }
+            dv *= 0.5;
+            dwv *= 0.5;
+        }
+        if !accepted {
+            // no decrease possible: converged to rounding level, or stuck
+            return (merit <= 1e-10 * e.scale).then_some((v, w));
+        }
+        v += dv;
+        w += dwv;
+        if dv.abs() <= 4.0 * f64::EPSILON * v.abs().max(1e-3)
+            && dwv.abs() <= 4.0 * f64::EPSILON * w.max(1.0)
+        {
+            return Some((v, w));
+        }
+    }
+    None
+}
+
+fn describe(p: &DimensionlessParams, vary: Parameter, v: f64, w: f64, upward: bool) -> Crossing {
+    let cf = DrillStringCharacteristic::new(p).expect("validated");
+    let l = Complex64::new(0.0, w);
+    let e = cf.eval(l);
+    let rate = (-cf.parameter_derivative(l, vary) / e.derivative).re;
+    let entering = (rate > 0.0) == upward;
+    let (mode, axial_fraction) = cf.mode(l);
+    Crossing {
+        value: v,
+        frequency: w,
+        direction: if entering {
+            Direction::Destabilizing
+        } else {
+            Direction::Stabilizing
+        },
+        mode,
+        axial_fraction,
+        lobe: (w * p.delay() / (2.0 * PI)).floor() as u32 + 1,
+        residual: e.value.norm() / e.scale,
+        real_part_rate: rate,
+    }
+}
