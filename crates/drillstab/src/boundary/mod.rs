@@ -9,7 +9,7 @@
 //! 2. a cell holds a crossing when the winding number of D(iω; p) around it is ±1 (a cell whose
 //!    edges turn too fast is split, up to a depth);
 //! 3. each crossing is polished by Newton in (p, ω), with ∂D/∂p in closed form
-//!    ([`DrillStringCharacteristic::parameter_derivative`]), to rounding level;
+//!    ([`crate::characteristic::DrillStringCharacteristic::parameter_derivative`]), to rounding level;
 //! 4. its direction comes from dλ/dp = −(∂D/∂p)/(∂D/∂λ): Re > 0 means a pair enters the right
 //!    half-plane as p grows;
 //! 5. the argument-principle count at the start and between crossings checks the ±2 steps.
