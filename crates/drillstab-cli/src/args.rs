@@ -18,6 +18,35 @@ pub enum Command {
     Roots(RootsArgs),
     /// Every crossing of the imaginary axis along a line of one parameter.
     Critical(CriticalArgs),
+    /// Stability chart in a plane of two parameters: picture (SVG) and data (CSV, JSON).
+    Chart(ChartArgs),
+}
+
+#[derive(Debug, Clone, Args)]
+pub struct ChartArgs {
+    #[command(flatten)]
+    pub point: PointArgs,
+    /// Horizontal axis as NAME:LO:HI[:CELLS], e.g. omega:0.1:20 (NAME: omega, psi, kappa, nu, ca, ct).
+    #[arg(long)]
+    pub x: String,
+    /// Vertical axis as NAME:LO:HI[:CELLS], e.g. psi:0:15.
+    #[arg(long)]
+    pub y: String,
+    /// Picture to write (.svg).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Cell data to write as CSV.
+    #[arg(long)]
+    pub csv: Option<PathBuf>,
+    /// Everything (cells, curves, agreement) to write as JSON.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+    /// Draw only the torsional-mode (stick-slip) boundary, without whole-system shading.
+    #[arg(long)]
+    pub torsional_only: bool,
+    /// No summary on stdout.
+    #[arg(long)]
+    pub quiet: bool,
 }
 
 /// Which crossings count.

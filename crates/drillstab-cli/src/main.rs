@@ -4,8 +4,10 @@
 //! `drillstab` library.
 
 mod args;
+mod chart;
 mod config;
 mod critical;
+mod report;
 mod roots;
 
 use clap::Parser;
@@ -35,6 +37,7 @@ fn run(cli: args::Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
         args::Command::Roots(a) => roots::run(&a),
         args::Command::Critical(a) => critical::run(&a),
+        args::Command::Chart(a) => chart::run(&a),
     }
 }
 

@@ -40,6 +40,7 @@
 
 pub mod boundary;
 pub mod characteristic;
+pub mod chart;
 pub mod error;
 pub mod linear_model;
 pub mod params;

@@ -1,0 +1,243 @@
+//! Writing results: atomic file writes, CSV/JSON of charts, and SVG pictures (plotters).
+
+use anyhow::{Context, Result};
+use drillstab::characteristic::Mode;
+use drillstab::chart::{CellState, StabilityChart};
+use plotters::prelude::*;
+use std::io::Write;
+use std::path::Path;
+
+/// Write `bytes` to `path` through a temporary file in the same folder, then rename, so that a
+/// failure never leaves a half-written file.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let name = path
+        .file_name()
+        .context("output path has no file name")?
+        .to_string_lossy();
+    let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
+    let result = (|| {
+        let mut f = std::fs::File::create(&tmp)
+            .with_context(|| format!("cannot create {}", tmp.display()))?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, path).with_context(|| format!("cannot write {}", path.display()))
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
+}
+
+/// The chart's cells as CSV: x, y, state, count, implied.
+pub fn chart_csv(c: &StabilityChart) -> String {
+    let mut s = format!(
+        "{},{},state,unstable_count,implied_count\n",
+        c.x.parameter.name(),
+        c.y.parameter.name()
+    );
+    for j in 0..c.y.cells {
+        for i in 0..c.x.cells {
+            let k = j * c.x.cells + i;
+            let state = match c.states[k] {
+                CellState::Stable => "stable",
+                CellState::Unstable => "unstable",
+                CellState::Undetermined => "undetermined",
+            };
+            let opt = |v: Option<usize>| v.map_or(String::new(), |v| v.to_string());
+            s.push_str(&format!(
+                "{},{},{state},{},{}\n",
+                c.x.centre(i),
+                c.y.centre(j),
+                opt(c.counts[k]),
+                opt(c.implied[k])
+            ));
+        }
+    }
+    s
+}
+
+/// Title line with the fixed parameters.
+pub fn fixed_parameters(c: &StabilityChart) -> String {
+    let b = &c.base;
+    let mut parts = vec![format!("N = {}", b.n_blades)];
+    for (p, v) in [
+        (drillstab::Parameter::Nu, b.nu),
+        (drillstab::Parameter::Kappa, b.kappa),
+        (drillstab::Parameter::CAxial, b.c_axial),
+        (drillstab::Parameter::CTorsional, b.c_torsional),
+        (drillstab::Parameter::Psi, b.psi),
+        (drillstab::Parameter::Omega, b.omega),
+    ] {
+        if p != c.x.parameter && p != c.y.parameter {
+            parts.push(format!("{} = {v}", p.symbol()));
+        }
+    }
+    parts.join(", ")
+}
+
+/// Which curves to draw.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CurveSet {
+    /// Both modes.
+    All,
+    /// Torsional only (the stick-slip limit).
+    Torsional,
+}
+
+/// Render the chart as SVG: shaded cells, curves by mode with lobe labels, legend, caption.
+pub fn chart_svg(
+    c: &StabilityChart,
+    title: &str,
+    caption: &[String],
+    curves: CurveSet,
+    shade: bool,
+) -> Result<String> {
+    let mut buf = String::new();
+    {
+        let root = SVGBackend::with_string(&mut buf, (960, 720)).into_drawing_area();
+        root.fill(&WHITE).map_err(plot_err)?;
+        let (main, bottom) = root.split_vertically(640);
+        let mut chart = ChartBuilder::on(&main)
+            .caption(title, ("sans-serif", 17))
+            .margin(12)
+            .x_label_area_size(44)
+            .y_label_area_size(60)
+            .build_cartesian_2d(c.x.lo..c.x.hi, c.y.lo..c.y.hi)
+            .map_err(plot_err)?;
+        chart
+            .configure_mesh()
+            .x_desc(format!(
+                "{} ({})",
+                c.x.parameter.symbol(),
+                c.x.parameter.name()
+            ))
+            .y_desc(format!(
+                "{} ({})",
+                c.y.parameter.symbol(),
+                c.y.parameter.name()
+            ))
+            .light_line_style(WHITE.mix(0.0))
+            .draw()
+            .map_err(plot_err)?;
+        let (dx, dy) = (
+            (c.x.hi - c.x.lo) / c.x.cells as f64,
+            (c.y.hi - c.y.lo) / c.y.cells as f64,
+        );
+        let stable = RGBColor(214, 239, 214);
+        let unstable = RGBColor(246, 208, 200);
+        let undetermined = RGBColor(190, 190, 190);
+        if shade {
+            // one rectangle per run of equal cells in a row keeps the SVG small
+            let mut runs = Vec::new();
+            for j in 0..c.y.cells {
+                let mut i = 0;
+                while i < c.x.cells {
+                    let state = c.states[j * c.x.cells + i];
+                    let mut e = i + 1;
+                    while e < c.x.cells && c.states[j * c.x.cells + e] == state {
+                        e += 1;
+                    }
+                    runs.push((i, e, j, state));
+                    i = e;
+                }
+            }
+            chart
+                .draw_series(runs.into_iter().map(|(i, e, j, state)| {
+                    let x0 = c.x.lo + i as f64 * dx;
+                    let y0 = c.y.lo + j as f64 * dy;
+                    let color = match state {
+                        CellState::Stable => stable,
+                        CellState::Unstable => unstable,
+                        CellState::Undetermined => undetermined,
+                    };
+                    Rectangle::new(
+                        [(x0, y0), (c.x.lo + e as f64 * dx, y0 + dy)],
+                        color.filled(),
+                    )
+                }))
+                .map_err(plot_err)?;
+            for (color, label) in [
+                (stable, "stable (whole system)"),
+                (unstable, "unstable (whole system)"),
+            ] {
+                chart
+                    .draw_series(std::iter::empty::<Rectangle<(f64, f64)>>())
+                    .map_err(plot_err)?
+                    .label(label)
+                    .legend(move |(x, y)| {
+                        Rectangle::new([(x, y - 5), (x + 18, y + 5)], color.filled())
+                    });
+            }
+        }
+        let torsional = RGBColor(20, 60, 170);
+        let axial = RGBColor(210, 110, 20);
+        let mut labelled = [false, false];
+        for curve in &c.curves {
+            if curves == CurveSet::Torsional && curve.mode != Mode::Torsional {
+                continue;
+            }
+            let (color, width, idx, label) = if curve.mode == Mode::Torsional {
+                (
+                    torsional,
+                    3,
+                    0,
+                    "torsional-mode boundary (stick-slip limit)",
+                )
+            } else {
+                (axial, 2, 1, "axial-mode boundary")
+            };
+            let pts: Vec<(f64, f64)> = curve.points.iter().map(|p| (p.x, p.y)).collect();
+            let series = chart
+                .draw_series(LineSeries::new(pts, color.stroke_width(width)))
+                .map_err(plot_err)?;
+            if !labelled[idx] {
+                labelled[idx] = true;
+                series.label(label).legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(width))
+                });
+            }
+            // lobe label at the lowest point inside the box
+            if let Some(p) = curve
+                .points
+                .iter()
+                .filter(|p| p.x > c.x.lo && p.x < c.x.hi && p.y > c.y.lo && p.y < c.y.hi)
+                .min_by(|a, b| a.y.total_cmp(&b.y))
+            {
+                chart
+                    .draw_series(std::iter::once(Text::new(
+                        format!("k={}", p.lobe),
+                        (p.x, p.y),
+                        ("sans-serif", 12).into_font().color(&color),
+                    )))
+                    .map_err(plot_err)?;
+            }
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 13))
+            .draw()
+            .map_err(plot_err)?;
+        for (k, line) in caption.iter().enumerate() {
+            bottom
+                .draw_text(
+                    line,
+                    &("sans-serif", 13).into_font().color(&BLACK),
+                    (20, 8 + 18 * k as i32),
+                )
+                .map_err(plot_err)?;
+        }
+        root.present().map_err(plot_err)?;
+    }
+    Ok(buf)
+}
+
+fn plot_err<E: std::fmt::Display>(e: E) -> anyhow::Error {
+    anyhow::anyhow!("drawing failed: {e}")
+}
