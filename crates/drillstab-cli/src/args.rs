@@ -20,6 +20,20 @@ pub enum Command {
     Critical(CriticalArgs),
     /// Stability chart in a plane of two parameters: picture (SVG) and data (CSV, JSON).
     Chart(ChartArgs),
+    /// Reproduce the paper's Figures 5-9 (corrected by ERRATA) as pictures and data.
+    Figure(FigureArgs),
+}
+
+#[derive(Debug, Clone, Args)]
+pub struct FigureArgs {
+    /// Which figure: 5a, 5b, 6a, 6b, 7, 8, 9 or all.
+    pub which: String,
+    /// Folder for the pictures and data (created if missing).
+    #[arg(long, default_value = "figures")]
+    pub out: PathBuf,
+    /// No progress and summary.
+    #[arg(long)]
+    pub quiet: bool,
 }
 
 #[derive(Debug, Clone, Args)]

@@ -55,7 +55,19 @@ pub fn write_outputs(
     if let Some(path) = out {
         match path.extension().and_then(|e| e.to_str()) {
             Some("svg") => {
-                let svg = report::chart_svg(c, title, caption, curves, curves == CurveSet::All)?;
+                let pic = report::Picture {
+                    title: title.to_string(),
+                    caption: caption.to_vec(),
+                    x_label: None,
+                    y_label: None,
+                    shade: (curves == CurveSet::All).then_some(c),
+                    layers: vec![report::Layer {
+                        chart: c,
+                        curves,
+                        family: None,
+                    }],
+                };
+                let svg = report::picture_svg(&pic)?;
                 report::write_atomic(path, svg.as_bytes())?;
             }
             _ => bail!(

@@ -7,6 +7,7 @@ mod args;
 mod chart;
 mod config;
 mod critical;
+mod figure;
 mod report;
 mod roots;
 
@@ -38,6 +39,7 @@ fn run(cli: args::Cli) -> anyhow::Result<ExitCode> {
         args::Command::Roots(a) => roots::run(&a),
         args::Command::Critical(a) => critical::run(&a),
         args::Command::Chart(a) => chart::run(&a),
+        args::Command::Figure(a) => figure::run(&a),
     }
 }
 

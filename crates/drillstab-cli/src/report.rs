@@ -88,49 +88,86 @@ pub enum CurveSet {
     Torsional,
 }
 
-/// Render the chart as SVG: shaded cells, curves by mode with lobe labels, legend, caption.
-pub fn chart_svg(
-    c: &StabilityChart,
-    title: &str,
-    caption: &[String],
-    curves: CurveSet,
-    shade: bool,
-) -> Result<String> {
+/// One set of curves drawn into a picture.
+pub struct Layer<'a> {
+    /// Where the curves come from.
+    pub chart: &'a StabilityChart,
+    /// Which of them.
+    pub curves: CurveSet,
+    /// One colour and legend entry for the whole layer (family members); `None`: colour by mode.
+    pub family: Option<(RGBColor, String)>,
+}
+
+/// A picture: optional shading by one chart's verdicts, curve layers, labels and caption.
+pub struct Picture<'a> {
+    /// Title line.
+    pub title: String,
+    /// Caption lines under the plot.
+    pub caption: Vec<String>,
+    /// Axis labels (default: symbol and name of the parameter).
+    pub x_label: Option<String>,
+    /// Vertical axis label.
+    pub y_label: Option<String>,
+    /// Shade cells by this chart's verdicts.
+    pub shade: Option<&'a StabilityChart>,
+    /// Curves.
+    pub layers: Vec<Layer<'a>>,
+}
+
+/// Distinct colours for family members.
+pub const PALETTE: [RGBColor; 6] = [
+    RGBColor(20, 60, 170),
+    RGBColor(200, 40, 40),
+    RGBColor(30, 140, 60),
+    RGBColor(150, 60, 170),
+    RGBColor(220, 140, 0),
+    RGBColor(0, 150, 160),
+];
+
+/// Render a picture as SVG.
+pub fn picture_svg(pic: &Picture) -> Result<String> {
+    let first = pic
+        .shade
+        .or(pic.layers.first().map(|l| l.chart))
+        .context("nothing to draw")?;
+    let (xa, ya) = (first.x, first.y);
     let mut buf = String::new();
     {
-        let root = SVGBackend::with_string(&mut buf, (960, 720)).into_drawing_area();
+        let caption_height = 24 + 18 * pic.caption.len() as u32;
+        let root =
+            SVGBackend::with_string(&mut buf, (960, 640 + caption_height)).into_drawing_area();
         root.fill(&WHITE).map_err(plot_err)?;
         let (main, bottom) = root.split_vertically(640);
         let mut chart = ChartBuilder::on(&main)
-            .caption(title, ("sans-serif", 17))
+            .caption(&pic.title, ("sans-serif", 16))
             .margin(12)
             .x_label_area_size(44)
             .y_label_area_size(60)
-            .build_cartesian_2d(c.x.lo..c.x.hi, c.y.lo..c.y.hi)
+            .build_cartesian_2d(xa.lo..xa.hi, ya.lo..ya.hi)
             .map_err(plot_err)?;
+        let x_label = pic
+            .x_label
+            .clone()
+            .unwrap_or_else(|| format!("{} ({})", xa.parameter.symbol(), xa.parameter.name()));
+        let y_label = pic
+            .y_label
+            .clone()
+            .unwrap_or_else(|| format!("{} ({})", ya.parameter.symbol(), ya.parameter.name()));
         chart
             .configure_mesh()
-            .x_desc(format!(
-                "{} ({})",
-                c.x.parameter.symbol(),
-                c.x.parameter.name()
-            ))
-            .y_desc(format!(
-                "{} ({})",
-                c.y.parameter.symbol(),
-                c.y.parameter.name()
-            ))
+            .x_desc(x_label)
+            .y_desc(y_label)
             .light_line_style(WHITE.mix(0.0))
             .draw()
             .map_err(plot_err)?;
-        let (dx, dy) = (
-            (c.x.hi - c.x.lo) / c.x.cells as f64,
-            (c.y.hi - c.y.lo) / c.y.cells as f64,
-        );
         let stable = RGBColor(214, 239, 214);
         let unstable = RGBColor(246, 208, 200);
-        let undetermined = RGBColor(190, 190, 190);
-        if shade {
+        let undetermined = RGBColor(170, 170, 170);
+        if let Some(c) = pic.shade {
+            let (dx, dy) = (
+                (c.x.hi - c.x.lo) / c.x.cells as f64,
+                (c.y.hi - c.y.lo) / c.y.cells as f64,
+            );
             // one rectangle per run of equal cells in a row keeps the SVG small
             let mut runs = Vec::new();
             for j in 0..c.y.cells {
@@ -160,10 +197,14 @@ pub fn chart_svg(
                     )
                 }))
                 .map_err(plot_err)?;
-            for (color, label) in [
+            let mut legend = vec![
                 (stable, "stable (whole system)"),
                 (unstable, "unstable (whole system)"),
-            ] {
+            ];
+            if c.disagreements > 0 {
+                legend.push((undetermined, "undetermined (grid and curves disagree)"));
+            }
+            for (color, label) in legend {
                 chart
                     .draw_series(std::iter::empty::<Rectangle<(f64, f64)>>())
                     .map_err(plot_err)?
@@ -175,45 +216,48 @@ pub fn chart_svg(
         }
         let torsional = RGBColor(20, 60, 170);
         let axial = RGBColor(210, 110, 20);
-        let mut labelled = [false, false];
-        for curve in &c.curves {
-            if curves == CurveSet::Torsional && curve.mode != Mode::Torsional {
-                continue;
-            }
-            let (color, width, idx, label) = if curve.mode == Mode::Torsional {
-                (
-                    torsional,
-                    3,
-                    0,
-                    "torsional-mode boundary (stick-slip limit)",
-                )
-            } else {
-                (axial, 2, 1, "axial-mode boundary")
-            };
-            let pts: Vec<(f64, f64)> = curve.points.iter().map(|p| (p.x, p.y)).collect();
-            let series = chart
-                .draw_series(LineSeries::new(pts, color.stroke_width(width)))
-                .map_err(plot_err)?;
-            if !labelled[idx] {
-                labelled[idx] = true;
-                series.label(label).legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(width))
-                });
-            }
-            // lobe label at the lowest point inside the box
-            if let Some(p) = curve
-                .points
-                .iter()
-                .filter(|p| p.x > c.x.lo && p.x < c.x.hi && p.y > c.y.lo && p.y < c.y.hi)
-                .min_by(|a, b| a.y.total_cmp(&b.y))
-            {
-                chart
-                    .draw_series(std::iter::once(Text::new(
-                        format!("k={}", p.lobe),
-                        (p.x, p.y),
-                        ("sans-serif", 12).into_font().color(&color),
-                    )))
+        for layer in &pic.layers {
+            let c = layer.chart;
+            let mut labelled = [false, false];
+            for curve in &c.curves {
+                if layer.curves == CurveSet::Torsional && curve.mode != Mode::Torsional {
+                    continue;
+                }
+                let (color, width, idx, label) = match &layer.family {
+                    Some((color, label)) => (*color, 2, 0, label.clone()),
+                    None if curve.mode == Mode::Torsional => (
+                        torsional,
+                        3,
+                        0,
+                        "torsional-mode boundary (stick-slip limit)".to_string(),
+                    ),
+                    None => (axial, 2, 1, "axial-mode boundary".to_string()),
+                };
+                let pts: Vec<(f64, f64)> = curve.points.iter().map(|p| (p.x, p.y)).collect();
+                let series = chart
+                    .draw_series(LineSeries::new(pts, color.stroke_width(width)))
                     .map_err(plot_err)?;
+                if !labelled[idx] {
+                    labelled[idx] = true;
+                    series.label(label).legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(width))
+                    });
+                }
+                // lobe label at the lowest point inside the box
+                if let Some(p) = curve
+                    .points
+                    .iter()
+                    .filter(|p| p.x > c.x.lo && p.x < c.x.hi && p.y > c.y.lo && p.y < c.y.hi)
+                    .min_by(|a, b| a.y.total_cmp(&b.y))
+                {
+                    chart
+                        .draw_series(std::iter::once(Text::new(
+                            format!("k={}", p.lobe),
+                            (p.x, p.y),
+                            ("sans-serif", 11).into_font().color(&color),
+                        )))
+                        .map_err(plot_err)?;
+                }
             }
         }
         chart
@@ -224,7 +268,7 @@ pub fn chart_svg(
             .label_font(("sans-serif", 13))
             .draw()
             .map_err(plot_err)?;
-        for (k, line) in caption.iter().enumerate() {
+        for (k, line) in pic.caption.iter().enumerate() {
             bottom
                 .draw_text(
                     line,

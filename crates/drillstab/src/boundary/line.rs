@@ -72,7 +72,7 @@ pub struct CrossingConfig {
     pub parameter_cells: usize,
     /// Largest phase change of e^{−iωΔτ} across one cell, radians (default 0.5).
     pub phase_step: f64,
-    /// Deepest cell splitting (default 12).
+    /// Deepest cell splitting (default 40; splits are across one direction where possible).
     pub max_depth: usize,
     /// Check the count between crossings with the argument principle (default true).
     pub check_counts: bool,
@@ -84,7 +84,7 @@ impl Default for CrossingConfig {
             mode: ModeFilter::All,
             parameter_cells: 48,
             phase_step: 0.5,
-            max_depth: 12,
+            max_depth: 40,
             check_counts: true,
         }
     }
@@ -147,7 +147,7 @@ pub fn crossings_along(
     let candidates = if vary == Parameter::Omega {
         omega_candidates(base, lo, hi, omega_max)
     } else {
-        cell_candidates(&cf_at, lo, hi, omega_max, base.delay(), config)
+        cell_candidates(&cf_at, vary, lo, hi, omega_max, base.delay(), config)
     };
     let mut found: Vec<(f64, f64)> = Vec::new();
     let mut notes = Vec::new();
@@ -319,10 +319,29 @@ fn omega_candidates(
     out
 }
 
+/// D and its partial derivatives in p and ω at one grid node.
+#[derive(Debug, Clone, Copy)]
+struct Node {
+    f: Complex64,
+    fp: Complex64,
+    fw: Complex64,
+}
+
+fn node(cf: &DrillStringCharacteristic, vary: Parameter, w: f64) -> Node {
+    let l = Complex64::new(0.0, w);
+    let v = cf.eval(l);
+    Node {
+        f: v.value,
+        fp: cf.parameter_derivative(l, vary),
+        fw: Complex64::i() * v.derivative,
+    }
+}
+
 /// Any other parameter: winding numbers of D(iω; p) around the cells of a grid over
 /// [lo, hi] × (0, ω_max].
 fn cell_candidates(
     cf_at: &dyn Fn(f64) -> DrillStringCharacteristic,
+    vary: Parameter,
     lo: f64,
     hi: f64,
     omega_max: f64,
@@ -342,9 +361,12 @@ fn cell_candidates(
         .collect();
     let eval_column = |p: f64| {
         let cf = cf_at(p);
-        ws.iter()
-            .map(|&w| cf.eval(Complex64::new(0.0, w)).value)
-            .collect::<Vec<_>>()
+        ws.iter().map(|&w| node(&cf, vary, w)).collect::<Vec<_>>()
+    };
+    let search = CellSearch {
+        cf_at,
+        vary,
+        min_size: (1e-3 * (hi - lo) / n_p as f64, 1e-4),
     };
     let mut out = Vec::new();
     let mut left = eval_column(ps[0]);
@@ -352,13 +374,11 @@ fn cell_candidates(
         let right = eval_column(ps[i + 1]);
         for j in 0..ws.len() - 1 {
             let corners = [left[j], right[j], right[j + 1], left[j + 1]];
-            cell(
-                cf_at,
+            search.cell(
                 (ps[i], ps[i + 1]),
                 (ws[j], ws[j + 1]),
                 corners,
                 config.max_depth,
-                (1e-3 * (hi - lo) / n_p as f64, 1e-4),
                 &mut out,
             );
         }
@@ -367,80 +387,82 @@ fn cell_candidates(
     out
 }
 
-fn arg_step(a: Complex64, b: Complex64) -> f64 {
-    (b / a).arg()
+struct CellSearch<'a> {
+    cf_at: &'a dyn Fn(f64) -> DrillStringCharacteristic,
+    vary: Parameter,
+    min_size: (f64, f64),
 }
 
-/// Winding of D around one cell (corners counter-clockwise: (p0,w0), (p1,w0), (p1,w1), (p0,w1));
-/// cells whose edges turn by more than 3π/4 are split.
-fn cell(
-    cf_at: &dyn Fn(f64) -> DrillStringCharacteristic,
-    (p0, p1): (f64, f64),
-    (w0, w1): (f64, f64),
-    c: [Complex64; 4],
-    depth: usize,
-    min_size: (f64, f64),
-    out: &mut Vec<(f64, f64)>,
-) {
-    if c.iter().any(|z| z.norm() == 0.0 || !z.is_finite()) {
-        out.push((0.5 * (p0 + p1), 0.5 * (w0 + w1)));
-        return;
-    }
-    let steps = [
-        arg_step(c[0], c[1]),
-        arg_step(c[1], c[2]),
-        arg_step(c[2], c[3]),
-        arg_step(c[3], c[0]),
-    ];
-    let total: f64 = steps.iter().sum();
-    let fast = steps.iter().any(|s| s.abs() > 0.75 * PI);
-    let winding = (total / (2.0 * PI)).round() != 0.0;
-    // A cell with a crossing is split a few more times so that Newton starts close to it.
-    let coarse = winding && depth > 0 && (p1 - p0) > min_size.0 && (w1 - w0) > min_size.1 * w1;
-    if (fast || coarse) && depth > 0 {
-        let (pm, wm) = (0.5 * (p0 + p1), 0.5 * (w0 + w1));
-        let f = |p: f64, w: f64| cf_at(p).eval(Complex64::new(0.0, w)).value;
-        let (b, r, t, l, m) = (f(pm, w0), f(p1, wm), f(pm, w1), f(p0, wm), f(pm, wm));
-        cell(
-            cf_at,
-            (p0, pm),
-            (w0, wm),
-            [c[0], b, m, l],
-            depth - 1,
-            min_size,
-            out,
-        );
-        cell(
-            cf_at,
-            (pm, p1),
-            (w0, wm),
-            [b, c[1], r, m],
-            depth - 1,
-            min_size,
-            out,
-        );
-        cell(
-            cf_at,
-            (pm, p1),
-            (wm, w1),
-            [m, r, c[2], t],
-            depth - 1,
-            min_size,
-            out,
-        );
-        cell(
-            cf_at,
-            (p0, pm),
-            (wm, w1),
-            [l, m, t, c[3]],
-            depth - 1,
-            min_size,
-            out,
-        );
-        return;
-    }
-    if winding {
-        out.push((0.5 * (p0 + p1), 0.5 * (w0 + w1)));
+/// Whether an edge of length `len` between nodes a and b may turn D by more than its
+/// principal argument step shows: the step itself exceeds π/2, or D is small against its
+/// derivative along the edge (a near-zero inside, the narrow features near ωΔτ = 2πm of
+/// ERRATA §8).
+fn edge_fast(a: &Node, b: &Node, len: f64, along_w: bool) -> bool {
+    let step = (b.f / a.f).arg().abs();
+    let (da, db) = if along_w { (a.fw, b.fw) } else { (a.fp, b.fp) };
+    let reach = len * da.norm().max(db.norm()) / a.f.norm().min(b.f.norm());
+    step > 0.5 * PI || reach > 1.5
+}
+
+impl CellSearch<'_> {
+    /// Winding of D around one cell (corners counter-clockwise: (p0,w0), (p1,w0), (p1,w1),
+    /// (p0,w1)). A cell with a fast edge is split across that edge's direction; a cell with
+    /// a crossing is split further so that Newton starts close to it.
+    fn cell(
+        &self,
+        (p0, p1): (f64, f64),
+        (w0, w1): (f64, f64),
+        c: [Node; 4],
+        depth: usize,
+        out: &mut Vec<(f64, f64)>,
+    ) {
+        if c.iter().any(|z| z.f.norm() == 0.0 || !z.f.is_finite()) {
+            out.push((0.5 * (p0 + p1), 0.5 * (w0 + w1)));
+            return;
+        }
+        let steps = [
+            (c[1].f / c[0].f).arg(),
+            (c[2].f / c[1].f).arg(),
+            (c[3].f / c[2].f).arg(),
+            (c[0].f / c[3].f).arg(),
+        ];
+        let total: f64 = steps.iter().sum();
+        let winding = (total / (2.0 * PI)).round() != 0.0;
+        let fast_p =
+            edge_fast(&c[0], &c[1], p1 - p0, false) || edge_fast(&c[3], &c[2], p1 - p0, false);
+        let fast_w =
+            edge_fast(&c[1], &c[2], w1 - w0, true) || edge_fast(&c[0], &c[3], w1 - w0, true);
+        let coarse = winding && (p1 - p0) > self.min_size.0 && (w1 - w0) > self.min_size.1 * w1;
+        if depth > 0 && (fast_p || fast_w || coarse) {
+            let split_p = fast_p || coarse;
+            let split_w = fast_w || coarse;
+            let (pm, wm) = (0.5 * (p0 + p1), 0.5 * (w0 + w1));
+            let at = |p: f64, w: f64| node(&(self.cf_at)(p), self.vary, w);
+            match (split_p, split_w) {
+                (true, true) => {
+                    let (b, r, t, l, m) =
+                        (at(pm, w0), at(p1, wm), at(pm, w1), at(p0, wm), at(pm, wm));
+                    self.cell((p0, pm), (w0, wm), [c[0], b, m, l], depth - 1, out);
+                    self.cell((pm, p1), (w0, wm), [b, c[1], r, m], depth - 1, out);
+                    self.cell((pm, p1), (wm, w1), [m, r, c[2], t], depth - 1, out);
+                    self.cell((p0, pm), (wm, w1), [l, m, t, c[3]], depth - 1, out);
+                }
+                (true, false) => {
+                    let (b, t) = (at(pm, w0), at(pm, w1));
+                    self.cell((p0, pm), (w0, w1), [c[0], b, t, c[3]], depth - 1, out);
+                    self.cell((pm, p1), (w0, w1), [b, c[1], c[2], t], depth - 1, out);
+                }
+                _ => {
+                    let (r, l) = (at(p1, wm), at(p0, wm));
+                    self.cell((p0, p1), (w0, wm), [c[0], c[1], r, l], depth - 1, out);
+                    self.cell((p0, p1), (wm, w1), [l, r, c[2], c[3]], depth - 1, out);
+                }
+            }
+            return;
+        }
+        if winding {
+            out.push((0.5 * (p0 + p1), 0.5 * (w0 + w1)));
+        }
     }
 }
 

@@ -10,6 +10,7 @@
 //! crossings ([`curves`]).
 
 pub mod curves;
+pub mod figures;
 
 use crate::boundary::{CrossingConfig, crossings_along};
 use crate::characteristic::{DrillStringCharacteristic, Mode};
