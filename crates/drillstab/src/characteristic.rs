@@ -108,6 +108,10 @@ pub(crate) fn first_frequency_below(bound: impl Fn(f64) -> f64, level: f64) -> f
     hi
 }
 
+/// ν up to which the axial and torsional natural frequencies count as well apart for the
+/// mode label (a factor 2).
+pub const SEPARATED_NU: f64 = 0.5;
+
 /// Margin of the frequency screen of [`DrillStringCharacteristic`]: a cell is kept when
 /// |P₀| ≤ margin·|P₁|e^{−xτ} at one of its corners.
 pub const SCREEN_MARGIN: f64 = 2.0;
@@ -293,10 +297,18 @@ impl CharacteristicFunction for DrillStringCharacteristic {
         }
     }
 
-    /// Axial fraction χ = ρ_T²/(ρ_A² + ρ_T²) from the normalised factor sizes
-    /// ρ_A = |f_A|/s_A, ρ_T = |f_T|/s_T (s_A, s_T: the sums of the factors' term sizes).
-    /// χ → 1 when the axial factor vanishes (axial root), → 0 for a torsional root; the label is
-    /// axial for χ > 0.9, torsional for χ < 0.1, coupled otherwise.
+    /// Mode label and axial fraction.
+    ///
+    /// The axial fraction χ = ρ_T²/(ρ_A² + ρ_T²) comes from the normalised factor sizes
+    /// ρ_A = |f_A|/s_A, ρ_T = |f_T|/s_T (s_A, s_T: the sums of the factors' term sizes);
+    /// χ → 1 when the axial factor vanishes, → 0 when the torsional one does.
+    ///
+    /// The label: when the natural frequencies are well apart (ν ≤ [`SEPARATED_NU`]) an
+    /// oscillating root is torsional-type if |λ| < 1/√ν and axial-type otherwise (ERRATA §5's
+    /// definition, by frequency near 1 versus near 1/ν). Otherwise, and for real roots, by χ:
+    /// axial for χ > 0.9, torsional for χ < 0.1, coupled in between. (At small κ, roots near
+    /// ω ≈ 1 and ωΔτ ≈ 2πm have a small axial factor too, χ ≈ 1, yet are the torsional-type
+    /// roots the paper's Figs. 7–9 follow.)
     fn mode(&self, lambda: Complex64) -> (Mode, Option<f64>) {
         let p = &self.params;
         let (fa, ft) = self.factors(lambda);
@@ -310,7 +322,15 @@ impl CharacteristicFunction for DrillStringCharacteristic {
         } else {
             rt * rt / (ra * ra + rt * rt)
         };
-        let mode = if chi > 0.9 {
+        let mode = if p.nu <= SEPARATED_NU && lambda.im != 0.0 {
+            // ERRATA §5: torsional-type roots oscillate near ω ≈ 1, axial-type near 1/ν;
+            // the geometric mean 1/√ν separates them.
+            if lambda.norm() < 1.0 / p.nu.sqrt() {
+                Mode::Torsional
+            } else {
+                Mode::Axial
+            }
+        } else if chi > 0.9 {
             Mode::Axial
         } else if chi < 0.1 {
             Mode::Torsional

@@ -18,8 +18,9 @@ pub enum Direction {
     Stabilizing,
 }
 
-/// Which crossings count (`--mode`): by the crossing root's axial fraction χ
-/// ([`CharacteristicFunction::mode`]), axial for χ ≥ 1/2, torsional below.
+/// Which crossings count (`--mode`): by the crossing root's mode label
+/// ([`CharacteristicFunction::mode`]); a coupled root counts as axial when its axial fraction
+/// χ ≥ 1/2, as torsional below.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum ModeFilter {
@@ -32,12 +33,17 @@ pub enum ModeFilter {
 }
 
 impl ModeFilter {
-    fn accepts(self, axial_fraction: Option<f64>) -> bool {
-        let chi = axial_fraction.unwrap_or(0.5);
+    /// Whether a root of this mode and axial fraction counts.
+    pub fn accepts(self, mode: Mode, axial_fraction: Option<f64>) -> bool {
+        let axial = match mode {
+            Mode::Axial => true,
+            Mode::Torsional => false,
+            Mode::Coupled | Mode::Unclassified => axial_fraction.unwrap_or(0.5) >= 0.5,
+        };
         match self {
             ModeFilter::All => true,
-            ModeFilter::Axial => chi >= 0.5,
-            ModeFilter::Torsional => chi < 0.5,
+            ModeFilter::Axial => axial,
+            ModeFilter::Torsional => !axial,
         }
     }
 }
@@ -174,7 +180,7 @@ pub fn crossings_along(
     let mut transitions: Vec<Crossing> = found
         .into_iter()
         .map(|(v, w)| describe(&at(v), vary, v, w, upward))
-        .filter(|c| config.mode.accepts(c.axial_fraction))
+        .filter(|c| config.mode.accepts(c.mode, c.axial_fraction))
         .collect();
     transitions.sort_by(|a, b| {
         if upward {
@@ -200,7 +206,7 @@ pub fn crossings_along(
         s.complete.then(|| {
             s.roots
                 .iter()
-                .filter(|r| r.re > 0.0 && config.mode.accepts(r.axial_fraction))
+                .filter(|r| r.re > 0.0 && config.mode.accepts(r.mode, r.axial_fraction))
                 .count()
         })
     };

@@ -19,13 +19,16 @@ pub struct CurvePoint {
     pub frequency: f64,
     /// Lobe k = ⌊ωΔτ/2π⌋ + 1 (see [`crate::boundary`]).
     pub lobe: u32,
+    /// Mode label of the crossing root.
+    pub mode: Mode,
     /// Axial fraction of the crossing root.
     pub axial_fraction: Option<f64>,
     /// (Re ∂λ/∂x, Re ∂λ/∂y): points to the side where the pair has Re λ > 0.
     pub unstable_side: (f64, f64),
 }
 
-/// A continuous boundary curve (polyline), with the mode of most of its points.
+/// A continuous boundary curve (polyline), with the mode of most of its points (a coupled
+/// point counts by its axial fraction).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct BoundaryCurve {
     /// Points in order along the curve.
@@ -86,6 +89,7 @@ impl Tracer<'_> {
             y: self.y.value(u[1]),
             frequency: w,
             lobe: (w * p.delay() / (2.0 * PI)).floor() as u32 + 1,
+            mode: cf.mode(l).0,
             axial_fraction: cf.mode(l).1,
             unstable_side: (gx, gy),
         })

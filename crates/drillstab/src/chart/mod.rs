@@ -314,10 +314,11 @@ fn trace_curves(
         if points.len() < 2 {
             continue;
         }
-        let mut chis: Vec<f64> = points.iter().filter_map(|p| p.axial_fraction).collect();
-        chis.sort_by(f64::total_cmp);
-        let median = chis.get(chis.len() / 2).copied().unwrap_or(0.5);
-        let mode = if median >= 0.5 {
+        let axial = points
+            .iter()
+            .filter(|p| crate::boundary::ModeFilter::Axial.accepts(p.mode, p.axial_fraction))
+            .count();
+        let mode = if 2 * axial >= points.len() {
             Mode::Axial
         } else {
             Mode::Torsional
