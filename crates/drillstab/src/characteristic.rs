@@ -109,8 +109,8 @@ pub(crate) fn first_frequency_below(bound: impl Fn(f64) -> f64, level: f64) -> f
 }
 
 /// ν up to which the axial and torsional natural frequencies count as well apart for the
-/// mode label (a factor 2).
-pub const SEPARATED_NU: f64 = 0.5;
+/// mode label (the bands [1/2, 2] and [1/(2ν), 2/ν] do not overlap).
+pub const SEPARATED_NU: f64 = 0.25;
 
 /// Margin of the frequency screen of [`DrillStringCharacteristic`]: a cell is kept when
 /// |P₀| ≤ margin·|P₁|e^{−xτ} at one of its corners.
@@ -304,11 +304,12 @@ impl CharacteristicFunction for DrillStringCharacteristic {
     /// χ → 1 when the axial factor vanishes, → 0 when the torsional one does.
     ///
     /// The label: when the natural frequencies are well apart (ν ≤ [`SEPARATED_NU`]) an
-    /// oscillating root is torsional-type if |λ| < 1/√ν and axial-type otherwise (ERRATA §5's
-    /// definition, by frequency near 1 versus near 1/ν). Otherwise, and for real roots, by χ:
-    /// axial for χ > 0.9, torsional for χ < 0.1, coupled in between. (At small κ, roots near
-    /// ω ≈ 1 and ωΔτ ≈ 2πm have a small axial factor too, χ ≈ 1, yet are the torsional-type
-    /// roots the paper's Figs. 7–9 follow.)
+    /// oscillating root with |λ| ∈ [1/2, 2] is torsional-type and one with |λ| ∈ [1/(2ν), 2/ν]
+    /// axial-type (ERRATA §5's definition, by frequency near 1 versus near 1/ν). Otherwise
+    /// (other frequencies, such as the low-frequency regenerative roots near ωΔτ = 2πm; real
+    /// roots; ν > 1/4) by χ: axial for χ > 0.9, torsional for χ < 0.1, coupled in between.
+    /// (At small κ, roots near ω ≈ 1 and ωΔτ ≈ 2πm have a small axial factor too, χ ≈ 1, yet
+    /// are the torsional-type roots the paper's Figs. 7–9 follow.)
     fn mode(&self, lambda: Complex64) -> (Mode, Option<f64>) {
         let p = &self.params;
         let (fa, ft) = self.factors(lambda);
@@ -322,14 +323,13 @@ impl CharacteristicFunction for DrillStringCharacteristic {
         } else {
             rt * rt / (ra * ra + rt * rt)
         };
-        let mode = if p.nu <= SEPARATED_NU && lambda.im != 0.0 {
-            // ERRATA §5: torsional-type roots oscillate near ω ≈ 1, axial-type near 1/ν;
-            // the geometric mean 1/√ν separates them.
-            if lambda.norm() < 1.0 / p.nu.sqrt() {
-                Mode::Torsional
-            } else {
-                Mode::Axial
-            }
+        let r = lambda.norm();
+        let separated = p.nu <= SEPARATED_NU && lambda.im != 0.0;
+        let mode = if separated && (0.5..=2.0).contains(&r) {
+            // ERRATA §5: torsional-type roots oscillate near ω ≈ 1, axial-type near 1/ν
+            Mode::Torsional
+        } else if separated && (0.5..=2.0).contains(&(r * p.nu)) {
+            Mode::Axial
         } else if chi > 0.9 {
             Mode::Axial
         } else if chi < 0.1 {

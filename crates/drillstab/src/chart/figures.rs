@@ -106,7 +106,7 @@ pub fn paper_figures() -> Vec<FigureSpec> {
         title: "Fig. 8 (caption's parameters): torsional-mode boundaries, family of ν (N = 4, κ = 0, c_A = c_T = 0.05)".into(),
         base: params(0.1, 0.0, 0.05, 0.05),
         x: Axis { parameter: Parameter::Omega, lo: 0.1, hi: 10.0, cells: 160 },
-        y: Axis { parameter: Parameter::Psi, lo: 0.0, hi: 40.0, cells: 120 },
+        y: Axis { parameter: Parameter::Psi, lo: 0.0, hi: 50.0, cells: 120 },
         x_label: None,
         family: Some((Parameter::Nu, vec![0.025, 0.05, 0.1, 0.2])),
         view: View::TorsionalFamily,
