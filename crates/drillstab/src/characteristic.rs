@@ -328,9 +328,7 @@ impl CharacteristicFunction for DrillStringCharacteristic {
         let mode = if separated && (0.5..=2.0).contains(&r) {
             // ERRATA §5: torsional-type roots oscillate near ω ≈ 1, axial-type near 1/ν
             Mode::Torsional
-        } else if separated && (0.5..=2.0).contains(&(r * p.nu)) {
-            Mode::Axial
-        } else if chi > 0.9 {
+        } else if (separated && (0.5..=2.0).contains(&(r * p.nu))) || chi > 0.9 {
             Mode::Axial
         } else if chi < 0.1 {
             Mode::Torsional

@@ -2,7 +2,7 @@
 //! ERRATA §4–§5 on the traced curves, and the count stepping by two across curves.
 
 use drillstab::DimensionlessParams;
-use drillstab::characteristic::{DrillStringCharacteristic, Mode};
+use drillstab::characteristic::DrillStringCharacteristic;
 use drillstab::chart::figures::{FigureSpec, paper_figures};
 use drillstab::chart::{ChartConfig, StabilityChart, compute_chart};
 use drillstab::spectrum::count_roots_right_of;
