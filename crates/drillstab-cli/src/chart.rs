@@ -53,27 +53,22 @@ pub fn write_outputs(
     curves: CurveSet,
 ) -> Result<()> {
     if let Some(path) = out {
+        let pic = report::Picture {
+            title: title.to_string(),
+            caption: caption.to_vec(),
+            x_label: None,
+            y_label: None,
+            shade: (curves == CurveSet::All).then_some(c),
+            layers: vec![report::Layer {
+                chart: c,
+                curves,
+                family: None,
+            }],
+        };
         match path.extension().and_then(|e| e.to_str()) {
-            Some("svg") => {
-                let pic = report::Picture {
-                    title: title.to_string(),
-                    caption: caption.to_vec(),
-                    x_label: None,
-                    y_label: None,
-                    shade: (curves == CurveSet::All).then_some(c),
-                    layers: vec![report::Layer {
-                        chart: c,
-                        curves,
-                        family: None,
-                    }],
-                };
-                let svg = report::picture_svg(&pic)?;
-                report::write_atomic(path, svg.as_bytes())?;
-            }
-            _ => bail!(
-                "out must end in .svg (PNG output is not available yet), got {}",
-                path.display()
-            ),
+            Some("svg") => report::write_atomic(path, report::picture_svg(&pic)?.as_bytes())?,
+            Some("png") => report::picture_png(&pic, path)?,
+            _ => bail!("out must end in .svg or .png, got {}", path.display()),
         }
     }
     if let Some(path) = csv {

@@ -118,6 +118,7 @@ pub fn run(a: &FigureArgs) -> Result<ExitCode> {
             &stem.with_extension("svg"),
             report::picture_svg(&pic)?.as_bytes(),
         )?;
+        report::picture_png(&pic, &stem.with_extension("png"))?;
         report::write_atomic(
             &a.out.join(format!("fig{}_curves.csv", spec.id)),
             curves_csv(spec, &charts).as_bytes(),

@@ -1,6 +1,6 @@
 //! Writing results: atomic file writes, CSV/JSON of charts, and SVG pictures (plotters).
 
-use anyhow::{Context, Result};
+use anyhow::{Context, Result, bail};
 use drillstab::characteristic::Mode;
 use drillstab::chart::{CellState, StabilityChart};
 use plotters::prelude::*;
@@ -124,18 +124,70 @@ pub const PALETTE: [RGBColor; 6] = [
     RGBColor(0, 150, 160),
 ];
 
+/// The embedded font (DejaVu Sans, see `assets/DejaVuSans-LICENSE.txt`): text renders the
+/// same on a machine without any fonts installed.
+static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+
+fn register_font() -> Result<()> {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    let mut ok = true;
+    ONCE.call_once(|| {
+        ok = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT).is_ok()
+    });
+    if ok {
+        Ok(())
+    } else {
+        bail!("the embedded font could not be loaded")
+    }
+}
+
+fn size(pic: &Picture) -> (u32, u32) {
+    (960, 640 + 24 + 18 * pic.caption.len() as u32)
+}
+
 /// Render a picture as SVG.
 pub fn picture_svg(pic: &Picture) -> Result<String> {
+    register_font()?;
+    let mut buf = String::new();
+    {
+        let root = SVGBackend::with_string(&mut buf, size(pic)).into_drawing_area();
+        render(root, pic)?;
+    }
+    Ok(buf)
+}
+
+/// Render a picture as PNG into `path` (through a temporary file, then renamed).
+pub fn picture_png(pic: &Picture, path: &Path) -> Result<()> {
+    register_font()?;
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let tmp = dir.join(format!(".drillstab-{}.png", std::process::id()));
+    let result = (|| {
+        let root = BitMapBackend::new(&tmp, size(pic)).into_drawing_area();
+        render(root, pic)?;
+        std::fs::rename(&tmp, path).with_context(|| format!("cannot write {}", path.display()))
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
+}
+
+fn render<DB: DrawingBackend>(
+    root: DrawingArea<DB, plotters::coord::Shift>,
+    pic: &Picture,
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
     let first = pic
         .shade
         .or(pic.layers.first().map(|l| l.chart))
         .context("nothing to draw")?;
     let (xa, ya) = (first.x, first.y);
-    let mut buf = String::new();
     {
-        let caption_height = 24 + 18 * pic.caption.len() as u32;
-        let root =
-            SVGBackend::with_string(&mut buf, (960, 640 + caption_height)).into_drawing_area();
         root.fill(&WHITE).map_err(plot_err)?;
         let (main, bottom) = root.split_vertically(640);
         let mut chart = ChartBuilder::on(&main)
@@ -279,7 +331,7 @@ pub fn picture_svg(pic: &Picture) -> Result<String> {
         }
         root.present().map_err(plot_err)?;
     }
-    Ok(buf)
+    Ok(())
 }
 
 fn plot_err<E: std::fmt::Display>(e: E) -> anyhow::Error {

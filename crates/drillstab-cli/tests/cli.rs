@@ -219,3 +219,144 @@ fn critical_walks_downwards_and_filters_modes() {
     let out = drillstab(&["critical", "--vary", "omega", "--from", "-1", "--to", "1"]);
     assert!(String::from_utf8_lossy(&out.stderr).contains("omega must be > 0, got -1"));
 }
+
+fn temp_dir(tag: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("drillstab-{tag}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+#[test]
+fn chart_writes_picture_and_data_and_agrees_with_roots() {
+    let dir = temp_dir("chart");
+    let (svg, png, csv, js) = (
+        dir.join("c.svg"),
+        dir.join("c.png"),
+        dir.join("c.csv"),
+        dir.join("c.json"),
+    );
+    let out = drillstab(&[
+        "chart",
+        "--x",
+        "omega:0.5:6:24",
+        "--y",
+        "psi:0:3:16",
+        "--kappa",
+        "1",
+        "--out",
+        svg.to_str().unwrap(),
+        "--csv",
+        csv.to_str().unwrap(),
+        "--json",
+        js.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(text.starts_with("<svg") && text.contains("torsional-mode boundary"));
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&js).unwrap()).unwrap();
+    assert_eq!(v["undetermined"], 0);
+    // a cell's verdict equals `drillstab roots` at the cell centre
+    let rows: Vec<String> = std::fs::read_to_string(&csv)
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(String::from)
+        .collect();
+    assert_eq!(rows.len(), 24 * 16);
+    for row in rows.iter().step_by(37) {
+        let f: Vec<&str> = row.split(',').collect();
+        let r = json(&[
+            "roots", "--kappa", "1", "--omega", f[0], "--psi", f[1], "--json",
+        ]);
+        assert_eq!(r["verdict"], f[2], "{row}");
+    }
+    let out = drillstab(&[
+        "chart",
+        "--x",
+        "omega:0.5:6:24",
+        "--y",
+        "psi:0:3:16",
+        "--kappa",
+        "1",
+        "--out",
+        png.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(out.status.success());
+    assert_eq!(&std::fs::read(&png).unwrap()[..4], b"\x89PNG");
+}
+
+#[test]
+fn chart_bad_input_names_the_problem_and_writes_nothing() {
+    let dir = temp_dir("chart-bad");
+    let pdf = dir.join("c.pdf");
+    for (args, message) in [
+        (
+            vec!["chart", "--x", "speed:0:1", "--y", "psi:0:1"],
+            "axis parameter must be one of",
+        ),
+        (
+            vec!["chart", "--x", "omega:2:1", "--y", "psi:0:1"],
+            "omega range must be finite and above the lower end 2",
+        ),
+        (
+            vec!["chart", "--x", "omega:0:1", "--y", "psi:0:1"],
+            "omega must be > 0, got 0",
+        ),
+        (
+            vec![
+                "chart",
+                "--x",
+                "omega:0.5:1:8",
+                "--y",
+                "psi:0:1:8",
+                "--out",
+                pdf.to_str().unwrap(),
+            ],
+            "out must end in .svg or .png",
+        ),
+    ] {
+        let out = drillstab(&args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            err.contains(message) && err.lines().count() == 1,
+            "{args:?}: {err}"
+        );
+    }
+    assert!(
+        std::fs::read_dir(&dir).unwrap().next().is_none(),
+        "no file left behind"
+    );
+}
+
+#[test]
+fn figure_6a_reproduces_with_zero_disagreements() {
+    let dir = temp_dir("fig");
+    let out = drillstab(&["figure", "6a", "--out", dir.to_str().unwrap(), "--quiet"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for name in [
+        "fig6a.svg",
+        "fig6a.png",
+        "fig6a.json",
+        "fig6a_curves.csv",
+        "fig6a_cells.csv",
+    ] {
+        assert!(dir.join(name).exists(), "{name}");
+    }
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("fig6a.json")).unwrap()).unwrap();
+    assert_eq!(v["disagreements"], 0);
+    let out = drillstab(&["figure", "10"]);
+    assert!(String::from_utf8_lossy(&out.stderr).contains("figure must be one of"));
+}
