@@ -58,6 +58,9 @@ pub struct ChartArgs {
     /// Draw only the torsional-mode (stick-slip) boundary, without whole-system shading.
     #[arg(long)]
     pub torsional_only: bool,
+    /// Colour cells by the spectral abscissa (one full spectrum per cell: slower).
+    #[arg(long)]
+    pub abscissa: bool,
     /// No summary on stdout.
     #[arg(long)]
     pub quiet: bool,

@@ -6,6 +6,7 @@ use crate::roots;
 use anyhow::{Context, Result, bail};
 use drillstab::chart::{Axis, ChartConfig, StabilityChart, compute_chart};
 use drillstab::{DimensionlessParams, Parameter};
+use std::io::IsTerminal;
 use std::path::Path;
 use std::process::ExitCode;
 
@@ -105,7 +106,19 @@ pub fn run(a: &ChartArgs) -> Result<ExitCode> {
         }
         roots::point(&point)?
     };
-    let chart = compute_chart(&base, x, y, &ChartConfig::default())?;
+    let config = ChartConfig {
+        abscissa: a.abscissa,
+        ..ChartConfig::default()
+    };
+    let progress = !a.quiet && std::io::stderr().is_terminal();
+    let started = std::time::Instant::now();
+    if progress {
+        eprint!("chart: {} x {} cells ... ", x.cells, y.cells);
+    }
+    let chart = compute_chart(&base, x, y, &config)?;
+    if progress {
+        eprintln!("{:.2} s", started.elapsed().as_secs_f64());
+    }
     let what = if a.torsional_only {
         "torsional-mode boundary"
     } else {
@@ -125,6 +138,13 @@ pub fn run(a: &ChartArgs) -> Result<ExitCode> {
         ),
         "Curves: D-subdivision boundaries (a root pair on the imaginary axis); k = lobe, U = ωΔτ/2π in [k−1, k).".into(),
     ];
+    let mut caption = caption;
+    if chart.abscissa.is_some() {
+        caption.push(format!(
+            "Colour: spectral abscissa max Re λ (green < 0 < red); {} cells where it contradicts the count.",
+            chart.abscissa_disagreements
+        ));
+    }
     let curves = if a.torsional_only {
         CurveSet::Torsional
     } else {

@@ -32,10 +32,10 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     result
 }
 
-/// The chart's cells as CSV: x, y, state, count, implied.
+/// The chart's cells as CSV: x, y, state, count, implied count, spectral abscissa (if computed).
 pub fn chart_csv(c: &StabilityChart) -> String {
     let mut s = format!(
-        "{},{},state,unstable_count,implied_count\n",
+        "{},{},state,unstable_count,implied_count,spectral_abscissa\n",
         c.x.parameter.name(),
         c.y.parameter.name()
     );
@@ -49,11 +49,15 @@ pub fn chart_csv(c: &StabilityChart) -> String {
             };
             let opt = |v: Option<usize>| v.map_or(String::new(), |v| v.to_string());
             s.push_str(&format!(
-                "{},{},{state},{},{}\n",
+                "{},{},{state},{},{},{}\n",
                 c.x.centre(i),
                 c.y.centre(j),
                 opt(c.counts[k]),
-                opt(c.implied[k])
+                opt(c.implied[k]),
+                c.abscissa
+                    .as_ref()
+                    .and_then(|a| a[k])
+                    .map_or(String::new(), |v| v.to_string())
             ));
         }
     }
@@ -249,6 +253,33 @@ where
                     )
                 }))
                 .map_err(plot_err)?;
+            if let Some(field) = &c.abscissa {
+                // colour by max Re λ on a symmetric square-root scale
+                let top = field
+                    .iter()
+                    .flatten()
+                    .fold(0.0f64, |m, v| m.max(v.abs()))
+                    .max(1e-12);
+                chart
+                    .draw_series((0..c.x.cells * c.y.cells).filter_map(|k| {
+                        let v = field[k]?;
+                        let t = (v.abs() / top).sqrt();
+                        let mix =
+                            |a: u8, b: u8| (f64::from(a) + t * (f64::from(b) - f64::from(a))) as u8;
+                        let color = if v < 0.0 {
+                            RGBColor(mix(235, 30), mix(245, 120), mix(235, 40))
+                        } else {
+                            RGBColor(mix(250, 180), mix(230, 20), mix(225, 20))
+                        };
+                        let (i, j) = (k % c.x.cells, k / c.x.cells);
+                        let (x0, y0) = (c.x.lo + i as f64 * dx, c.y.lo + j as f64 * dy);
+                        Some(Rectangle::new(
+                            [(x0, y0), (x0 + dx, y0 + dy)],
+                            color.filled(),
+                        ))
+                    }))
+                    .map_err(plot_err)?;
+            }
             let mut legend = vec![
                 (stable, "stable (whole system)"),
                 (unstable, "unstable (whole system)"),

@@ -232,3 +232,38 @@ fn count_steps_by_two_across_traced_curves() {
         "checked {checked}, crowded {crowded}"
     );
 }
+
+#[test]
+fn three_methods_agree_on_every_cell() {
+    // cell count (argument principle), count implied by the column crossings, and the sign of
+    // the spectral abscissa (collocation + Newton), on the coupled Ω–Ψ chart
+    let base = DimensionlessParams {
+        n_blades: 4,
+        nu: 0.1,
+        kappa: 0.5,
+        c_axial: 0.05,
+        c_torsional: 0.05,
+        psi: 0.0,
+        omega: 1.0,
+    };
+    let x = drillstab::chart::Axis {
+        parameter: drillstab::Parameter::Omega,
+        lo: 0.2,
+        hi: 20.0,
+        cells: 40,
+    };
+    let y = drillstab::chart::Axis {
+        parameter: drillstab::Parameter::Psi,
+        lo: 0.0,
+        hi: 15.0,
+        cells: 30,
+    };
+    let config = ChartConfig {
+        abscissa: true,
+        ..ChartConfig::default()
+    };
+    let c = compute_chart(&base, x, y, &config).unwrap();
+    assert_eq!(c.disagreements, 0);
+    assert_eq!(c.abscissa_disagreements, 0);
+    assert!(c.abscissa.as_ref().unwrap().iter().all(|a| a.is_some()));
+}

@@ -16,7 +16,7 @@ use crate::boundary::{CrossingConfig, crossings_along};
 use crate::characteristic::{DrillStringCharacteristic, Mode};
 use crate::error::{Error, Result};
 use crate::params::{DimensionlessParams, Parameter};
-use crate::spectrum::count_roots_right_of;
+use crate::spectrum::{SpectrumConfig, count_roots_right_of, drill_string_spectrum};
 pub use curves::{BoundaryCurve, CurvePoint};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -83,6 +83,9 @@ pub struct ChartConfig {
     pub curves: bool,
     /// Largest continuation step, in normalised chart units (default 0.01).
     pub curve_step: f64,
+    /// Compute the spectral abscissa of every cell, a colour field (default false: it costs
+    /// one full spectrum per cell).
+    pub abscissa: bool,
 }
 
 impl Default for ChartConfig {
@@ -95,6 +98,7 @@ impl Default for ChartConfig {
             verify_cells: true,
             curves: true,
             curve_step: 0.01,
+            abscissa: false,
         }
     }
 }
@@ -128,6 +132,10 @@ pub struct StabilityChart {
     pub implied: Vec<Option<usize>>,
     /// Cells where the grid and the curves disagreed after the retry.
     pub disagreements: usize,
+    /// Spectral abscissa per cell (when asked for; `None` in a cell where it failed).
+    pub abscissa: Option<Vec<Option<f64>>>,
+    /// Cells whose spectral verdict (rightmost root) contradicts the cell state.
+    pub abscissa_disagreements: usize,
     /// Boundary curves.
     pub curves: Vec<BoundaryCurve>,
     /// Crossing points found on the column lines (x, y, ω).
@@ -259,6 +267,30 @@ pub fn compute_chart(
             }
         })
         .collect();
+    let abscissa: Option<Vec<Option<f64>>> = config.abscissa.then(|| {
+        (0..x.cells * y.cells)
+            .into_par_iter()
+            .map(|k| {
+                let s = drill_string_spectrum(
+                    &at(k % x.cells, k / x.cells),
+                    &SpectrumConfig::default(),
+                )
+                .ok()?;
+                (s.complete && s.spectral_abscissa.is_finite()).then_some(s.spectral_abscissa)
+            })
+            .collect()
+    });
+    let abscissa_disagreements = abscissa.as_ref().map_or(0, |a| {
+        a.iter()
+            .zip(&states)
+            .filter(|(a, s)| match (a, s) {
+                (Some(v), CellState::Stable) => *v >= 0.0,
+                (Some(v), CellState::Unstable) => *v <= 0.0,
+                (None, _) => true,
+                _ => false,
+            })
+            .count()
+    });
     let curves = if config.curves {
         trace_curves(base, &x, &y, &column_crossings, config.curve_step)
     } else {
@@ -272,6 +304,8 @@ pub fn compute_chart(
         counts: own,
         implied,
         disagreements,
+        abscissa,
+        abscissa_disagreements,
         curves,
         column_crossings,
     })
