@@ -45,6 +45,7 @@ pub mod error;
 pub mod linear_model;
 pub mod params;
 pub(crate) mod poly;
+pub mod simulate;
 pub mod spectrum;
 
 pub use error::{Error, Result};

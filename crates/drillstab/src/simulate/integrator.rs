@@ -1,0 +1,131 @@
+//! Dormand–Prince 5(4) step (Dormand & Prince 1980; Hairer, Nørsett & Wanner, *Solving ODEs I*,
+//! Table 5.2) on a fixed-size state, with the error estimate of the embedded 4th-order pair.
+
+/// State size of the drill-string model: [u, u′, φ, φ′].
+pub const DIM: usize = 4;
+/// A state.
+pub type State = [f64; DIM];
+
+const C: [f64; 7] = [0.0, 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0, 1.0, 1.0];
+const A: [[f64; 6]; 7] = [
+    [0.0; 6],
+    [1.0 / 5.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    [3.0 / 40.0, 9.0 / 40.0, 0.0, 0.0, 0.0, 0.0],
+    [44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0, 0.0, 0.0, 0.0],
+    [
+        19372.0 / 6561.0,
+        -25360.0 / 2187.0,
+        64448.0 / 6561.0,
+        -212.0 / 729.0,
+        0.0,
+        0.0,
+    ],
+    [
+        9017.0 / 3168.0,
+        -355.0 / 33.0,
+        46732.0 / 5247.0,
+        49.0 / 176.0,
+        -5103.0 / 18656.0,
+        0.0,
+    ],
+    [
+        35.0 / 384.0,
+        0.0,
+        500.0 / 1113.0,
+        125.0 / 192.0,
+        -2187.0 / 6784.0,
+        11.0 / 84.0,
+    ],
+];
+const B: [f64; 7] = [
+    35.0 / 384.0,
+    0.0,
+    500.0 / 1113.0,
+    125.0 / 192.0,
+    -2187.0 / 6784.0,
+    11.0 / 84.0,
+    0.0,
+];
+const B_STAR: [f64; 7] = [
+    5179.0 / 57600.0,
+    0.0,
+    7571.0 / 16695.0,
+    393.0 / 640.0,
+    -92097.0 / 339200.0,
+    187.0 / 2100.0,
+    1.0 / 40.0,
+];
+
+/// One step from (t, y) with derivative `f0` = f(t, y): returns (y_new, f(t+h, y_new), error
+/// estimate), or `None` if the right-hand side failed (e.g. a history lookup out of range).
+pub fn dp5_step(
+    f: &mut dyn FnMut(f64, &State) -> Option<State>,
+    t: f64,
+    y: &State,
+    f0: &State,
+    h: f64,
+) -> Option<(State, State, State)> {
+    let mut k = [[0.0; DIM]; 7];
+    k[0] = *f0;
+    for s in 1..7 {
+        let mut ys = *y;
+        for (j, kj) in k.iter().enumerate().take(s) {
+            for i in 0..DIM {
+                ys[i] += h * A[s][j] * kj[i];
+            }
+        }
+        k[s] = f(t + C[s] * h, &ys)?;
+    }
+    let mut y_new = *y;
+    let mut err = [0.0; DIM];
+    for i in 0..DIM {
+        for s in 0..7 {
+            y_new[i] += h * B[s] * k[s][i];
+            err[i] += h * (B[s] - B_STAR[s]) * k[s][i];
+        }
+    }
+    // FSAL: the 7th stage is f(t + h, y_new)
+    Some((y_new, k[6], err))
+}
+
+/// Cubic Hermite interpolation of the state over a step, from values and derivatives at both
+/// ends (4th-order dense output), at fraction s ∈ [0, 1].
+pub fn hermite(y0: &State, f0: &State, y1: &State, f1: &State, h: f64, s: f64) -> State {
+    let (s2, s3) = (s * s, s * s * s);
+    let (h00, h10, h01, h11) = (
+        2.0 * s3 - 3.0 * s2 + 1.0,
+        s3 - 2.0 * s2 + s,
+        -2.0 * s3 + 3.0 * s2,
+        s3 - s2,
+    );
+    let mut out = [0.0; DIM];
+    for i in 0..DIM {
+        out[i] = h00 * y0[i] + h10 * h * f0[i] + h01 * y1[i] + h11 * h * f1[i];
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fifth_order_on_the_harmonic_oscillator() {
+        // y'' = −y from (1, 0): error at t = 5 falls by 2⁵ per halving of the step.
+        let mut f = |_t: f64, y: &State| Some([y[1], -y[0], 0.0, 0.0]);
+        let run = |n: usize, f: &mut dyn FnMut(f64, &State) -> Option<State>| {
+            let h = 5.0 / n as f64;
+            let mut y = [1.0, 0.0, 0.0, 0.0];
+            let mut fy = f(0.0, &y).unwrap();
+            for k in 0..n {
+                let (yn, fn_, _) = dp5_step(f, k as f64 * h, &y, &fy, h).unwrap();
+                y = yn;
+                fy = fn_;
+            }
+            ((y[0] - 5f64.cos()).powi(2) + (y[1] + 5f64.sin()).powi(2)).sqrt()
+        };
+        let (e1, e2) = (run(50, &mut f), run(100, &mut f));
+        let order = (e1 / e2).log2();
+        assert!((order - 5.0).abs() < 0.3, "order {order} ({e1:e}, {e2:e})");
+    }
+}

@@ -1,0 +1,148 @@
+//! The measures engineers read off a run.
+
+use super::{EventKind, Regime, Trajectory};
+use serde::Serialize;
+
+/// Measures of a run (the transient first half is left out of the nonlinear ones).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Measures {
+    /// Exponent of the envelope while the motion is small (max(|u|, Ψ|φ|) < 1e-3); `None` if
+    /// it never is or too few peaks were seen.
+    pub growth_rate: Option<f64>,
+    /// Angular frequency of that motion (π / mean spacing of the envelope peaks).
+    pub dominant_frequency: Option<f64>,
+    /// Stick-slip severity (max − min)/(2·mean) of the bit speed.
+    pub ssi: Option<f64>,
+    /// The other convention, (max − min)/mean.
+    pub ssi_peak_to_peak: Option<f64>,
+    /// Fraction of time with the bit stopped.
+    pub stick_fraction: f64,
+    /// Fraction of time off bottom.
+    pub off_bottom_fraction: f64,
+    /// Peak bit speed over mean bit speed.
+    pub peak_speed_ratio: Option<f64>,
+    /// Peak-to-peak axial motion in units of d₀.
+    pub axial_peak_to_peak: Option<f64>,
+    /// Mean rate of penetration over the steady one.
+    pub mean_rop_ratio: Option<f64>,
+    /// Mean torque on bit T/T_c0.
+    pub mean_torque: Option<f64>,
+    /// Mean weight on bit W/W_c0.
+    pub mean_weight: Option<f64>,
+    /// Number of stick events.
+    pub stick_events: usize,
+    /// Number of lift-off events.
+    pub lift_off_events: usize,
+}
+
+/// Compute the measures of `run` with Ψ (to put φ in depth-of-cut units) and the steady
+/// axial advance NΩ/(2π).
+pub fn measures(run: &Trajectory, psi: f64, advance: f64) -> Measures {
+    let s = &run.samples;
+    let amplitude = |k: usize| s[k].u.abs().max(psi * s[k].phi.abs());
+    let small_end = s
+        .iter()
+        .position(|x| x.u.abs().max(psi * x.phi.abs()) >= 1e-3)
+        .unwrap_or(s.len());
+    let (growth_rate, dominant_frequency) = envelope_fit(run, psi, (small_end * 2) / 5, small_end);
+    let half = s.len() / 2;
+    let tail = &s[half..];
+    let stat = |f: &dyn Fn(&super::Sample) -> f64| -> Option<(f64, f64, f64)> {
+        if tail.is_empty() {
+            return None;
+        }
+        let v: Vec<f64> = tail.iter().map(f).collect();
+        let mean = v.iter().sum::<f64>() / v.len() as f64;
+        let (lo, hi) = v
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+                (a.min(x), b.max(x))
+            });
+        Some((lo, hi, mean))
+    };
+    let speed = stat(&|x| x.bit_speed);
+    let total = s.len().max(1) as f64;
+    let _ = amplitude;
+    Measures {
+        growth_rate,
+        dominant_frequency,
+        ssi: speed.map(|(lo, hi, m)| (hi - lo) / (2.0 * m)),
+        ssi_peak_to_peak: speed.map(|(lo, hi, m)| (hi - lo) / m),
+        stick_fraction: s.iter().filter(|x| x.bit_speed <= 0.0).count() as f64 / total,
+        off_bottom_fraction: s.iter().filter(|x| x.regime == Regime::OffBottom).count() as f64
+            / total,
+        peak_speed_ratio: speed.map(|(_, hi, m)| hi / m),
+        axial_peak_to_peak: stat(&|x| x.u).map(|(lo, hi, _)| hi - lo),
+        mean_rop_ratio: stat(&|x| 1.0 + x.du / advance).map(|(_, _, m)| m),
+        mean_torque: stat(&|x| x.torque).map(|(_, _, m)| m),
+        mean_weight: stat(&|x| x.weight).map(|(_, _, m)| m),
+        stick_events: run
+            .events
+            .iter()
+            .filter(|e| e.kind == EventKind::StickStart)
+            .count(),
+        lift_off_events: run
+            .events
+            .iter()
+            .filter(|e| e.kind == EventKind::LiftOff)
+            .count(),
+    }
+}
+
+/// Least-squares slope of ln|c| at the local maxima of |c| over samples [from, to), c the
+/// larger of u and Ψφ there; and π over the mean peak spacing.
+fn envelope_fit(run: &Trajectory, psi: f64, from: usize, to: usize) -> (Option<f64>, Option<f64>) {
+    let s = &run.samples;
+    if to <= from + 3 {
+        return (None, None);
+    }
+    let max_u = s[from..to].iter().map(|x| x.u.abs()).fold(0.0, f64::max);
+    let max_p = s[from..to]
+        .iter()
+        .map(|x| psi * x.phi.abs())
+        .fold(0.0, f64::max);
+    let c = |k: usize| {
+        if max_u >= max_p {
+            s[k].u.abs()
+        } else {
+            psi * s[k].phi.abs()
+        }
+    };
+    // keep the part where the component is within 10⁻³ of its largest value: the dominant
+    // mode, neither swamped by the start-up of the others nor by rounding
+    let top = (from..to).map(c).fold(0.0, f64::max);
+    let (from, to) = match (
+        (from..to).position(|k| c(k) >= 1e-3 * top),
+        (from..to).rposition(|k| c(k) >= 1e-3 * top),
+    ) {
+        (Some(a), Some(b)) if b > a + 3 => (from + a, from + b + 1),
+        _ => return (None, None),
+    };
+    let peaks: Vec<(f64, f64)> = (from + 1..to - 1)
+        .filter(|&k| c(k) > c(k - 1) && c(k) >= c(k + 1) && c(k) > 0.0)
+        .map(|k| {
+            // parabolic refinement of the peak
+            let (a, b, d) = (c(k - 1), c(k), c(k + 1));
+            let denom = a - 2.0 * b + d;
+            let off = if denom != 0.0 {
+                0.5 * (a - d) / denom
+            } else {
+                0.0
+            };
+            let dt = s[k + 1].t - s[k].t;
+            (s[k].t + off * dt, (b - 0.25 * (a - d) * off).ln())
+        })
+        .collect();
+    if peaks.len() < 4 {
+        return (None, None);
+    }
+    let n = peaks.len() as f64;
+    let (mt, ml) = (
+        peaks.iter().map(|p| p.0).sum::<f64>() / n,
+        peaks.iter().map(|p| p.1).sum::<f64>() / n,
+    );
+    let cov: f64 = peaks.iter().map(|p| (p.0 - mt) * (p.1 - ml)).sum();
+    let var: f64 = peaks.iter().map(|p| (p.0 - mt).powi(2)).sum();
+    let spacing = (peaks.last().unwrap().0 - peaks[0].0) / (n - 1.0);
+    (Some(cov / var), Some(std::f64::consts::PI / spacing))
+}

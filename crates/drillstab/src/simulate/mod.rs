@@ -1,0 +1,528 @@
+//! The nonlinear drill-string model in time: eqs. (18)–(21) with the state-dependent delay,
+//! and the bit leaving the rock (bit bounce).
+//!
+//! Variables (dimensionless, as eqs. 16–22): τ = ω_T t, u = z/d₀, φ = ϕ/ψ, with the bit's
+//! cumulative angle Θ = Ωτ + ψφ (ψ = 2πΨ/N) and axial position Z/d₀ = NΩτ/(2π) + u. The depth
+//! of cut per blade is δ = d/d₀ = Z/d₀ − F(Θ − 2π/N), F the surface left by the previous blade
+//! ([`history::Surface`], ERRATA §6). In contact (δ > 0), with the cutting and wear-flat forces
+//! of §2.1 (eqs. 1–5; the wear-flat parts cancel against the steady state):
+//!
+//! ```text
+//! ν²u″ + 2c_Aνu′ + κu = (1 − κ)(1 − δ)          (18)
+//! φ″ + 2c_Tφ′ + φ     = 1 − δ                    (19)
+//! ```
+//!
+//! Off bottom (δ ≤ 0: the blades leave the rock, cutting and wear-flat forces vanish):
+//! the right-hand sides become (1 − κ)(1 + w_f) and 1 + t_f, with w_f = W_f/W_c0 and
+//! t_f = T_f0/T_c0 ([`SimulationConfig`]); the surface is not cut, so F(Θ) = F(Θ − 2π/N).
+//!
+//! Integration: Dormand–Prince 5(4) with error control ([`integrator`]), steps capped below the
+//! current delay so the lookup angle is always in the stored surface; events (lift-off,
+//! landing, the bit speed Θ′ reaching zero) are located by bisection on the cubic Hermite
+//! dense output and the step is redone to the event. **Not yet modelled:** the stick phase
+//! (set-valued contact torque while Θ′ = 0); a run stops there with
+//! [`StopReason::StickReached`].
+
+pub mod history;
+pub mod integrator;
+pub mod measures;
+
+use crate::error::{Error, Result};
+use crate::params::DimensionlessParams;
+use history::Surface;
+use integrator::{State, dp5_step, hermite};
+use serde::Serialize;
+use std::f64::consts::PI;
+
+/// Tuning of [`simulate`]. Pub fields; [`Default`] is documented per field.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimulationConfig {
+    /// Duration in dimensionless time τ (default 200).
+    pub duration: f64,
+    /// Initial axial offset u(0) in units of d₀ (default 1e-6).
+    pub perturbation: f64,
+    /// Initial bit-speed change φ′(0) as a fraction of Ω (default 0): Θ′(0) = Ω(1 + this).
+    pub speed_perturbation: f64,
+    /// Relative tolerance (default 1e-9).
+    pub rtol: f64,
+    /// Absolute tolerance (default 1e-12).
+    pub atol: f64,
+    /// Fixed step instead of error control (for convergence studies); `None` by default.
+    pub fixed_step: Option<f64>,
+    /// w_f = W_f/W_c0, the wear-flat share of the steady weight (default 0).
+    pub friction_weight_ratio: f64,
+    /// t_f = T_f0/T_c0, the wear-flat share of the steady torque (default 0).
+    pub friction_torque_ratio: f64,
+    /// Spacing of the stored samples (default 0.02).
+    pub output_interval: f64,
+}
+
+impl Default for SimulationConfig {
+    fn default() -> Self {
+        Self {
+            duration: 200.0,
+            perturbation: 1e-6,
+            speed_perturbation: 0.0,
+            rtol: 1e-9,
+            atol: 1e-12,
+            fixed_step: None,
+            friction_weight_ratio: 0.0,
+            friction_torque_ratio: 0.0,
+            output_interval: 0.02,
+        }
+    }
+}
+
+impl SimulationConfig {
+    fn validate(&self) -> Result<()> {
+        let pos = |name: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(Error::invalid(name, v, "finite and > 0"))
+            }
+        };
+        pos("duration", self.duration)?;
+        pos("rtol", self.rtol)?;
+        pos("atol", self.atol)?;
+        pos("output_interval", self.output_interval)?;
+        if let Some(h) = self.fixed_step {
+            pos("fixed_step", h)?;
+        }
+        if !self.perturbation.is_finite() {
+            return Err(Error::invalid("perturb", self.perturbation, "finite"));
+        }
+        if !(self.speed_perturbation.is_finite() && self.speed_perturbation > -1.0) {
+            return Err(Error::invalid(
+                "speed_perturbation",
+                self.speed_perturbation,
+                "finite and > -1",
+            ));
+        }
+        for (name, v) in [
+            ("friction_weight_ratio", self.friction_weight_ratio),
+            ("friction_torque_ratio", self.friction_torque_ratio),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(Error::invalid(name, v, "finite and >= 0"));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Contact regime.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Regime {
+    /// Blades cutting (δ > 0), bit rotating.
+    Cutting,
+    /// Blades off the rock (δ ≤ 0).
+    OffBottom,
+}
+
+/// What happened at an event.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EventKind {
+    /// δ reached 0 from above: the bit leaves the rock.
+    LiftOff,
+    /// δ reached 0 from below: the bit lands.
+    Landing,
+    /// The bit speed Θ′ reached 0.
+    StickStart,
+}
+
+/// An event located on the dense output.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Event {
+    /// Time τ.
+    pub time: f64,
+    /// Kind.
+    pub kind: EventKind,
+}
+
+/// Why a run ended.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StopReason {
+    /// Reached the requested duration.
+    Finished,
+    /// The bit stopped (Θ′ = 0); the stick phase is not modelled yet.
+    StickReached {
+        /// Time τ.
+        time: f64,
+    },
+}
+
+/// One stored sample.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Sample {
+    /// τ.
+    pub t: f64,
+    /// u = z/d₀.
+    pub u: f64,
+    /// u′.
+    pub du: f64,
+    /// φ = ϕ/ψ.
+    pub phi: f64,
+    /// φ′.
+    pub dphi: f64,
+    /// δ = d/d₀, depth of cut per blade.
+    pub depth: f64,
+    /// Weight on bit W/W_c0.
+    pub weight: f64,
+    /// Torque on bit T/T_c0.
+    pub torque: f64,
+    /// Bit speed Θ′/Ω (1 in the steady state).
+    pub bit_speed: f64,
+    /// Regime.
+    pub regime: Regime,
+    /// State-dependent delay τ_n: time since the bit was at Θ − 2π/N.
+    pub delay: f64,
+}
+
+/// A simulated run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Trajectory {
+    /// Samples every `output_interval`.
+    pub samples: Vec<Sample>,
+    /// Events in time order.
+    pub events: Vec<Event>,
+    /// Why the run ended.
+    pub stop: StopReason,
+    /// Accepted steps.
+    pub steps: usize,
+    /// Rejected steps.
+    pub rejected: usize,
+    /// The largest number of surface nodes held at once (memory stays bounded).
+    pub max_surface_nodes: usize,
+}
+
+struct Model {
+    p: DimensionlessParams,
+    psi_s: f64,
+    advance: f64,
+    spacing: f64,
+    wf: f64,
+    tf: f64,
+}
+
+impl Model {
+    fn angle(&self, t: f64, y: &State) -> f64 {
+        self.p.omega * t + self.psi_s * y[2]
+    }
+    fn position(&self, t: f64, y: &State) -> f64 {
+        self.advance * t + y[0]
+    }
+    fn depth(&self, t: f64, y: &State, s: &Surface) -> Option<f64> {
+        Some(self.position(t, y) - s.value(self.angle(t, y) - self.spacing)?)
+    }
+    fn rhs(&self, t: f64, y: &State, regime: Regime, s: &Surface) -> Option<State> {
+        let p = &self.p;
+        let (fa, ft) = match regime {
+            Regime::Cutting => {
+                let d = self.depth(t, y, s)?;
+                ((1.0 - p.kappa) * (1.0 - d), 1.0 - d)
+            }
+            Regime::OffBottom => ((1.0 - p.kappa) * (1.0 + self.wf), 1.0 + self.tf),
+        };
+        let nu2 = p.nu * p.nu;
+        Some([
+            y[1],
+            (fa - 2.0 * p.c_axial * p.nu * y[1] - p.kappa * y[0]) / nu2,
+            y[3],
+            ft - 2.0 * p.c_torsional * y[3] - y[2],
+        ])
+    }
+    fn bit_speed(&self, y: &State) -> f64 {
+        self.p.omega + self.psi_s * y[3]
+    }
+}
+
+/// Simulate from the steady state with u(0) = `config.perturbation`.
+pub fn simulate(params: &DimensionlessParams, config: &SimulationConfig) -> Result<Trajectory> {
+    params.validate()?;
+    config.validate()?;
+    if params.psi <= 0.0 {
+        return Err(Error::invalid(
+            "psi",
+            params.psi,
+            "> 0 for a simulation (Ψ = 0 means no cutting)",
+        ));
+    }
+    let n = f64::from(params.n_blades);
+    let m = Model {
+        p: *params,
+        psi_s: 2.0 * PI * params.psi / n,
+        advance: n * params.omega / (2.0 * PI),
+        spacing: 2.0 * PI / n,
+        wf: config.friction_weight_ratio,
+        tf: config.friction_torque_ratio,
+    };
+    // Steady past: F(θ) = Nθ/(2π) for θ ≤ 0.
+    let mut surface = Surface::linear(-2.0 * m.spacing, 0.0, 0.0, n / (2.0 * PI));
+    let mut t = 0.0;
+    let mut y: State = [
+        config.perturbation,
+        0.0,
+        0.0,
+        config.speed_perturbation * params.omega / m.psi_s,
+    ];
+    let mut regime = if m.depth(t, &y, &surface).unwrap_or(1.0) > 0.0 {
+        Regime::Cutting
+    } else {
+        Regime::OffBottom
+    };
+    // the right-hand limit of F at the start angle (the perturbed state may jump in value and
+    // slope from the steady past)
+    if regime == Regime::Cutting {
+        surface.push(
+            0.0,
+            m.position(0.0, &y),
+            (m.advance + y[1]) / m.bit_speed(&y),
+        );
+    }
+    let mut f0 = m
+        .rhs(t, &y, regime, &surface)
+        .ok_or_else(|| lookup_error(t))?;
+    let mut samples = Vec::new();
+    let mut events = Vec::new();
+    let (mut steps, mut rejected, mut max_nodes) = (0, 0, surface.len());
+    let mut next_sample = 0.0;
+    let period = 2.0 * PI;
+    let mut h = config.fixed_step.unwrap_or(1e-3 * period);
+    // angles at which the bit was, for the delay output: (t, Θ) pairs of accepted steps
+    let mut angle_log: std::collections::VecDeque<(f64, f64)> = std::collections::VecDeque::new();
+    angle_log.push_back((0.0, 0.0));
+    // Angles where F has a kink: the start of the run, and every lift-off and landing.
+    // Each kink is (angle, level): level 0 is a jump in F or F′; looking it up makes a jump one
+    // derivative higher in the trajectory, hence a new kink of the next level at the current
+    // angle. Levels up to 4 are followed (the method's order).
+    let mut kinks: std::collections::VecDeque<(f64, u32)> =
+        std::collections::VecDeque::from([(0.0, 0)]);
+    let stop;
+    loop {
+        if t >= config.duration {
+            stop = StopReason::Finished;
+            break;
+        }
+        // Cap the step below the current delay so lookups stay in the stored surface.
+        let speed = m.bit_speed(&y).max(1e-3 * params.omega);
+        let cap = 0.25 * m.spacing / speed;
+        let h_try = h.min(cap).min(config.duration - t);
+        let mut rhs = |tt: f64, yy: &State| m.rhs(tt, yy, regime, &surface);
+        let Some((y1, f1, err)) = dp5_step(&mut rhs, t, &y, &f0, h_try) else {
+            h = 0.5 * h_try;
+            rejected += 1;
+            if h < 1e-14 {
+                return Err(lookup_error(t));
+            }
+            continue;
+        };
+        let err_norm = (0..4)
+            .map(|i| err[i].abs() / (config.atol + config.rtol * y[i].abs().max(y1[i].abs())))
+            .fold(0.0, f64::max);
+        if config.fixed_step.is_none() && err_norm > 1.0 {
+            h = h_try * (0.9 * err_norm.powf(-0.2)).max(0.2);
+            rejected += 1;
+            continue;
+        }
+        // Events on the dense output.
+        let g = |s: f64, surf: &Surface| -> Option<(f64, f64)> {
+            let ys = hermite(&y, &f0, &y1, &f1, h_try, s);
+            let ts = t + s * h_try;
+            Some((m.depth(ts, &ys, surf)?, m.bit_speed(&ys)))
+        };
+        let (d0, w0) = g(0.0, &surface).ok_or_else(|| lookup_error(t))?;
+        let (d1, w1) = g(1.0, &surface).ok_or_else(|| lookup_error(t))?;
+        let depth_event = match regime {
+            Regime::Cutting => d1 <= 0.0 && d0 > 0.0,
+            Regime::OffBottom => d1 > 0.0 && d0 <= 0.0,
+        };
+        let stick_event = w1 <= 0.0 && w0 > 0.0;
+        // A kink of the surface reaching the lookup angle is a breaking point of the delay
+        // equation: end the step there to keep the order.
+        let lookup =
+            |s: f64| m.angle(t + s * h_try, &hermite(&y, &f0, &y1, &f1, h_try, s)) - m.spacing;
+        let kink = kinks
+            .front()
+            .map(|k| k.0)
+            .filter(|&k| lookup(0.0) < k && lookup(1.0) >= k);
+        let (t_new, y_new, f_new, event) = if depth_event || stick_event || kink.is_some() {
+            // bisection on s for the earliest sign change
+            let which = |s: f64| -> bool {
+                let (d, w) = g(s, &surface).unwrap_or((d1, w1));
+                let de = match regime {
+                    Regime::Cutting => d <= 0.0,
+                    Regime::OffBottom => d > 0.0,
+                };
+                (depth_event && de)
+                    || (stick_event && w <= 0.0)
+                    || kink.is_some_and(|k| lookup(s) >= k)
+            };
+            let (mut lo, mut hi) = (0.0, 1.0);
+            for _ in 0..60 {
+                let mid = 0.5 * (lo + hi);
+                if which(mid) { hi = mid } else { lo = mid }
+            }
+            let he = hi * h_try;
+            let mut rhs = |tt: f64, yy: &State| m.rhs(tt, yy, regime, &surface);
+            let (ye, fe, _) = dp5_step(&mut rhs, t, &y, &f0, he).ok_or_else(|| lookup_error(t))?;
+            // which condition holds at the end of the bisection: that is the event
+            let (dh, wh) = g(hi, &surface).unwrap_or((d1, w1));
+            let depth_hit = depth_event
+                && match regime {
+                    Regime::Cutting => dh <= 0.0,
+                    Regime::OffBottom => dh > 0.0,
+                };
+            let kind = if stick_event && wh <= 0.0 {
+                Some(EventKind::StickStart)
+            } else if depth_hit {
+                Some(if regime == Regime::Cutting {
+                    EventKind::LiftOff
+                } else {
+                    EventKind::Landing
+                })
+            } else {
+                None // a surface kink reached the lookup angle
+            };
+            let (mut ye, mut fe) = (ye, fe);
+            if kind.is_none()
+                && let Some((k, level)) = kinks.pop_front()
+            {
+                if level < 4 {
+                    kinks.push_back((m.angle(t + he, &ye), level + 1));
+                }
+                // land on the far side of the kink (a rounding-level nudge of φ) and restart
+                // the derivative there: the next step sees F's right-hand limit only
+                let need = (k + m.spacing - params.omega * (t + he)) / m.psi_s;
+                if ye[2] < need {
+                    ye[2] = need;
+                }
+                fe = m
+                    .rhs(t + he, &ye, regime, &surface)
+                    .ok_or_else(|| lookup_error(t))?;
+            }
+            (t + he, ye, fe, kind)
+        } else {
+            (t + h_try, y1, f1, None)
+        };
+        // Dense samples over the accepted interval.
+        while next_sample <= t_new + 1e-15 && next_sample <= config.duration {
+            let s = ((next_sample - t) / (t_new - t)).clamp(0.0, 1.0);
+            let ys = hermite(&y, &f0, &y_new, &f_new, t_new - t, s);
+            let d = m.depth(next_sample, &ys, &surface).unwrap_or(f64::NAN);
+            let theta = m.angle(next_sample, &ys);
+            samples.push(sample(
+                &m,
+                next_sample,
+                &ys,
+                d,
+                regime,
+                delay_at(&angle_log, next_sample, theta - m.spacing),
+            ));
+            next_sample += config.output_interval;
+        }
+        // Advance, cut the surface.
+        let theta = m.angle(t_new, &y_new);
+        let speed = m.bit_speed(&y_new);
+        match regime {
+            Regime::Cutting => {
+                let slope = (m.advance + y_new[1]) / speed.max(1e-12);
+                surface.push(theta, m.position(t_new, &y_new), slope);
+            }
+            Regime::OffBottom => {
+                if let Some((v, sl)) = surface.value_and_slope(theta - m.spacing) {
+                    surface.push(theta, v, sl);
+                }
+            }
+        }
+        surface.forget_before(theta - 1.5 * m.spacing);
+        max_nodes = max_nodes.max(surface.len());
+        angle_log.push_back((t_new, theta));
+        while angle_log.len() > 2 && angle_log[1].1 < theta - 1.5 * m.spacing {
+            angle_log.pop_front();
+        }
+        t = t_new;
+        y = y_new;
+        f0 = f_new;
+        steps += 1;
+        if let Some(kind) = event {
+            events.push(Event { time: t, kind });
+            kinks.push_back((theta, 0));
+            // the surface's slope jumps here: store the right-hand limit of the new regime
+            let right = match kind {
+                EventKind::LiftOff => surface.value_and_slope(theta - m.spacing),
+                EventKind::Landing => Some((
+                    m.position(t, &y),
+                    (m.advance + y[1]) / m.bit_speed(&y).max(1e-12),
+                )),
+                EventKind::StickStart => None,
+            };
+            if let Some((v, sl)) = right {
+                surface.push(theta, v, sl);
+            }
+            match kind {
+                EventKind::StickStart => {
+                    stop = StopReason::StickReached { time: t };
+                    break;
+                }
+                EventKind::LiftOff => regime = Regime::OffBottom,
+                EventKind::Landing => regime = Regime::Cutting,
+            }
+            f0 = m
+                .rhs(t, &y, regime, &surface)
+                .ok_or_else(|| lookup_error(t))?;
+        }
+        if config.fixed_step.is_none() {
+            h = h_try * (0.9 * err_norm.max(1e-10).powf(-0.2)).clamp(0.2, 5.0);
+        }
+    }
+    Ok(Trajectory {
+        samples,
+        events,
+        stop,
+        steps,
+        rejected,
+        max_surface_nodes: max_nodes,
+    })
+}
+
+fn lookup_error(t: f64) -> Error {
+    Error::CountFailed {
+        sigma: t,
+        reason: "surface lookup outside the stored blade spacing".into(),
+    }
+}
+
+/// Time since the bit was at angle `past` (linear interpolation of the angle log).
+fn delay_at(log: &std::collections::VecDeque<(f64, f64)>, t: f64, past: f64) -> f64 {
+    for w in log.iter().collect::<Vec<_>>().windows(2) {
+        let ((t0, a0), (t1, a1)) = (*w[0], *w[1]);
+        if past >= a0 && past <= a1 && a1 > a0 {
+            return t - (t0 + (past - a0) / (a1 - a0) * (t1 - t0));
+        }
+    }
+    f64::NAN
+}
+
+fn sample(m: &Model, t: f64, y: &State, depth: f64, regime: Regime, delay: f64) -> Sample {
+    let (weight, torque) = match regime {
+        Regime::Cutting => (depth + m.wf, depth + m.tf),
+        Regime::OffBottom => (0.0, 0.0),
+    };
+    Sample {
+        t,
+        u: y[0],
+        du: y[1],
+        phi: y[2],
+        dphi: y[3],
+        depth,
+        weight,
+        torque,
+        bit_speed: m.bit_speed(y) / m.p.omega,
+        regime,
+        delay,
+    }
+}
