@@ -22,6 +22,32 @@ pub enum Command {
     Chart(ChartArgs),
     /// Reproduce the paper's Figures 5-9 (corrected by ERRATA) as pictures and data.
     Figure(FigureArgs),
+    /// Nonlinear run in time: state-dependent delay and bit bounce (stick not yet modelled).
+    Simulate(SimulateArgs),
+}
+
+#[derive(Debug, Clone, Args)]
+pub struct SimulateArgs {
+    #[command(flatten)]
+    pub point: PointArgs,
+    /// Physical parameters (TOML) instead of the flags.
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Duration in dimensionless time τ = ω_T t.
+    #[arg(long, default_value_t = 200.0, allow_negative_numbers = true)]
+    pub duration: f64,
+    /// Initial axial offset u(0) in units of the steady depth of cut d₀.
+    #[arg(long, default_value_t = 1e-6, allow_negative_numbers = true)]
+    pub perturb: f64,
+    /// Time series as CSV (t, u, du, phi, dphi, depth, weight, torque, bit_speed, regime, delay).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Pictures (.svg or .png): bit speed and depth of cut over time, phase portrait.
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
+    /// Print the summary (measures, events) as one JSON object.
+    #[arg(long)]
+    pub json: bool,
 }
 
 #[derive(Debug, Clone, Args)]

@@ -10,6 +10,7 @@ mod critical;
 mod figure;
 mod report;
 mod roots;
+mod simulate;
 
 use clap::Parser;
 use std::io::Write;
@@ -40,6 +41,7 @@ fn run(cli: args::Cli) -> anyhow::Result<ExitCode> {
         args::Command::Critical(a) => critical::run(&a),
         args::Command::Chart(a) => chart::run(&a),
         args::Command::Figure(a) => figure::run(&a),
+        args::Command::Simulate(a) => simulate::run(&a),
     }
 }
 

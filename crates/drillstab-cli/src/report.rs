@@ -132,7 +132,8 @@ pub const PALETTE: [RGBColor; 6] = [
 /// same on a machine without any fonts installed.
 static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
 
-fn register_font() -> Result<()> {
+/// Register the embedded font under `sans-serif` (once).
+pub fn register_font() -> Result<()> {
     static ONCE: std::sync::Once = std::sync::Once::new();
     let mut ok = true;
     ONCE.call_once(|| {
@@ -158,6 +159,31 @@ pub fn picture_svg(pic: &Picture) -> Result<String> {
         render(root, pic)?;
     }
     Ok(buf)
+}
+
+/// Run `write` on a temporary file beside `path`, then rename it to `path`; on failure the
+/// temporary file is removed.
+pub fn with_temp(path: &Path, write: impl FnOnce(&Path) -> Result<()>) -> Result<()> {
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let name = path
+        .file_name()
+        .context("output path has no file name")?
+        .to_string_lossy();
+    // keep the extension last: image encoders choose the format from it
+    let ext = path
+        .extension()
+        .map_or(String::new(), |e| format!(".{}", e.to_string_lossy()));
+    let tmp = dir.join(format!(".{name}.{}.tmp{ext}", std::process::id()));
+    let result = write(&tmp).and_then(|_| {
+        std::fs::rename(&tmp, path).with_context(|| format!("cannot write {}", path.display()))
+    });
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
 }
 
 /// Render a picture as PNG into `path` (through a temporary file, then renamed).

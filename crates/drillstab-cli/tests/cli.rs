@@ -360,3 +360,70 @@ fn figure_6a_reproduces_with_zero_disagreements() {
     let out = drillstab(&["figure", "10"]);
     assert!(String::from_utf8_lossy(&out.stderr).contains("figure must be one of"));
 }
+
+#[test]
+fn simulate_json_matches_roots_in_the_linear_limit() {
+    let r = json(&["roots", "--json"]);
+    let v = json(&[
+        "simulate",
+        "--duration",
+        "40",
+        "--perturb",
+        "1e-12",
+        "--json",
+    ]);
+    for key in [
+        "growth_rate",
+        "dominant_frequency",
+        "ssi",
+        "stick_fraction",
+        "off_bottom_fraction",
+        "stick_events",
+        "lift_off_events",
+    ] {
+        assert!(v.get(key).is_some(), "{key} missing");
+    }
+    let (g, w) = (
+        v["growth_rate"].as_f64().unwrap(),
+        v["dominant_frequency"].as_f64().unwrap(),
+    );
+    let (re, im) = (
+        r["roots"][0]["re"].as_f64().unwrap(),
+        r["roots"][0]["im"].as_f64().unwrap(),
+    );
+    assert!(
+        (g / re - 1.0).abs() < 0.01 && (w / im.abs() - 1.0).abs() < 0.01,
+        "{g} {w} vs {re} {im}"
+    );
+    let dir = temp_dir("sim");
+    let (csv, svg) = (dir.join("run.csv"), dir.join("run.svg"));
+    let out = drillstab(&[
+        "simulate",
+        "--psi",
+        "0.3",
+        "--omega",
+        "3",
+        "--duration",
+        "30",
+        "--perturb",
+        "1e-3",
+        "--out",
+        csv.to_str().unwrap(),
+        "--plot",
+        svg.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&csv).unwrap();
+    assert!(text.starts_with("t,u,du,phi,dphi,depth,weight,torque,bit_speed,regime,delay"));
+    assert!(text.contains("off_bottom"));
+    assert!(std::fs::read_to_string(&svg).unwrap().starts_with("<svg"));
+    let out = drillstab(&["simulate", "--duration", "NaN"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("duration must be finite and > 0, got NaN")
+    );
+}

@@ -1,0 +1,247 @@
+//! `drillstab simulate`: a nonlinear run, its measures, time series and pictures.
+
+use crate::args::SimulateArgs;
+use crate::{config, report, roots};
+use anyhow::{Result, bail};
+use drillstab::simulate::measures::{Measures, measures};
+use drillstab::simulate::{Regime, SimulationConfig, StopReason, Trajectory, simulate};
+use plotters::prelude::*;
+use serde::Serialize;
+use std::io::Write;
+use std::path::Path;
+use std::process::ExitCode;
+
+#[derive(Serialize)]
+struct Summary<'a> {
+    #[serde(flatten)]
+    measures: &'a Measures,
+    stop: &'a StopReason,
+    events: usize,
+    steps: usize,
+    rejected_steps: usize,
+    duration: f64,
+    parameters: drillstab::DimensionlessParams,
+}
+
+pub fn run(a: &SimulateArgs) -> Result<ExitCode> {
+    let p = match &a.config {
+        Some(path) => config::physical(path)?.to_dimensionless()?,
+        None => roots::point(&a.point)?,
+    };
+    let cfg = SimulationConfig {
+        duration: a.duration,
+        perturbation: a.perturb,
+        ..SimulationConfig::default()
+    };
+    let run = simulate(&p, &cfg)?;
+    let advance = f64::from(p.n_blades) * p.omega / (2.0 * std::f64::consts::PI);
+    let m = measures(&run, p.psi, advance);
+    if let Some(path) = &a.out {
+        report::write_atomic(path, csv(&run).as_bytes())?;
+    }
+    if let Some(path) = &a.plot {
+        plot(&run, &p, path)?;
+    }
+    let mut out = std::io::stdout().lock();
+    let summary = Summary {
+        measures: &m,
+        stop: &run.stop,
+        events: run.events.len(),
+        steps: run.steps,
+        rejected_steps: run.rejected,
+        duration: run.samples.last().map_or(0.0, |s| s.t),
+        parameters: p,
+    };
+    if a.json {
+        serde_json::to_writer_pretty(&mut out, &summary)?;
+        writeln!(out)?;
+    } else {
+        let f = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.6}"));
+        writeln!(
+            out,
+            "run to τ = {:.3} ({:?}), {} steps, {} events",
+            summary.duration,
+            run.stop,
+            run.steps,
+            run.events.len()
+        )?;
+        writeln!(
+            out,
+            "growth rate {}  dominant frequency {}",
+            f(m.growth_rate),
+            f(m.dominant_frequency)
+        )?;
+        writeln!(
+            out,
+            "SSI {}  stick fraction {:.4}  off-bottom fraction {:.4}  lift-offs {}",
+            f(m.ssi),
+            m.stick_fraction,
+            m.off_bottom_fraction,
+            m.lift_off_events
+        )?;
+        if let StopReason::StickReached { time } = run.stop {
+            writeln!(
+                out,
+                "note: the bit stopped at τ = {time:.4}; the stick phase is not modelled yet, the run ends there"
+            )?;
+        }
+    }
+    out.flush()?;
+    Ok(ExitCode::SUCCESS)
+}
+
+fn csv(run: &Trajectory) -> String {
+    let mut s = String::from("t,u,du,phi,dphi,depth,weight,torque,bit_speed,regime,delay\n");
+    for x in &run.samples {
+        let regime = match x.regime {
+            Regime::Cutting => "cutting",
+            Regime::OffBottom => "off_bottom",
+        };
+        let num = |v: f64| {
+            if v.is_finite() {
+                v.to_string()
+            } else {
+                String::new()
+            }
+        };
+        s.push_str(&format!(
+            "{},{},{},{},{},{},{},{},{},{regime},{}\n",
+            x.t,
+            x.u,
+            x.du,
+            x.phi,
+            x.dphi,
+            num(x.depth),
+            x.weight,
+            x.torque,
+            x.bit_speed,
+            num(x.delay)
+        ));
+    }
+    s
+}
+
+fn plot(run: &Trajectory, p: &drillstab::DimensionlessParams, path: &Path) -> Result<()> {
+    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
+    if ext != "svg" && ext != "png" {
+        bail!("plot must end in .svg or .png, got {}", path.display());
+    }
+    report::register_font()?;
+    let size = (960, 900);
+    let title = format!(
+        "N = {}, ν = {}, κ = {}, c_A = {}, c_T = {}, Ψ = {}, Ω = {}",
+        p.n_blades, p.nu, p.kappa, p.c_axial, p.c_torsional, p.psi, p.omega
+    );
+    let draw = |root: DrawingArea<_, plotters::coord::Shift>| -> Result<()> {
+        draw_run(root, run, &title)
+    };
+    if ext == "svg" {
+        let mut buf = String::new();
+        draw(SVGBackend::with_string(&mut buf, size).into_drawing_area())?;
+        report::write_atomic(path, buf.as_bytes())
+    } else {
+        report::with_temp(path, |tmp| draw_png(tmp, size, run, &title))
+    }
+}
+
+fn draw_png(tmp: &Path, size: (u32, u32), run: &Trajectory, title: &str) -> Result<()> {
+    draw_run(
+        BitMapBackend::new(tmp, size).into_drawing_area(),
+        run,
+        title,
+    )
+}
+
+/// A quantity read off a sample.
+type Field = dyn Fn(&drillstab::simulate::Sample) -> f64;
+
+fn draw_run<DB: DrawingBackend>(
+    root: DrawingArea<DB, plotters::coord::Shift>,
+    run: &Trajectory,
+    title: &str,
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let e = |x| anyhow::anyhow!("drawing failed: {x:?}");
+    root.fill(&WHITE).map_err(e)?;
+    let root = root.titled(title, ("sans-serif", 16)).map_err(e)?;
+    let panels = root.split_evenly((3, 1));
+    let s = &run.samples;
+    if s.is_empty() {
+        return Ok(());
+    }
+    let (t0, t1) = (s[0].t, s.last().unwrap().t.max(s[0].t + 1e-9));
+    let range = |f: &dyn Fn(&drillstab::simulate::Sample) -> f64| {
+        let (lo, hi) = s
+            .iter()
+            .map(f)
+            .filter(|v| v.is_finite())
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                (a.min(v), b.max(v))
+            });
+        let pad = 0.05 * (hi - lo).max(1e-9);
+        (lo - pad, hi + pad)
+    };
+    let series: [(&str, &Field); 2] = [
+        ("bit speed Θ′/Ω", &|x| x.bit_speed),
+        ("depth of cut δ = d/d₀", &|x| x.depth),
+    ];
+    for (k, (label, f)) in series.iter().enumerate() {
+        let (lo, hi) = range(*f);
+        let mut chart = ChartBuilder::on(&panels[k])
+            .margin(10)
+            .x_label_area_size(35)
+            .y_label_area_size(60)
+            .build_cartesian_2d(t0..t1, lo..hi)
+            .map_err(e)?;
+        chart
+            .configure_mesh()
+            .x_desc("τ = ω_T t")
+            .y_desc(*label)
+            .draw()
+            .map_err(e)?;
+        // off-bottom intervals shaded
+        chart
+            .draw_series(
+                s.windows(2)
+                    .filter(|w| w[0].regime == Regime::OffBottom)
+                    .map(|w| {
+                        Rectangle::new(
+                            [(w[0].t, lo), (w[1].t, hi)],
+                            RGBColor(250, 225, 200).filled(),
+                        )
+                    }),
+            )
+            .map_err(e)?;
+        chart
+            .draw_series(LineSeries::new(
+                s.iter().filter(|x| f(x).is_finite()).map(|x| (x.t, f(x))),
+                BLUE.stroke_width(1),
+            ))
+            .map_err(e)?;
+    }
+    // phase portrait: φ′ against φ
+    let (plo, phi_hi) = range(&|x| x.phi);
+    let (dlo, dhi) = range(&|x| x.dphi);
+    let mut chart = ChartBuilder::on(&panels[2])
+        .margin(10)
+        .x_label_area_size(35)
+        .y_label_area_size(60)
+        .build_cartesian_2d(plo..phi_hi, dlo..dhi)
+        .map_err(e)?;
+    chart
+        .configure_mesh()
+        .x_desc("φ")
+        .y_desc("φ′ (phase portrait)")
+        .draw()
+        .map_err(e)?;
+    chart
+        .draw_series(LineSeries::new(
+            s.iter().map(|x| (x.phi, x.dphi)),
+            RED.stroke_width(1),
+        ))
+        .map_err(e)?;
+    root.present().map_err(e)?;
+    Ok(())
+}
