@@ -22,7 +22,7 @@ pub enum Command {
     Chart(ChartArgs),
     /// Reproduce the paper's Figures 5-9 (corrected by ERRATA) as pictures and data.
     Figure(FigureArgs),
-    /// Nonlinear run in time: state-dependent delay and bit bounce (stick not yet modelled).
+    /// Nonlinear run in time: state-dependent delay, stick-slip and bit bounce.
     Simulate(SimulateArgs),
 }
 
@@ -42,7 +42,8 @@ pub struct SimulateArgs {
     /// Time series as CSV (t, u, du, phi, dphi, depth, weight, torque, bit_speed, regime, delay).
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Pictures (.svg or .png): bit speed and depth of cut over time, phase portrait.
+    /// Pictures (.svg or .png): bit speed and depth of cut over time (stuck blue, off bottom
+    /// orange), phase portrait.
     #[arg(long)]
     pub plot: Option<PathBuf>,
     /// Print the summary (measures, events) as one JSON object.

@@ -73,11 +73,13 @@ pub fn run(a: &SimulateArgs) -> Result<ExitCode> {
         )?;
         writeln!(
             out,
-            "SSI {}  stick fraction {:.4}  off-bottom fraction {:.4}  lift-offs {}",
+            "SSI {}  stick fraction {:.4}  off-bottom fraction {:.4}  stick events {}  lift-offs {}  stick-slip period {}",
             f(m.ssi),
             m.stick_fraction,
             m.off_bottom_fraction,
-            m.lift_off_events
+            m.stick_events,
+            m.lift_off_events,
+            f(m.stick_slip_period)
         )?;
         if let StopReason::StickReached { time } = run.stop {
             writeln!(
@@ -96,6 +98,7 @@ fn csv(run: &Trajectory) -> String {
         let regime = match x.regime {
             Regime::Cutting => "cutting",
             Regime::OffBottom => "off_bottom",
+            Regime::Stuck => "stuck",
         };
         let num = |v: f64| {
             if v.is_finite() {
@@ -205,12 +208,14 @@ where
         chart
             .draw_series(
                 s.windows(2)
-                    .filter(|w| w[0].regime == Regime::OffBottom)
+                    .filter(|w| w[0].regime != Regime::Cutting)
                     .map(|w| {
-                        Rectangle::new(
-                            [(w[0].t, lo), (w[1].t, hi)],
-                            RGBColor(250, 225, 200).filled(),
-                        )
+                        let color = if w[0].regime == Regime::Stuck {
+                            RGBColor(200, 215, 250)
+                        } else {
+                            RGBColor(250, 225, 200)
+                        };
+                        Rectangle::new([(w[0].t, lo), (w[1].t, hi)], color.filled())
                     }),
             )
             .map_err(e)?;

@@ -165,3 +165,54 @@ fn bad_input_is_named() {
         "perturb must be finite, got NaN"
     );
 }
+
+#[test]
+fn stick_slip_events_are_consistent() {
+    // The paper's typical point (κ = 0.01, Ψ = 10) and a torsional one: full stick-slip.
+    for p in [point(0.01, 10.0, 1.0), point(1.0, 0.3, 1.0)] {
+        let config = SimulationConfig {
+            duration: 300.0,
+            perturbation: 1e-3,
+            ..SimulationConfig::default()
+        };
+        let run = simulate(&p, &config).unwrap();
+        assert_eq!(run.stop, StopReason::Finished);
+        let starts: Vec<f64> = run
+            .events
+            .iter()
+            .filter(|e| e.kind == EventKind::StickStart)
+            .map(|e| e.time)
+            .collect();
+        let ends: Vec<f64> = run
+            .events
+            .iter()
+            .filter(|e| e.kind == EventKind::StickEnd)
+            .map(|e| e.time)
+            .collect();
+        assert!(starts.len() > 3, "{p:?}");
+        // every stick start has its end (but possibly the last), in order
+        assert!(ends.len() == starts.len() || ends.len() + 1 == starts.len());
+        for (a, b) in starts.iter().zip(&ends) {
+            assert!(b > a);
+        }
+        for s in &run.samples {
+            match s.regime {
+                Regime::Stuck => assert!(s.bit_speed.abs() < 1e-9, "{s:?}"),
+                _ => assert!(s.bit_speed > -1e-9, "negative speed while turning: {s:?}"),
+            }
+            if s.regime == Regime::Cutting {
+                assert!(s.depth >= -1e-9, "{s:?}");
+            }
+        }
+        // while stuck the depth of cut is frozen (the bit neither turns nor penetrates)
+        for w in run.samples.windows(2) {
+            if w[0].regime == Regime::Stuck && w[1].regime == Regime::Stuck {
+                assert!((w[0].depth - w[1].depth).abs() < 1e-9);
+            }
+        }
+        let m = measures(&run, p.psi, advance(&p));
+        assert!(m.ssi.unwrap() >= 1.0, "{p:?}: SSI {:?}", m.ssi);
+        assert!(m.stick_fraction > 0.0 && m.stick_events == starts.len());
+        assert!(m.stick_slip_period.is_some());
+    }
+}

@@ -87,6 +87,13 @@ impl Surface {
         if h <= 0.0 {
             return Some((f1, d1));
         }
+        // a node whose slope is unknown (NaN: the cusp where a stuck bit starts to turn) takes
+        // the secant of the segment
+        let secant = (f1 - f0) / h;
+        let (d0, d1) = (
+            if d0.is_finite() { d0 } else { secant },
+            if d1.is_finite() { d1 } else { secant },
+        );
         let s = (theta - t0) / h;
         let (s2, s3) = (s * s, s * s * s);
         let value = (2.0 * s3 - 3.0 * s2 + 1.0) * f0

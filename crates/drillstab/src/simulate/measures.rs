@@ -17,6 +17,8 @@ pub struct Measures {
     pub ssi_peak_to_peak: Option<f64>,
     /// Fraction of time with the bit stopped.
     pub stick_fraction: f64,
+    /// Mean time between stick starts in the second half of the run, if there were two or more.
+    pub stick_slip_period: Option<f64>,
     /// Fraction of time off bottom.
     pub off_bottom_fraction: f64,
     /// Peak bit speed over mean bit speed.
@@ -68,7 +70,18 @@ pub fn measures(run: &Trajectory, psi: f64, advance: f64) -> Measures {
         dominant_frequency,
         ssi: speed.map(|(lo, hi, m)| (hi - lo) / (2.0 * m)),
         ssi_peak_to_peak: speed.map(|(lo, hi, m)| (hi - lo) / m),
-        stick_fraction: s.iter().filter(|x| x.bit_speed <= 0.0).count() as f64 / total,
+        stick_fraction: s.iter().filter(|x| x.regime == Regime::Stuck).count() as f64 / total,
+        stick_slip_period: {
+            let t_half = s.get(half).map_or(0.0, |x| x.t);
+            let starts: Vec<f64> = run
+                .events
+                .iter()
+                .filter(|e| e.kind == EventKind::StickStart && e.time >= t_half)
+                .map(|e| e.time)
+                .collect();
+            (starts.len() >= 2)
+                .then(|| (starts[starts.len() - 1] - starts[0]) / (starts.len() - 1) as f64)
+        },
         off_bottom_fraction: s.iter().filter(|x| x.regime == Regime::OffBottom).count() as f64
             / total,
         peak_speed_ratio: speed.map(|(_, hi, m)| hi / m),

@@ -1,5 +1,5 @@
 //! The nonlinear drill-string model in time: eqs. (18)–(21) with the state-dependent delay,
-//! and the bit leaving the rock (bit bounce).
+//! the bit sticking, and the bit leaving the rock (bit bounce).
 //!
 //! Variables (dimensionless, as eqs. 16–22): τ = ω_T t, u = z/d₀, φ = ϕ/ψ, with the bit's
 //! cumulative angle Θ = Ωτ + ψφ (ψ = 2πΨ/N) and axial position Z/d₀ = NΩτ/(2π) + u. The depth
@@ -16,12 +16,21 @@
 //! the right-hand sides become (1 − κ)(1 + w_f) and 1 + t_f, with w_f = W_f/W_c0 and
 //! t_f = T_f0/T_c0 ([`SimulationConfig`]); the surface is not cut, so F(Θ) = F(Θ − 2π/N).
 //!
+//! Stick (set-valued contact torque, after Richard, Germay & Detournay 2007): when the bit
+//! speed Θ′ reaches 0 and, loaded forward at rest, the bit would not accelerate on
+//! (1 − δ − 2c_Tφ′ − φ ≤ 0), it sticks: Θ′ = 0 and Z′ = 0 (it cannot penetrate without turning;
+//! the axial velocity is stopped inelastically), u′ = −NΩ/(2π), φ′ = −Ω/ψ, u″ = φ″ = 0. The
+//! contact then holds the torque the string applies, T/T_c0 = 1 + t_f − 2c_Tφ′ − φ, while it
+//! stays within the capacity δ + t_f (cutting torque at the frozen depth plus wear-flat
+//! friction); when it exceeds it, the bit slips again (no backward rotation is modelled).
+//! The surface restarts with a cusp there (its node takes the secant slope).
+//!
 //! Integration: Dormand–Prince 5(4) with error control ([`integrator`]), steps capped below the
 //! current delay so the lookup angle is always in the stored surface; events (lift-off,
-//! landing, the bit speed Θ′ reaching zero) are located by bisection on the cubic Hermite
-//! dense output and the step is redone to the event. **Not yet modelled:** the stick phase
-//! (set-valued contact torque while Θ′ = 0); a run stops there with
-//! [`StopReason::StickReached`].
+//! landing, stick start and end) are located by bisection on the cubic Hermite dense output
+//! and the step is redone to the event; a kink of the surface reaching the lookup angle (a
+//! breaking point of the delay equation) also ends a step. [`StopReason::StickReached`] is
+//! kept for a bit that stops while off bottom (not modelled).
 
 pub mod history;
 pub mod integrator;
@@ -119,6 +128,9 @@ pub enum Regime {
     Cutting,
     /// Blades off the rock (δ ≤ 0).
     OffBottom,
+    /// Bit stuck: it neither turns nor penetrates (Θ′ = 0, Z′ = 0) while the torque the string
+    /// applies stays within what the contact holds.
+    Stuck,
 }
 
 /// What happened at an event.
@@ -129,8 +141,10 @@ pub enum EventKind {
     LiftOff,
     /// δ reached 0 from below: the bit lands.
     Landing,
-    /// The bit speed Θ′ reached 0.
+    /// The bit speed Θ′ reached 0 and the contact holds it: the stick phase starts.
     StickStart,
+    /// The string torque exceeded what the contact holds: the bit slips again.
+    StickEnd,
 }
 
 /// An event located on the dense output.
@@ -148,7 +162,7 @@ pub struct Event {
 pub enum StopReason {
     /// Reached the requested duration.
     Finished,
-    /// The bit stopped (Θ′ = 0); the stick phase is not modelled yet.
+    /// The bit stopped while off bottom (not modelled; never produced at present).
     StickReached {
         /// Time τ.
         time: f64,
@@ -226,6 +240,7 @@ impl Model {
                 ((1.0 - p.kappa) * (1.0 - d), 1.0 - d)
             }
             Regime::OffBottom => ((1.0 - p.kappa) * (1.0 + self.wf), 1.0 + self.tf),
+            Regime::Stuck => return Some([y[1], 0.0, y[3], 0.0]),
         };
         let nu2 = p.nu * p.nu;
         Some([
@@ -299,6 +314,7 @@ pub fn simulate(params: &DimensionlessParams, config: &SimulationConfig) -> Resu
     // Each kink is (angle, level): level 0 is a jump in F or F′; looking it up makes a jump one
     // derivative higher in the trajectory, hence a new kink of the next level at the current
     // angle. Levels up to 4 are followed (the method's order).
+    let mut stuck_depth = 0.0;
     let mut kinks: std::collections::VecDeque<(f64, u32)> =
         std::collections::VecDeque::from([(0.0, 0)]);
     let stop;
@@ -339,8 +355,16 @@ pub fn simulate(params: &DimensionlessParams, config: &SimulationConfig) -> Resu
         let depth_event = match regime {
             Regime::Cutting => d1 <= 0.0 && d0 > 0.0,
             Regime::OffBottom => d1 > 0.0 && d0 <= 0.0,
+            Regime::Stuck => false,
         };
-        let stick_event = w1 <= 0.0 && w0 > 0.0;
+        let stick_event = regime == Regime::Cutting && w1 <= 0.0 && w0 > 0.0;
+        // Stuck: slip when the torque the contact must hold, 1 + t_f − 2c_Tφ′ − φ, exceeds its
+        // capacity δ + t_f (cutting torque at the frozen depth plus wear-flat friction).
+        let excess = |s: f64| {
+            let ys = hermite(&y, &f0, &y1, &f1, h_try, s);
+            1.0 - 2.0 * params.c_torsional * ys[3] - ys[2] - stuck_depth
+        };
+        let slip_event = regime == Regime::Stuck && excess(0.0) <= 0.0 && excess(1.0) > 0.0;
         // A kink of the surface reaching the lookup angle is a breaking point of the delay
         // equation: end the step there to keep the order.
         let lookup =
@@ -349,65 +373,72 @@ pub fn simulate(params: &DimensionlessParams, config: &SimulationConfig) -> Resu
             .front()
             .map(|k| k.0)
             .filter(|&k| lookup(0.0) < k && lookup(1.0) >= k);
-        let (t_new, y_new, f_new, event) = if depth_event || stick_event || kink.is_some() {
-            // bisection on s for the earliest sign change
-            let which = |s: f64| -> bool {
-                let (d, w) = g(s, &surface).unwrap_or((d1, w1));
-                let de = match regime {
-                    Regime::Cutting => d <= 0.0,
-                    Regime::OffBottom => d > 0.0,
+        let (t_new, y_new, f_new, event) =
+            if depth_event || stick_event || slip_event || kink.is_some() {
+                // bisection on s for the earliest sign change
+                let which = |s: f64| -> bool {
+                    let (d, w) = g(s, &surface).unwrap_or((d1, w1));
+                    let de = match regime {
+                        Regime::Cutting => d <= 0.0,
+                        Regime::OffBottom => d > 0.0,
+                        Regime::Stuck => false,
+                    };
+                    (slip_event && excess(s) > 0.0)
+                        || (depth_event && de)
+                        || (stick_event && w <= 0.0)
+                        || kink.is_some_and(|k| lookup(s) >= k)
                 };
-                (depth_event && de)
-                    || (stick_event && w <= 0.0)
-                    || kink.is_some_and(|k| lookup(s) >= k)
-            };
-            let (mut lo, mut hi) = (0.0, 1.0);
-            for _ in 0..60 {
-                let mid = 0.5 * (lo + hi);
-                if which(mid) { hi = mid } else { lo = mid }
-            }
-            let he = hi * h_try;
-            let mut rhs = |tt: f64, yy: &State| m.rhs(tt, yy, regime, &surface);
-            let (ye, fe, _) = dp5_step(&mut rhs, t, &y, &f0, he).ok_or_else(|| lookup_error(t))?;
-            // which condition holds at the end of the bisection: that is the event
-            let (dh, wh) = g(hi, &surface).unwrap_or((d1, w1));
-            let depth_hit = depth_event
-                && match regime {
-                    Regime::Cutting => dh <= 0.0,
-                    Regime::OffBottom => dh > 0.0,
-                };
-            let kind = if stick_event && wh <= 0.0 {
-                Some(EventKind::StickStart)
-            } else if depth_hit {
-                Some(if regime == Regime::Cutting {
-                    EventKind::LiftOff
+                let (mut lo, mut hi) = (0.0, 1.0);
+                for _ in 0..60 {
+                    let mid = 0.5 * (lo + hi);
+                    if which(mid) { hi = mid } else { lo = mid }
+                }
+                let he = hi * h_try;
+                let mut rhs = |tt: f64, yy: &State| m.rhs(tt, yy, regime, &surface);
+                let (ye, fe, _) =
+                    dp5_step(&mut rhs, t, &y, &f0, he).ok_or_else(|| lookup_error(t))?;
+                // which condition holds at the end of the bisection: that is the event
+                let (dh, wh) = g(hi, &surface).unwrap_or((d1, w1));
+                let depth_hit = depth_event
+                    && match regime {
+                        Regime::Cutting => dh <= 0.0,
+                        Regime::OffBottom => dh > 0.0,
+                        Regime::Stuck => false,
+                    };
+                let kind = if slip_event && excess(hi) > 0.0 {
+                    Some(EventKind::StickEnd)
+                } else if stick_event && wh <= 0.0 {
+                    Some(EventKind::StickStart)
+                } else if depth_hit {
+                    Some(if regime == Regime::Cutting {
+                        EventKind::LiftOff
+                    } else {
+                        EventKind::Landing
+                    })
                 } else {
-                    EventKind::Landing
-                })
+                    None // a surface kink reached the lookup angle
+                };
+                let (mut ye, mut fe) = (ye, fe);
+                if kind.is_none()
+                    && let Some((k, level)) = kinks.pop_front()
+                {
+                    if level < 4 {
+                        kinks.push_back((m.angle(t + he, &ye), level + 1));
+                    }
+                    // land on the far side of the kink (a rounding-level nudge of φ) and restart
+                    // the derivative there: the next step sees F's right-hand limit only
+                    let need = (k + m.spacing - params.omega * (t + he)) / m.psi_s;
+                    if ye[2] < need {
+                        ye[2] = need;
+                    }
+                    fe = m
+                        .rhs(t + he, &ye, regime, &surface)
+                        .ok_or_else(|| lookup_error(t))?;
+                }
+                (t + he, ye, fe, kind)
             } else {
-                None // a surface kink reached the lookup angle
+                (t + h_try, y1, f1, None)
             };
-            let (mut ye, mut fe) = (ye, fe);
-            if kind.is_none()
-                && let Some((k, level)) = kinks.pop_front()
-            {
-                if level < 4 {
-                    kinks.push_back((m.angle(t + he, &ye), level + 1));
-                }
-                // land on the far side of the kink (a rounding-level nudge of φ) and restart
-                // the derivative there: the next step sees F's right-hand limit only
-                let need = (k + m.spacing - params.omega * (t + he)) / m.psi_s;
-                if ye[2] < need {
-                    ye[2] = need;
-                }
-                fe = m
-                    .rhs(t + he, &ye, regime, &surface)
-                    .ok_or_else(|| lookup_error(t))?;
-            }
-            (t + he, ye, fe, kind)
-        } else {
-            (t + h_try, y1, f1, None)
-        };
         // Dense samples over the accepted interval.
         while next_sample <= t_new + 1e-15 && next_sample <= config.duration {
             let s = ((next_sample - t) / (t_new - t)).clamp(0.0, 1.0);
@@ -428,10 +459,13 @@ pub fn simulate(params: &DimensionlessParams, config: &SimulationConfig) -> Resu
         let theta = m.angle(t_new, &y_new);
         let speed = m.bit_speed(&y_new);
         match regime {
+            // at rest the cut's slope is undefined: the node is set when the bit slips again
+            Regime::Cutting if event == Some(EventKind::StickStart) => {}
             Regime::Cutting => {
                 let slope = (m.advance + y_new[1]) / speed.max(1e-12);
                 surface.push(theta, m.position(t_new, &y_new), slope);
             }
+            Regime::Stuck => {}
             Regime::OffBottom => {
                 if let Some((v, sl)) = surface.value_and_slope(theta - m.spacing) {
                     surface.push(theta, v, sl);
@@ -458,15 +492,33 @@ pub fn simulate(params: &DimensionlessParams, config: &SimulationConfig) -> Resu
                     m.position(t, &y),
                     (m.advance + y[1]) / m.bit_speed(&y).max(1e-12),
                 )),
-                EventKind::StickStart => None,
+                EventKind::StickStart | EventKind::StickEnd => None,
             };
             if let Some((v, sl)) = right {
                 surface.push(theta, v, sl);
             }
             match kind {
                 EventKind::StickStart => {
-                    stop = StopReason::StickReached { time: t };
-                    break;
+                    // the contact holds the bit only if, loaded forward at rest, it would not
+                    // accelerate on (1 − δ − 2c_Tφ′ − φ ≤ 0); otherwise the speed only touches 0
+                    let d = m.depth(t, &y, &surface).unwrap_or(0.0);
+                    if 1.0 - d - 2.0 * params.c_torsional * y[3] - y[2] <= 0.0 {
+                        regime = Regime::Stuck;
+                        stuck_depth = d;
+                        // neither turning nor penetrating: both bit velocities vanish (an
+                        // inelastic stop of the axial motion)
+                        y[1] = -m.advance;
+                        y[3] = -params.omega / m.psi_s;
+                    } else {
+                        events.pop();
+                        let slope = (m.advance + y[1]) / m.bit_speed(&y).max(1e-12);
+                        surface.push(theta, m.position(t, &y), slope);
+                    }
+                }
+                EventKind::StickEnd => {
+                    regime = Regime::Cutting;
+                    // the cut restarts from rest with a cusp: slope unknown, take the secant
+                    surface.push(theta, m.position(t, &y), f64::NAN);
                 }
                 EventKind::LiftOff => regime = Regime::OffBottom,
                 EventKind::Landing => regime = Regime::Cutting,
@@ -511,6 +563,14 @@ fn sample(m: &Model, t: f64, y: &State, depth: f64, regime: Regime, delay: f64) 
     let (weight, torque) = match regime {
         Regime::Cutting => (depth + m.wf, depth + m.tf),
         Regime::OffBottom => (0.0, 0.0),
+        Regime::Stuck => {
+            // what the contact must hold (eqs. 18–19 with u″ = φ″ = 0), in units of W_c0, T_c0
+            let p = &m.p;
+            let w =
+                ((1.0 - p.kappa) * (1.0 + m.wf) - 2.0 * p.c_axial * p.nu * y[1] - p.kappa * y[0])
+                    / (1.0 - p.kappa).max(f64::MIN_POSITIVE);
+            (w, 1.0 + m.tf - 2.0 * p.c_torsional * y[3] - y[2])
+        }
     };
     Sample {
         t,
