@@ -39,6 +39,12 @@ pub struct SimulateArgs {
     /// Initial axial offset u(0) in units of the steady depth of cut d₀.
     #[arg(long, default_value_t = 1e-6, allow_negative_numbers = true)]
     pub perturb: f64,
+    /// Wear-flat share of the steady weight, W_f/W_c0 (from --config: from the rig).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub wf: f64,
+    /// Wear-flat share of the steady torque, T_f/T_c0 (from --config: from the rig).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub tf: f64,
     /// Time series as CSV (t, u, du, phi, dphi, depth, weight, torque, bit_speed, regime, delay).
     #[arg(long)]
     pub out: Option<PathBuf>,

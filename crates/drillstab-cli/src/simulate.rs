@@ -24,13 +24,24 @@ struct Summary<'a> {
 }
 
 pub fn run(a: &SimulateArgs) -> Result<ExitCode> {
-    let p = match &a.config {
-        Some(path) => config::physical(path)?.to_dimensionless()?,
-        None => roots::point(&a.point)?,
+    // the wear-flat shares: from the rig's steady state, or as given
+    let (p, wf, tf) = match &a.config {
+        Some(path) => {
+            let rig = config::physical(path)?;
+            let ss = rig.steady_state()?;
+            (
+                rig.to_dimensionless()?,
+                ss.friction_weight_n / ss.cutting_weight_n,
+                ss.friction_torque_n_m / ss.cutting_torque_n_m,
+            )
+        }
+        None => (roots::point(&a.point)?, a.wf, a.tf),
     };
     let cfg = SimulationConfig {
         duration: a.duration,
         perturbation: a.perturb,
+        friction_weight_ratio: wf,
+        friction_torque_ratio: tf,
         ..SimulationConfig::default()
     };
     let run = simulate(&p, &cfg)?;
@@ -84,7 +95,7 @@ pub fn run(a: &SimulateArgs) -> Result<ExitCode> {
         if let StopReason::StickReached { time } = run.stop {
             writeln!(
                 out,
-                "note: the bit stopped at τ = {time:.4}; the stick phase is not modelled yet, the run ends there"
+                "note: the bit stopped while off bottom at τ = {time:.4} (backward rotation is not modelled); the run ends there"
             )?;
         }
     }

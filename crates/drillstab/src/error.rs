@@ -28,6 +28,14 @@ pub enum Error {
         /// Matrix size.
         size: usize,
     },
+    /// A simulation could not continue.
+    #[error("simulation failed at tau = {time}: {reason}")]
+    SimulationFailed {
+        /// Dimensionless time τ.
+        time: f64,
+        /// What went wrong.
+        reason: String,
+    },
     /// The argument-principle count could not be completed.
     #[error("root count on Re(lambda) = {sigma} failed: {reason}")]
     CountFailed {

@@ -162,7 +162,7 @@ pub struct Event {
 pub enum StopReason {
     /// Reached the requested duration.
     Finished,
-    /// The bit stopped while off bottom (not modelled; never produced at present).
+    /// The bit stopped while off bottom: nothing holds it, it would turn backwards (not modelled).
     StickReached {
         /// Time τ.
         time: f64,
@@ -357,7 +357,9 @@ pub fn simulate(params: &DimensionlessParams, config: &SimulationConfig) -> Resu
             Regime::OffBottom => d1 > 0.0 && d0 <= 0.0,
             Regime::Stuck => false,
         };
-        let stick_event = regime == Regime::Cutting && w1 <= 0.0 && w0 > 0.0;
+        // the bit speed reaching zero: stick in contact; off bottom nothing holds the bit (the run
+        // stops there, see StopReason::StickReached)
+        let stick_event = regime != Regime::Stuck && w1 <= 0.0 && w0 > 0.0;
         // Stuck: slip when the torque the contact must hold, 1 + t_f − 2c_Tφ′ − φ, exceeds its
         // capacity δ + t_f (cutting torque at the frozen depth plus wear-flat friction).
         let excess = |s: f64| {
@@ -498,6 +500,10 @@ pub fn simulate(params: &DimensionlessParams, config: &SimulationConfig) -> Resu
                 surface.push(theta, v, sl);
             }
             match kind {
+                EventKind::StickStart if regime == Regime::OffBottom => {
+                    stop = StopReason::StickReached { time: t };
+                    break;
+                }
                 EventKind::StickStart => {
                     // the contact holds the bit only if, loaded forward at rest, it would not
                     // accelerate on (1 − δ − 2c_Tφ′ − φ ≤ 0); otherwise the speed only touches 0
@@ -542,8 +548,8 @@ pub fn simulate(params: &DimensionlessParams, config: &SimulationConfig) -> Resu
 }
 
 fn lookup_error(t: f64) -> Error {
-    Error::CountFailed {
-        sigma: t,
+    Error::SimulationFailed {
+        time: t,
         reason: "surface lookup outside the stored blade spacing".into(),
     }
 }
