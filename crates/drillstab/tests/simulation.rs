@@ -216,3 +216,30 @@ fn stick_slip_events_are_consistent() {
         assert!(m.stick_slip_period.is_some());
     }
 }
+
+#[test]
+fn energy_balances_over_runs_with_stick_slip_and_bounce() {
+    // For each DOF: change of stored energy = force work − damping loss − impact loss, to
+    // 1e-6 of the terms, through hundreds of events (stick, slip, lift-off, landing).
+    for (p, wf, tf) in [
+        (point(0.01, 10.0, 1.0), 0.0, 0.0),
+        (point(0.5, 0.3, 3.0), 0.5, 0.5),
+        (point(0.05, 5.0, 1.5), 1.0, 1.0),
+    ] {
+        let config = SimulationConfig {
+            duration: 200.0,
+            perturbation: 1e-3,
+            friction_weight_ratio: wf,
+            friction_torque_ratio: tf,
+            ..SimulationConfig::default()
+        };
+        let run = simulate(&p, &config).unwrap();
+        assert!(!run.events.is_empty(), "{p:?}");
+        let r = run.energy.relative_residual();
+        assert!(
+            r <= 1e-6,
+            "{p:?}: relative residual {r:e}, {:?}",
+            run.energy
+        );
+    }
+}

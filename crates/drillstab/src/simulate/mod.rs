@@ -211,6 +211,48 @@ pub struct Trajectory {
     pub rejected: usize,
     /// The largest number of surface nodes held at once (memory stays bounded).
     pub max_surface_nodes: usize,
+    /// Energy bookkeeping of the run.
+    pub energy: EnergyBalance,
+}
+
+/// Energy balance of each degree of freedom over a run, in the equations' own units
+/// (axial: ½ν²u′² + ½κu², torsional: ½φ′² + ½φ²). For each: change of stored energy =
+/// work of the right-hand-side force (rig load minus bit–rock force) − damping loss − impact
+/// loss (the axial velocity stopped when the bit sticks).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct EnergyBalance {
+    /// Axial stored energy, end minus start.
+    pub axial_stored_change: f64,
+    /// ∫ F_A u′ dτ.
+    pub axial_force_work: f64,
+    /// ∫ 2c_Aν u′² dτ.
+    pub axial_damping_loss: f64,
+    /// Σ ½ν²(u′² before − after) at stick starts.
+    pub axial_impact_loss: f64,
+    /// Torsional stored energy, end minus start.
+    pub torsional_stored_change: f64,
+    /// ∫ F_T φ′ dτ.
+    pub torsional_force_work: f64,
+    /// ∫ 2c_T φ′² dτ.
+    pub torsional_damping_loss: f64,
+}
+
+impl EnergyBalance {
+    /// Largest relative residual of the two balances (relative to the sum of the terms).
+    pub fn relative_residual(&self) -> f64 {
+        let a = self.axial_stored_change
+            - (self.axial_force_work - self.axial_damping_loss - self.axial_impact_loss);
+        let sa = self.axial_stored_change.abs()
+            + self.axial_force_work.abs()
+            + self.axial_damping_loss
+            + self.axial_impact_loss;
+        let t = self.torsional_stored_change
+            - (self.torsional_force_work - self.torsional_damping_loss);
+        let st = self.torsional_stored_change.abs()
+            + self.torsional_force_work.abs()
+            + self.torsional_damping_loss;
+        (a.abs() / sa.max(f64::MIN_POSITIVE)).max(t.abs() / st.max(f64::MIN_POSITIVE))
+    }
 }
 
 struct Model {
@@ -234,20 +276,32 @@ impl Model {
     }
     fn rhs(&self, t: f64, y: &State, regime: Regime, s: &Surface) -> Option<State> {
         let p = &self.p;
+        let damp_a = 2.0 * p.c_axial * p.nu * y[1];
+        let damp_t = 2.0 * p.c_torsional * y[3];
         let (fa, ft) = match regime {
             Regime::Cutting => {
                 let d = self.depth(t, y, s)?;
                 ((1.0 - p.kappa) * (1.0 - d), 1.0 - d)
             }
             Regime::OffBottom => ((1.0 - p.kappa) * (1.0 + self.wf), 1.0 + self.tf),
-            Regime::Stuck => return Some([y[1], 0.0, y[3], 0.0]),
+            // held: the contact supplies what keeps u″ = φ″ = 0
+            Regime::Stuck => (damp_a + p.kappa * y[0], damp_t + y[2]),
         };
         let nu2 = p.nu * p.nu;
+        let (udd, pdd) = match regime {
+            Regime::Stuck => (0.0, 0.0),
+            _ => ((fa - damp_a - p.kappa * y[0]) / nu2, ft - damp_t - y[2]),
+        };
+        // energy integrals: d/dτ of the force work and the damping loss of each DOF
         Some([
             y[1],
-            (fa - 2.0 * p.c_axial * p.nu * y[1] - p.kappa * y[0]) / nu2,
+            udd,
             y[3],
-            ft - 2.0 * p.c_torsional * y[3] - y[2],
+            pdd,
+            fa * y[1],
+            damp_a * y[1],
+            ft * y[3],
+            damp_t * y[3],
         ])
     }
     fn bit_speed(&self, y: &State) -> f64 {
@@ -283,7 +337,13 @@ pub fn simulate(params: &DimensionlessParams, config: &SimulationConfig) -> Resu
         0.0,
         0.0,
         config.speed_perturbation * params.omega / m.psi_s,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
     ];
+    let start = y;
+    let mut impact_loss = 0.0;
     let mut regime = if m.depth(t, &y, &surface).unwrap_or(1.0) > 0.0 {
         Regime::Cutting
     } else {
@@ -336,7 +396,7 @@ pub fn simulate(params: &DimensionlessParams, config: &SimulationConfig) -> Resu
             }
             continue;
         };
-        let err_norm = (0..4)
+        let err_norm = (0..integrator::DIM)
             .map(|i| err[i].abs() / (config.atol + config.rtol * y[i].abs().max(y1[i].abs())))
             .fold(0.0, f64::max);
         if config.fixed_step.is_none() && err_norm > 1.0 {
@@ -513,6 +573,8 @@ pub fn simulate(params: &DimensionlessParams, config: &SimulationConfig) -> Resu
                         stuck_depth = d;
                         // neither turning nor penetrating: both bit velocities vanish (an
                         // inelastic stop of the axial motion)
+                        impact_loss +=
+                            0.5 * params.nu * params.nu * (y[1] * y[1] - m.advance * m.advance);
                         y[1] = -m.advance;
                         y[3] = -params.omega / m.psi_s;
                     } else {
@@ -537,7 +599,20 @@ pub fn simulate(params: &DimensionlessParams, config: &SimulationConfig) -> Resu
             h = h_try * (0.9 * err_norm.max(1e-10).powf(-0.2)).clamp(0.2, 5.0);
         }
     }
+    let stored_a =
+        |y: &State| 0.5 * params.nu * params.nu * y[1] * y[1] + 0.5 * params.kappa * y[0] * y[0];
+    let stored_t = |y: &State| 0.5 * y[3] * y[3] + 0.5 * y[2] * y[2];
+    let energy = EnergyBalance {
+        axial_stored_change: stored_a(&y) - stored_a(&start),
+        axial_force_work: y[4],
+        axial_damping_loss: y[5],
+        axial_impact_loss: impact_loss,
+        torsional_stored_change: stored_t(&y) - stored_t(&start),
+        torsional_force_work: y[6],
+        torsional_damping_loss: y[7],
+    };
     Ok(Trajectory {
+        energy,
         samples,
         events,
         stop,
