@@ -24,6 +24,18 @@ pub enum Command {
     Figure(FigureArgs),
     /// Nonlinear run in time: state-dependent delay, stick-slip and bit bounce.
     Simulate(SimulateArgs),
+    /// A rig file (geometry, materials, bit, rock) to lumped and dimensionless parameters.
+    Convert(ConvertArgs),
+}
+
+#[derive(Debug, Clone, Args)]
+pub struct ConvertArgs {
+    /// The rig description (TOML, units in the key names; see examples/rgd_oil_well.toml).
+    #[arg(long)]
+    pub config: PathBuf,
+    /// Print one JSON object instead of a table.
+    #[arg(long)]
+    pub json: bool,
 }
 
 #[derive(Debug, Clone, Args)]

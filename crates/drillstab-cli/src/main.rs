@@ -6,6 +6,7 @@
 mod args;
 mod chart;
 mod config;
+mod convert;
 mod critical;
 mod figure;
 mod report;
@@ -42,6 +43,7 @@ fn run(cli: args::Cli) -> anyhow::Result<ExitCode> {
         args::Command::Chart(a) => chart::run(&a),
         args::Command::Figure(a) => figure::run(&a),
         args::Command::Simulate(a) => simulate::run(&a),
+        args::Command::Convert(a) => convert::run(&a),
     }
 }
 

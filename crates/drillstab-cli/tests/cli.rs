@@ -427,3 +427,108 @@ fn simulate_json_matches_roots_in_the_linear_limit() {
         String::from_utf8_lossy(&out.stderr).contains("duration must be finite and > 0, got NaN")
     );
 }
+
+fn repo_file(rel: &str) -> String {
+    format!("{}/../../{rel}", env!("CARGO_MANIFEST_DIR"))
+}
+
+#[test]
+fn convert_the_rgd_rig() {
+    let v = json(&[
+        "convert",
+        "--config",
+        &repo_file("examples/rgd_oil_well.toml"),
+        "--json",
+    ]);
+    // ERRATA §7: k_T ≈ 938, I ≈ 116, m ≈ 3.4e4, k_A ≈ 7e5 (within 5 %)
+    for (key, quoted) in [
+        ("torsional_stiffness_n_m_per_rad", 938.0),
+        ("inertia_kg_m2", 116.0),
+        ("mass_kg", 3.4e4),
+        ("axial_stiffness_n_per_m", 7.0e5),
+    ] {
+        let ours = v["lumped"][key].as_f64().unwrap();
+        assert!((ours / quoted - 1.0).abs() < 0.05, "{key}: {ours}");
+    }
+    for key in ["nu", "kappa", "psi", "omega"] {
+        assert!(v["dimensionless"][key].as_f64().is_some(), "{key}");
+    }
+    // the same rig as --config of roots gives the verdict of its dimensionless point
+    let d = &v["dimensionless"];
+    let r1 = json(&[
+        "roots",
+        "--config",
+        &repo_file("examples/rgd_oil_well.toml"),
+        "--json",
+    ]);
+    let args: Vec<String> = [
+        ("--nu", "nu"),
+        ("--kappa", "kappa"),
+        ("--ca", "c_axial"),
+        ("--ct", "c_torsional"),
+        ("--psi", "psi"),
+        ("--omega", "omega"),
+    ]
+    .iter()
+    .flat_map(|(flag, key)| [flag.to_string(), d[*key].as_f64().unwrap().to_string()])
+    .collect();
+    let mut a = vec!["roots", "--json"];
+    a.extend(args.iter().map(String::as_str));
+    let r2 = json(&a);
+    assert_eq!(r1["verdict"], r2["verdict"]);
+    assert_eq!(r1["spectral_abscissa"], r2["spectral_abscissa"]);
+    let coal = json(&[
+        "convert",
+        "--config",
+        &repo_file("examples/coal_seam_gas_drainage.toml"),
+        "--json",
+    ]);
+    assert!(coal["dimensionless"]["psi"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn bad_rig_files_name_the_key() {
+    let good = std::fs::read_to_string(repo_file("examples/rgd_oil_well.toml")).unwrap();
+    let dir = temp_dir("rig");
+    let cases: Vec<(String, &str)> = vec![
+        (
+            good.replace("length_m = 200.0\n", ""),
+            "missing field `length_m`",
+        ),
+        (
+            good.replace("[bit]\n", "[bit]\ncolour = 1\n"),
+            "unknown field `colour`",
+        ),
+        (
+            good.replace("length_m = 1000.0", "length_m = -1000.0"),
+            "pipe.length_m must be > 0, got -1000",
+        ),
+        (
+            good.replace("inner_diameter_m = 0.1086", "inner_diameter_m = 0.2"),
+            "pipe.inner_diameter_m must be < pipe.outer_diameter_m (0.127), got 0.2",
+        ),
+        (
+            good.replace("blades = 4", "blades = 0"),
+            "bit.blades must be an integer >= 1, got 0",
+        ),
+        (
+            good.replace("friction_coefficient = 0.6", "friction_coefficient = nan"),
+            "rock.friction_coefficient must be finite and >= 0, got NaN",
+        ),
+    ];
+    for (k, (text, message)) in cases.iter().enumerate() {
+        let path = dir.join(format!("bad{k}.toml"));
+        std::fs::write(&path, text).unwrap();
+        let out = drillstab(&["convert", "--config", path.to_str().unwrap()]);
+        assert_eq!(out.status.code(), Some(2), "{message}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            err.contains(message) && err.lines().count() == 1,
+            "{message}: {err}"
+        );
+    }
+    // toml's own messages carry the line
+    let path = dir.join("bad0.toml");
+    let out = drillstab(&["convert", "--config", path.to_str().unwrap()]);
+    assert!(String::from_utf8_lossy(&out.stderr).contains("line"));
+}

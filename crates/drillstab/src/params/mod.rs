@@ -7,6 +7,7 @@
 pub mod dimensionless;
 pub mod physical;
 pub mod presets;
+pub mod rig;
 
 pub use dimensionless::{DimensionlessParams, Parameter};
 pub use physical::{PhysicalParams, SteadyState};

@@ -1,0 +1,98 @@
+//! `drillstab convert`: a rig file to lumped, steady-state and dimensionless parameters.
+
+use crate::args::ConvertArgs;
+use crate::config;
+use anyhow::{Result, bail};
+use drillstab::params::rig::Lumped;
+use drillstab::{DimensionlessParams, PhysicalParams, SteadyState};
+use serde::Serialize;
+use std::io::Write;
+use std::process::ExitCode;
+
+#[derive(Serialize)]
+struct Frequencies {
+    torsional_rad_per_s: f64,
+    axial_rad_per_s: f64,
+    torsional_period_s: f64,
+    axial_period_s: f64,
+}
+
+#[derive(Serialize)]
+struct Out {
+    lumped: Lumped,
+    natural_frequencies: Frequencies,
+    steady_state: SteadyState,
+    physical: PhysicalParams,
+    dimensionless: DimensionlessParams,
+}
+
+pub fn run(a: &ConvertArgs) -> Result<ExitCode> {
+    let Some(rig) = config::rig(&a.config)? else {
+        bail!(
+            "{}: not a rig description (it needs the tables [pipe], [collars], [material], [bit], [rock], [damping])",
+            a.config.display()
+        );
+    };
+    let lumped = rig.lumped()?;
+    let physical = rig.physical(None)?;
+    let steady = physical.steady_state()?;
+    let dimensionless = physical.to_dimensionless()?;
+    let two_pi = 2.0 * std::f64::consts::PI;
+    let out = Out {
+        lumped,
+        natural_frequencies: Frequencies {
+            torsional_rad_per_s: steady.torsional_frequency_rad_per_s,
+            axial_rad_per_s: steady.axial_frequency_rad_per_s,
+            torsional_period_s: two_pi / steady.torsional_frequency_rad_per_s,
+            axial_period_s: two_pi / steady.axial_frequency_rad_per_s,
+        },
+        steady_state: steady,
+        physical,
+        dimensionless,
+    };
+    let mut w = std::io::stdout().lock();
+    if a.json {
+        serde_json::to_writer_pretty(&mut w, &out)?;
+        writeln!(w)?;
+    } else {
+        let l = &out.lumped;
+        let s = &out.steady_state;
+        let d = &out.dimensionless;
+        writeln!(
+            w,
+            "lumped:  k_T = {:.4e} N·m/rad   k_A = {:.4e} N/m   I = {:.4e} kg·m²   m = {:.4e} kg",
+            l.torsional_stiffness_n_m_per_rad,
+            l.axial_stiffness_n_per_m,
+            l.inertia_kg_m2,
+            l.mass_kg
+        )?;
+        writeln!(
+            w,
+            "natural: ω_T = {:.4} rad/s (period {:.3} s)   ω_A = {:.4} rad/s (period {:.4} s)",
+            s.torsional_frequency_rad_per_s,
+            out.natural_frequencies.torsional_period_s,
+            s.axial_frequency_rad_per_s,
+            out.natural_frequencies.axial_period_s
+        )?;
+        writeln!(
+            w,
+            "steady:  d₀ = {:.4e} m per blade   W₀ = {:.4e} N (cutting {:.4e}, wear flat {:.4e})",
+            s.depth_of_cut_m, s.weight_on_bit_n, s.cutting_weight_n, s.friction_weight_n
+        )?;
+        writeln!(
+            w,
+            "         T₀ = {:.4e} N·m (cutting {:.4e}, wear flat {:.4e})   ROP = {:.3} m/h",
+            s.torque_on_bit_n_m,
+            s.cutting_torque_n_m,
+            s.friction_torque_n_m,
+            out.physical.feed_velocity_m_per_s * 3600.0
+        )?;
+        writeln!(
+            w,
+            "groups:  N = {}  ν = {:.5}  κ = {:.5}  c_A = {:.4}  c_T = {:.4}  Ψ = {:.5}  Ω = {:.5}",
+            d.n_blades, d.nu, d.kappa, d.c_axial, d.c_torsional, d.psi, d.omega
+        )?;
+    }
+    w.flush()?;
+    Ok(ExitCode::SUCCESS)
+}

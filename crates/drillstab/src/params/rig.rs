@@ -1,0 +1,407 @@
+//! A drilling rig described by its geometry and materials, lumped into the two-degree-of-
+//! freedom model (the issue-5 rig file).
+//!
+//! Lumping (fixed–free string, bit side lumped; Rayleigh's quarter-wave approximation as used
+//! by Richard, Germay & Detournay 2007 and Germay et al. 2009):
+//!
+//! ```text
+//! k_T = 1 / Σ (L_i / (G J_i)),   J_i = π(D_i⁴ − d_i⁴)/32      (pipe and collars in series)
+//! k_A = 1 / Σ (L_i / (E A_i)),   A_i = π(D_i² − d_i²)/4
+//! I   = ρ J_c L_c + (1/3) ρ J_p L_p                            (collars + a third of the pipe)
+//! m   = ρ A_c L_c + (1/3) ρ A_p L_p
+//! ```
+//!
+//! The third of the pipe is the kinetic-energy equivalent of a uniform spring fixed at the
+//! rig (Rayleigh). Damping is given as ratios (c_A, c_T) or as coefficients.
+
+use super::PhysicalParams;
+use super::dimensionless::check;
+use crate::error::{Error, Result};
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+
+/// A tubular section (drill pipe or collars).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Section {
+    /// Length (m).
+    pub length_m: f64,
+    /// Outer diameter (m).
+    pub outer_diameter_m: f64,
+    /// Inner diameter (m).
+    pub inner_diameter_m: f64,
+}
+
+impl Section {
+    fn validate(&self, name: &str) -> Result<()> {
+        check(
+            &format!("{name}.length_m"),
+            self.length_m,
+            |v| v > 0.0,
+            "> 0",
+        )?;
+        check(
+            &format!("{name}.outer_diameter_m"),
+            self.outer_diameter_m,
+            |v| v > 0.0,
+            "> 0",
+        )?;
+        check(
+            &format!("{name}.inner_diameter_m"),
+            self.inner_diameter_m,
+            |v| v >= 0.0,
+            ">= 0",
+        )?;
+        if self.inner_diameter_m >= self.outer_diameter_m {
+            return Err(Error::invalid(
+                &format!("{name}.inner_diameter_m"),
+                self.inner_diameter_m,
+                &format!("< {name}.outer_diameter_m ({})", self.outer_diameter_m),
+            ));
+        }
+        Ok(())
+    }
+    /// Cross-section area (m²).
+    pub fn area_m2(&self) -> f64 {
+        PI * (self.outer_diameter_m.powi(2) - self.inner_diameter_m.powi(2)) / 4.0
+    }
+    /// Polar second moment of area (m⁴).
+    pub fn polar_moment_m4(&self) -> f64 {
+        PI * (self.outer_diameter_m.powi(4) - self.inner_diameter_m.powi(4)) / 32.0
+    }
+}
+
+/// String material.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Material {
+    /// Young's modulus E (Pa).
+    pub youngs_modulus_pa: f64,
+    /// Shear modulus G (Pa).
+    pub shear_modulus_pa: f64,
+    /// Density ρ (kg/m³).
+    pub density_kg_per_m3: f64,
+}
+
+/// The bit.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Bit {
+    /// Radius a (m).
+    pub radius_m: f64,
+    /// Number of blades N.
+    pub blades: u32,
+    /// Wear-flat length ℓ (m).
+    pub wear_flat_length_m: f64,
+}
+
+/// Rock (or coal) properties of the bit–rock law (eqs. 1–5).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Rock {
+    /// Intrinsic specific energy s (Pa).
+    pub intrinsic_specific_energy_pa: f64,
+    /// ζ, ratio of normal to tangential cutting force.
+    pub cutting_force_ratio: f64,
+    /// Contact stress σ at the wear flats (Pa).
+    pub contact_strength_pa: f64,
+    /// Friction coefficient μ at the wear flats.
+    pub friction_coefficient: f64,
+}
+
+/// Damping, as ratios.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Damping {
+    /// Axial damping ratio c_A.
+    pub axial_ratio: f64,
+    /// Torsional damping ratio c_T.
+    pub torsional_ratio: f64,
+}
+
+/// Operating point: rotary speed and either the weight on bit or the rate of penetration.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Operating {
+    /// Rotary speed (revolutions per minute).
+    pub rpm: f64,
+    /// Weight on bit W₀ (N), cutting plus wear-flat parts.
+    pub weight_on_bit_n: Option<f64>,
+    /// Rate of penetration V₀ (m/h).
+    pub rate_of_penetration_m_per_h: Option<f64>,
+}
+
+/// The whole rig file.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RigDescription {
+    /// Drill pipe.
+    pub pipe: Section,
+    /// Collars / bottom-hole assembly.
+    pub collars: Section,
+    /// Material of both.
+    pub material: Material,
+    /// Bit.
+    pub bit: Bit,
+    /// Rock.
+    pub rock: Rock,
+    /// Damping ratios.
+    pub damping: Damping,
+    /// Operating point (optional).
+    pub operating: Option<Operating>,
+}
+
+/// The lumped parameters of a rig.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Lumped {
+    /// k_T (N·m/rad).
+    pub torsional_stiffness_n_m_per_rad: f64,
+    /// k_A (N/m).
+    pub axial_stiffness_n_per_m: f64,
+    /// I (kg·m²).
+    pub inertia_kg_m2: f64,
+    /// m (kg).
+    pub mass_kg: f64,
+}
+
+impl RigDescription {
+    /// Check every value; the error names the key (`pipe.inner_diameter_m`, …).
+    pub fn validate(&self) -> Result<()> {
+        self.pipe.validate("pipe")?;
+        self.collars.validate("collars")?;
+        let pos = |name: &str, v: f64| check(name, v, |x| x > 0.0, "> 0");
+        let nonneg = |name: &str, v: f64| check(name, v, |x| x >= 0.0, ">= 0");
+        pos(
+            "material.youngs_modulus_pa",
+            self.material.youngs_modulus_pa,
+        )?;
+        pos("material.shear_modulus_pa", self.material.shear_modulus_pa)?;
+        pos(
+            "material.density_kg_per_m3",
+            self.material.density_kg_per_m3,
+        )?;
+        pos("bit.radius_m", self.bit.radius_m)?;
+        if self.bit.blades == 0 {
+            return Err(Error::invalid("bit.blades", 0.0, "an integer >= 1"));
+        }
+        nonneg("bit.wear_flat_length_m", self.bit.wear_flat_length_m)?;
+        pos(
+            "rock.intrinsic_specific_energy_pa",
+            self.rock.intrinsic_specific_energy_pa,
+        )?;
+        pos("rock.cutting_force_ratio", self.rock.cutting_force_ratio)?;
+        nonneg("rock.contact_strength_pa", self.rock.contact_strength_pa)?;
+        nonneg("rock.friction_coefficient", self.rock.friction_coefficient)?;
+        nonneg("damping.axial_ratio", self.damping.axial_ratio)?;
+        nonneg("damping.torsional_ratio", self.damping.torsional_ratio)?;
+        if let Some(op) = &self.operating {
+            pos("operating.rpm", op.rpm)?;
+            match (op.weight_on_bit_n, op.rate_of_penetration_m_per_h) {
+                (Some(w), None) => pos("operating.weight_on_bit_n", w)?,
+                (None, Some(r)) => pos("operating.rate_of_penetration_m_per_h", r)?,
+                _ => {
+                    return Err(Error::InvalidSystem(
+                        "operating needs exactly one of weight_on_bit_n and rate_of_penetration_m_per_h".into(),
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Lumped stiffnesses, inertia and mass (module doc).
+    pub fn lumped(&self) -> Result<Lumped> {
+        self.validate()?;
+        let (p, c, mat) = (&self.pipe, &self.collars, &self.material);
+        let series = |a: f64, b: f64| 1.0 / (1.0 / a + 1.0 / b);
+        Ok(Lumped {
+            torsional_stiffness_n_m_per_rad: series(
+                mat.shear_modulus_pa * p.polar_moment_m4() / p.length_m,
+                mat.shear_modulus_pa * c.polar_moment_m4() / c.length_m,
+            ),
+            axial_stiffness_n_per_m: series(
+                mat.youngs_modulus_pa * p.area_m2() / p.length_m,
+                mat.youngs_modulus_pa * c.area_m2() / c.length_m,
+            ),
+            inertia_kg_m2: mat.density_kg_per_m3
+                * (c.polar_moment_m4() * c.length_m + p.polar_moment_m4() * p.length_m / 3.0),
+            mass_kg: mat.density_kg_per_m3
+                * (c.area_m2() * c.length_m + p.area_m2() * p.length_m / 3.0),
+        })
+    }
+
+    /// The lumped physical parameters at an operating point (`rpm` and WOB or ROP; the file's
+    /// own operating point when `op` is `None`).
+    pub fn physical(&self, op: Option<Operating>) -> Result<PhysicalParams> {
+        let l = self.lumped()?;
+        let op = op.or(self.operating).ok_or_else(|| {
+            Error::InvalidSystem("no operating point: give [operating] rpm and weight_on_bit_n or rate_of_penetration_m_per_h".into())
+        })?;
+        let (b, r) = (&self.bit, &self.rock);
+        let n = f64::from(b.blades);
+        let k_cut = r.cutting_force_ratio * r.intrinsic_specific_energy_pa * b.radius_m * n;
+        let omega_t = (l.torsional_stiffness_n_m_per_rad / l.inertia_kg_m2).sqrt();
+        let omega_a = ((l.axial_stiffness_n_per_m + k_cut) / l.mass_kg).sqrt();
+        let rotary = op.rpm * 2.0 * PI / 60.0;
+        let feed = match (op.weight_on_bit_n, op.rate_of_penetration_m_per_h) {
+            (Some(w), _) => {
+                let w_f = r.contact_strength_pa * b.radius_m * n * b.wear_flat_length_m;
+                if w <= w_f {
+                    return Err(Error::invalid(
+                        "operating.weight_on_bit_n",
+                        w,
+                        &format!("> the wear-flat weight W_f = {w_f:.6e} N (no cutting otherwise)"),
+                    ));
+                }
+                let d0 = (w - w_f) / k_cut;
+                d0 * n * rotary / (2.0 * PI)
+            }
+            (None, Some(rop)) => rop / 3600.0,
+            (None, None) => unreachable!("validated"),
+        };
+        let p = PhysicalParams {
+            bit_radius_m: b.radius_m,
+            n_blades: b.blades,
+            intrinsic_specific_energy_pa: r.intrinsic_specific_energy_pa,
+            cutting_force_ratio: r.cutting_force_ratio,
+            contact_strength_pa: r.contact_strength_pa,
+            friction_coefficient: r.friction_coefficient,
+            wear_flat_length_m: b.wear_flat_length_m,
+            axial_stiffness_n_per_m: l.axial_stiffness_n_per_m,
+            torsional_stiffness_n_m_per_rad: l.torsional_stiffness_n_m_per_rad,
+            mass_kg: l.mass_kg,
+            inertia_kg_m2: l.inertia_kg_m2,
+            axial_damping_n_s_per_m: 2.0 * l.mass_kg * omega_a * self.damping.axial_ratio,
+            torsional_damping_n_m_s_per_rad: 2.0
+                * l.inertia_kg_m2
+                * omega_t
+                * self.damping.torsional_ratio,
+            rotary_speed_rad_per_s: rotary,
+            feed_velocity_m_per_s: feed,
+        };
+        p.validate()?;
+        Ok(p)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The geometry of examples/rgd_oil_well.toml, written out (the library reads no files).
+    fn rgd() -> RigDescription {
+        RigDescription {
+            pipe: Section {
+                length_m: 1000.0,
+                outer_diameter_m: 0.127,
+                inner_diameter_m: 0.1086,
+            },
+            collars: Section {
+                length_m: 200.0,
+                outer_diameter_m: 0.1524,
+                inner_diameter_m: 0.05715,
+            },
+            material: Material {
+                youngs_modulus_pa: 210e9,
+                shear_modulus_pa: 80e9,
+                density_kg_per_m3: 7850.0,
+            },
+            bit: Bit {
+                radius_m: 0.108,
+                blades: 4,
+                wear_flat_length_m: 1e-3,
+            },
+            rock: Rock {
+                intrinsic_specific_energy_pa: 60e6,
+                cutting_force_ratio: 0.6,
+                contact_strength_pa: 60e6,
+                friction_coefficient: 0.6,
+            },
+            damping: Damping {
+                axial_ratio: 0.05,
+                torsional_ratio: 0.05,
+            },
+            operating: Some(Operating {
+                rpm: 60.0,
+                weight_on_bit_n: Some(60e3),
+                rate_of_penetration_m_per_h: None,
+            }),
+        }
+    }
+
+    #[test]
+    fn rgd_geometry_reproduces_the_quoted_lumped_values() {
+        // ERRATA §7 quotes k_T ≈ 938 N·m/rad, I ≈ 116 kg·m², m ≈ 3.4e4 kg, k_A ≈ 7e5 N/m
+        let l = rgd().lumped().unwrap();
+        for (ours, quoted) in [
+            (l.torsional_stiffness_n_m_per_rad, 938.0),
+            (l.inertia_kg_m2, 116.0),
+            (l.mass_kg, 3.4e4),
+            (l.axial_stiffness_n_per_m, 7.0e5),
+        ] {
+            assert!((ours / quoted - 1.0).abs() < 0.05, "{ours} vs {quoted}");
+        }
+        // ν ≈ 0.13 and κ ≈ 0.04, quoted to one or two digits: within half a unit of the last
+        let d = rgd().physical(None).unwrap().to_dimensionless().unwrap();
+        assert!(
+            (d.nu - 0.13).abs() < 0.005 && (d.kappa - 0.04).abs() < 0.005,
+            "{d:?}"
+        );
+    }
+
+    #[test]
+    fn weight_and_rate_of_penetration_give_the_same_point() {
+        let r = rgd();
+        let by_wob = r.physical(None).unwrap();
+        let rop = by_wob.feed_velocity_m_per_s * 3600.0;
+        let by_rop = r
+            .physical(Some(Operating {
+                rpm: 60.0,
+                weight_on_bit_n: None,
+                rate_of_penetration_m_per_h: Some(rop),
+            }))
+            .unwrap();
+        let ss = by_rop.steady_state().unwrap();
+        assert!((ss.weight_on_bit_n / 60e3 - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn bad_rigs_are_named() {
+        let mut r = rgd();
+        r.pipe.inner_diameter_m = 0.13;
+        assert_eq!(
+            r.validate().unwrap_err().to_string(),
+            "pipe.inner_diameter_m must be < pipe.outer_diameter_m (0.127), got 0.13"
+        );
+        let mut r = rgd();
+        r.collars.length_m = -5.0;
+        assert_eq!(
+            r.validate().unwrap_err().to_string(),
+            "collars.length_m must be > 0, got -5"
+        );
+        let mut r = rgd();
+        r.bit.blades = 0;
+        assert_eq!(
+            r.validate().unwrap_err().to_string(),
+            "bit.blades must be an integer >= 1, got 0"
+        );
+        let mut r = rgd();
+        r.rock.friction_coefficient = f64::NAN;
+        assert_eq!(
+            r.validate().unwrap_err().to_string(),
+            "rock.friction_coefficient must be finite and >= 0, got NaN"
+        );
+        let mut r = rgd();
+        r.operating = Some(Operating {
+            rpm: 60.0,
+            weight_on_bit_n: Some(10e3),
+            rate_of_penetration_m_per_h: None,
+        });
+        assert!(
+            r.physical(None)
+                .unwrap_err()
+                .to_string()
+                .starts_with("operating.weight_on_bit_n must be > the wear-flat weight")
+        );
+    }
+}
