@@ -26,6 +26,37 @@ pub enum Command {
     Simulate(SimulateArgs),
     /// A rig file (geometry, materials, bit, rock) to lumped and dimensionless parameters.
     Convert(ConvertArgs),
+    /// The stability chart of a rig in drilling units: RPM x WOB, with ROP iso-lines and the
+    /// operating point's margins.
+    Map(MapArgs),
+}
+
+#[derive(Debug, Clone, Args)]
+pub struct MapArgs {
+    /// The rig description (TOML).
+    #[arg(long)]
+    pub config: PathBuf,
+    /// Rotary speed range LO:HI in RPM (or LO:HIrad/s).
+    #[arg(long, default_value = "20:200")]
+    pub rpm: String,
+    /// Weight-on-bit range LO:HI in N, or with a unit kN / MN on the end (e.g. 0:150kN).
+    #[arg(long, default_value = "0:150kN")]
+    pub wob: String,
+    /// Cells as NXxNY.
+    #[arg(long, default_value = "160x120")]
+    pub cells: String,
+    /// Picture (.svg or .png).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Cells as CSV (in drilling units).
+    #[arg(long)]
+    pub csv: Option<PathBuf>,
+    /// Chart, operating point and margins as JSON.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+    /// No summary on stdout.
+    #[arg(long)]
+    pub quiet: bool,
 }
 
 #[derive(Debug, Clone, Args)]

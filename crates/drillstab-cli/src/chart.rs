@@ -60,6 +60,8 @@ pub fn write_outputs(
             x_label: None,
             y_label: None,
             shade: (curves == CurveSet::All).then_some(c),
+            guides: Vec::new(),
+            markers: Vec::new(),
             layers: vec![report::Layer {
                 chart: c,
                 curves,

@@ -98,6 +98,8 @@ pub fn run(a: &FigureArgs) -> Result<ExitCode> {
             x_label: spec.x_label.clone(),
             y_label: None,
             shade: (spec.view == View::WholeSystem).then(|| &charts[0].1),
+            guides: Vec::new(),
+            markers: Vec::new(),
             layers: charts
                 .iter()
                 .enumerate()

@@ -9,6 +9,7 @@ mod config;
 mod convert;
 mod critical;
 mod figure;
+mod map;
 mod report;
 mod roots;
 mod simulate;
@@ -44,6 +45,7 @@ fn run(cli: args::Cli) -> anyhow::Result<ExitCode> {
         args::Command::Figure(a) => figure::run(&a),
         args::Command::Simulate(a) => simulate::run(&a),
         args::Command::Convert(a) => convert::run(&a),
+        args::Command::Map(a) => map::run(&a),
     }
 }
 

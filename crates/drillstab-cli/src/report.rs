@@ -116,6 +116,10 @@ pub struct Picture<'a> {
     pub shade: Option<&'a StabilityChart>,
     /// Curves.
     pub layers: Vec<Layer<'a>>,
+    /// Extra labelled polylines (dashed grey: ROP iso-lines and the like).
+    pub guides: Vec<(String, Vec<(f64, f64)>)>,
+    /// Labelled points (the operating point).
+    pub markers: Vec<(String, (f64, f64))>,
 }
 
 /// Distinct colours for family members.
@@ -368,6 +372,37 @@ where
                         .map_err(plot_err)?;
                 }
             }
+        }
+        for (label, pts) in &pic.guides {
+            let grey = RGBColor(110, 110, 110);
+            chart
+                .draw_series(DashedLineSeries::new(
+                    pts.iter().copied(),
+                    6,
+                    4,
+                    grey.stroke_width(1),
+                ))
+                .map_err(plot_err)?;
+            if let Some(&(x, y)) = pts
+                .iter()
+                .rev()
+                .find(|(x, y)| *x > xa.lo && *x < xa.hi && *y > ya.lo && *y < ya.hi)
+            {
+                chart
+                    .draw_series(std::iter::once(Text::new(
+                        label.clone(),
+                        (x, y),
+                        ("sans-serif", 11).into_font().color(&grey),
+                    )))
+                    .map_err(plot_err)?;
+            }
+        }
+        for (label, (x, y)) in &pic.markers {
+            chart
+                .draw_series(std::iter::once(Circle::new((*x, *y), 6, BLACK.filled())))
+                .map_err(plot_err)?
+                .label(label.clone())
+                .legend(|(x, y)| Circle::new((x + 9, y), 5, BLACK.filled()));
         }
         chart
             .configure_series_labels()

@@ -532,3 +532,81 @@ fn bad_rig_files_name_the_key() {
     let out = drillstab(&["convert", "--config", path.to_str().unwrap()]);
     assert!(String::from_utf8_lossy(&out.stderr).contains("line"));
 }
+
+#[test]
+fn map_agrees_with_roots_and_chart() {
+    let rig = repo_file("examples/rgd_oil_well.toml");
+    let dir = temp_dir("map");
+    let (png, js) = (dir.join("map.png"), dir.join("map.json"));
+    let out = drillstab(&[
+        "map",
+        "--config",
+        &rig,
+        "--rpm",
+        "20:200",
+        "--wob",
+        "0:150kN",
+        "--cells",
+        "40x30",
+        "--out",
+        png.to_str().unwrap(),
+        "--json",
+        js.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(&std::fs::read(&png).unwrap()[..4], b"\x89PNG");
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&js).unwrap()).unwrap();
+    // the operating point's verdict is that of `drillstab roots` at the converted point
+    let roots = json(&["roots", "--config", &rig, "--json"]);
+    assert_eq!(v["operating_point"]["verdict"], roots["verdict"]);
+    // a point of the map's torsional boundary, back in Ω–Ψ, is a crossing found by `critical`
+    let d = &v["operating_point"]["dimensionless"];
+    let curve = v["chart_dimensionless"]["curves"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["mode"] == "torsional")
+        .expect("a torsional boundary");
+    let pts = curve["points"].as_array().unwrap();
+    let p = &pts[pts.len() / 2];
+    let (omega, psi) = (p["x"].as_f64().unwrap(), p["y"].as_f64().unwrap());
+    let flags: Vec<String> = [
+        ("--nu", "nu"),
+        ("--kappa", "kappa"),
+        ("--ca", "c_axial"),
+        ("--ct", "c_torsional"),
+    ]
+    .iter()
+    .flat_map(|(f, k)| [f.to_string(), d[*k].as_f64().unwrap().to_string()])
+    .chain([
+        "--omega".into(),
+        omega.to_string(),
+        "--from".into(),
+        "0".into(),
+        "--to".into(),
+        (2.0 * psi).to_string(),
+    ])
+    .collect();
+    let mut a = vec!["critical", "--vary", "psi", "--json"];
+    a.extend(flags.iter().map(String::as_str));
+    let c = json(&a);
+    assert!(
+        c["transitions"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|t| (t["value"].as_f64().unwrap() / psi - 1.0).abs() < 1e-8),
+        "Ψ = {psi} at Ω = {omega} not among {:?}",
+        c["transitions"]
+    );
+    let out = drillstab(&["map", "--config", &rig, "--wob", "0:10kN"]);
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("wob must reach above the wear-flat weight")
+    );
+}

@@ -230,6 +230,60 @@ impl RigDescription {
         })
     }
 
+    /// ω_T = √(k_T/I) (rad/s).
+    pub fn torsional_frequency(&self) -> Result<f64> {
+        let l = self.lumped()?;
+        Ok((l.torsional_stiffness_n_m_per_rad / l.inertia_kg_m2).sqrt())
+    }
+
+    /// W_f = σaNℓ (N), the wear-flat part of the weight on bit (eq. 5).
+    pub fn friction_weight_n(&self) -> f64 {
+        self.rock.contact_strength_pa
+            * self.bit.radius_m
+            * f64::from(self.bit.blades)
+            * self.bit.wear_flat_length_m
+    }
+
+    /// Ω = Ω_rot/ω_T for a rotary speed in RPM (ERRATA §7).
+    pub fn omega_of_rpm(&self, rpm: f64) -> Result<f64> {
+        Ok(rpm * 2.0 * PI / 60.0 / self.torsional_frequency()?)
+    }
+
+    /// RPM for a dimensionless Ω.
+    pub fn rpm_of_omega(&self, omega: f64) -> Result<f64> {
+        Ok(omega * self.torsional_frequency()? * 60.0 / (2.0 * PI))
+    }
+
+    /// Ψ = N a (W₀ − W_f)/(4πζk_T) for a weight on bit in N (ERRATA §7; independent of RPM).
+    pub fn psi_of_wob(&self, wob_n: f64) -> Result<f64> {
+        let k_t = self.lumped()?.torsional_stiffness_n_m_per_rad;
+        let n = f64::from(self.bit.blades);
+        Ok(n * self.bit.radius_m * (wob_n - self.friction_weight_n())
+            / (4.0 * PI * self.rock.cutting_force_ratio * k_t))
+    }
+
+    /// Weight on bit (N) for a dimensionless Ψ.
+    pub fn wob_of_psi(&self, psi: f64) -> Result<f64> {
+        let k_t = self.lumped()?.torsional_stiffness_n_m_per_rad;
+        let n = f64::from(self.bit.blades);
+        Ok(self.friction_weight_n()
+            + psi * 4.0 * PI * self.rock.cutting_force_ratio * k_t / (n * self.bit.radius_m))
+    }
+
+    /// Rate of penetration (m/h) at a rotary speed (RPM) and weight on bit (N):
+    /// V₀ = (W₀ − W_f)Ω_rot/(2πζsa) (ERRATA §7), so ROP ∝ Ψ·Ω.
+    pub fn rop_m_per_h(&self, rpm: f64, wob_n: f64) -> f64 {
+        let rotary = rpm * 2.0 * PI / 60.0;
+        let r = &self.rock;
+        (wob_n - self.friction_weight_n()).max(0.0) * rotary
+            / (2.0
+                * PI
+                * r.cutting_force_ratio
+                * r.intrinsic_specific_energy_pa
+                * self.bit.radius_m)
+            * 3600.0
+    }
+
     /// The lumped physical parameters at an operating point (`rpm` and WOB or ROP; the file's
     /// own operating point when `op` is `None`).
     pub fn physical(&self, op: Option<Operating>) -> Result<PhysicalParams> {
@@ -363,6 +417,18 @@ mod tests {
             .unwrap();
         let ss = by_rop.steady_state().unwrap();
         assert!((ss.weight_on_bit_n / 60e3 - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn unit_maps_agree_with_the_dimensionless_groups() {
+        let r = rgd();
+        let d = r.physical(None).unwrap().to_dimensionless().unwrap();
+        assert!((r.omega_of_rpm(60.0).unwrap() / d.omega - 1.0).abs() < 1e-12);
+        assert!((r.psi_of_wob(60e3).unwrap() / d.psi - 1.0).abs() < 1e-12);
+        assert!((r.wob_of_psi(d.psi).unwrap() / 60e3 - 1.0).abs() < 1e-12);
+        assert!((r.rpm_of_omega(d.omega).unwrap() / 60.0 - 1.0).abs() < 1e-12);
+        let v0 = r.physical(None).unwrap().feed_velocity_m_per_s * 3600.0;
+        assert!((r.rop_m_per_h(60.0, 60e3) / v0 - 1.0).abs() < 1e-12);
     }
 
     #[test]
