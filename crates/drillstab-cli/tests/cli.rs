@@ -527,6 +527,15 @@ fn bad_rig_files_name_the_key() {
             "{message}: {err}"
         );
     }
+    // the validation errors carry the line of the key too
+    let path = dir.join("bad2.toml");
+    let out = drillstab(&["convert", "--config", path.to_str().unwrap()]);
+    assert!(
+        String::from_utf8_lossy(&out.stderr)
+            .contains("bad2.toml, line 9: pipe.length_m must be > 0"),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     // toml's own messages carry the line
     let path = dir.join("bad0.toml");
     let out = drillstab(&["convert", "--config", path.to_str().unwrap()]);
