@@ -42,6 +42,10 @@ pub struct MapArgs {
     /// Weight-on-bit range LO:HI in N, or with a unit kN / MN on the end (e.g. 0:150kN).
     #[arg(long, default_value = "0:150kN")]
     pub wob: String,
+    /// Rate-of-penetration range LO:HI in m/h (or LO:HIm/s) on the vertical axis instead of
+    /// the weight on bit.
+    #[arg(long)]
+    pub rop: Option<String>,
     /// Cells as NXxNY.
     #[arg(long, default_value = "160x120")]
     pub cells: String,

@@ -104,6 +104,7 @@ pub fn run(a: &ChartArgs) -> Result<ExitCode> {
                 Parameter::Nu => point.nu = v.max(f64::MIN_POSITIVE),
                 Parameter::CAxial => point.ca = v,
                 Parameter::CTorsional => point.ct = v,
+                Parameter::PsiOmega => point.psi = v / point.omega,
             }
         }
         roots::point(&point)?

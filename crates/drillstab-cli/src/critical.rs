@@ -58,6 +58,7 @@ pub fn run(a: &CriticalArgs) -> Result<ExitCode> {
                 Parameter::Nu => point.nu = a.from,
                 Parameter::CAxial => point.ca = a.from,
                 Parameter::CTorsional => point.ct = a.from,
+                Parameter::PsiOmega => point.psi = a.from / point.omega,
             }
             roots::point(&point)?
         }

@@ -40,6 +40,9 @@ fn range(spec: &str, name: &str, units: &[(&str, f64)]) -> Result<(f64, f64)> {
     Ok((lo, hi))
 }
 
+/// A labelled polyline drawn dashed.
+type Guide = (String, Vec<(f64, f64)>);
+
 #[derive(Serialize)]
 struct Margin {
     /// Nearest boundary above / below in WOB (kN), and in RPM.
@@ -124,11 +127,31 @@ pub fn run(a: &MapArgs) -> Result<ExitCode> {
         hi: rig.omega_of_rpm(rpm_hi)?,
         cells: nx,
     };
-    let y = Axis {
-        parameter: Parameter::Psi,
-        lo: rig.psi_of_wob(wob_lo)?,
-        hi: rig.psi_of_wob(wob_hi)?,
-        cells: ny,
+    // vertical axis: Ψ (WOB), or ΨΩ (∝ ROP) with --rop
+    let rop_range = match &a.rop {
+        Some(spec) => {
+            let (lo, hi) = range(spec, "rop", &[("m/s", 3600.0), ("m/h", 1.0)])?;
+            if lo < 0.0 {
+                bail!("rop must be >= 0, got {lo}");
+            }
+            Some((lo, hi))
+        }
+        None => None,
+    };
+    let per = rig.rop_per_psi_omega()?;
+    let y = match rop_range {
+        Some((lo, hi)) => Axis {
+            parameter: Parameter::PsiOmega,
+            lo: lo / per,
+            hi: hi / per,
+            cells: ny,
+        },
+        None => Axis {
+            parameter: Parameter::Psi,
+            lo: rig.psi_of_wob(wob_lo)?,
+            hi: rig.psi_of_wob(wob_hi)?,
+            cells: ny,
+        },
     };
     let chart = compute_chart(&base, x, y, &ChartConfig::default())?;
     // the operating point and its margins
@@ -136,8 +159,28 @@ pub fn run(a: &MapArgs) -> Result<ExitCode> {
         Some(op) => Some(operating(&rig, op, &x, &y)?),
         None => None,
     };
-    let display = to_drilling_units(&chart, &rig, rpm_lo, rpm_hi, wob_lo / 1e3, wob_hi / 1e3)?;
-    let rop_lines = rop_lines(&rig, rpm_lo, rpm_hi, wob_lo, wob_hi);
+    let (display, guides, y_label, guide_text) = match rop_range {
+        None => (
+            to_drilling_units(
+                &chart,
+                &rig,
+                rpm_lo,
+                rpm_hi,
+                wob_lo / 1e3,
+                wob_hi / 1e3,
+                false,
+            )?,
+            rop_lines(&rig, rpm_lo, rpm_hi, wob_lo, wob_hi),
+            "weight on bit (kN)",
+            "Dashed: rate of penetration (m/h).",
+        ),
+        Some((lo, hi)) => (
+            to_drilling_units(&chart, &rig, rpm_lo, rpm_hi, lo, hi, true)?,
+            wob_lines(&rig, rpm_lo, rpm_hi, lo, hi)?,
+            "rate of penetration (m/h)",
+            "Dashed: weight on bit (kN).",
+        ),
+    };
     let mut caption = vec![
         format!(
             "Shading: whole-system verdict per cell; {} of {} cells disagree with the curves. Torsional boundary = stick-slip limit, axial = bit-bounce limit.",
@@ -145,7 +188,7 @@ pub fn run(a: &MapArgs) -> Result<ExitCode> {
             nx * ny
         ),
         format!(
-            "Dashed: rate of penetration (m/h). Below W_f = {:.2} kN (wear flats) the bit does not cut.",
+            "{guide_text} Below W_f = {:.2} kN (wear flats) the bit does not cut.",
             w_f / 1e3
         ),
     ];
@@ -172,12 +215,19 @@ pub fn run(a: &MapArgs) -> Result<ExitCode> {
         title,
         caption,
         x_label: Some("rotary speed (RPM)".into()),
-        y_label: Some("weight on bit (kN)".into()),
+        y_label: Some(y_label.into()),
         shade: Some(&display),
-        guides: rop_lines,
+        guides,
         markers: op
             .as_ref()
-            .map(|o| ("operating point".to_string(), (o.rpm, o.weight_on_bit_kn)))
+            .map(|o| {
+                let y = if rop_range.is_some() {
+                    o.rate_of_penetration_m_per_h
+                } else {
+                    o.weight_on_bit_kn
+                };
+                ("operating point".to_string(), (o.rpm, y))
+            })
             .into_iter()
             .collect(),
         layers: vec![Layer {
@@ -194,10 +244,15 @@ pub fn run(a: &MapArgs) -> Result<ExitCode> {
         }
     }
     if let Some(path) = &a.csv {
+        let header = if rop_range.is_some() {
+            "rpm,rop_m_per_h"
+        } else {
+            "rpm,wob_kn"
+        };
         report::write_atomic(
             path,
             report::chart_csv(&display)
-                .replacen("omega,psi", "rpm,wob_kn", 1)
+                .replacen(&format!("omega,{}", y.parameter.name()), header, 1)
                 .as_bytes(),
         )?;
     }
@@ -261,6 +316,7 @@ fn to_drilling_units(
     rpm_hi: f64,
     kn_lo: f64,
     kn_hi: f64,
+    rop: bool,
 ) -> Result<StabilityChart> {
     let mut d = c.clone();
     d.x = Axis {
@@ -276,7 +332,11 @@ fn to_drilling_units(
     for curve in &mut d.curves {
         for p in &mut curve.points {
             p.x = rig.rpm_of_omega(p.x)?;
-            p.y = rig.wob_of_psi(p.y)? / 1e3;
+            p.y = if rop {
+                p.y * rig.rop_per_psi_omega()?
+            } else {
+                rig.wob_of_psi(p.y)? / 1e3
+            };
         }
     }
     Ok(d)
@@ -289,7 +349,7 @@ fn rop_lines(
     rpm_hi: f64,
     wob_lo: f64,
     wob_hi: f64,
-) -> Vec<(String, Vec<(f64, f64)>)> {
+) -> Vec<Guide> {
     let top = rig.rop_m_per_h(rpm_hi, wob_hi);
     let step = [1.0, 2.0, 5.0, 10.0, 20.0, 50.0, 100.0, 200.0]
         .into_iter()
@@ -309,4 +369,37 @@ fn rop_lines(
         })
         .filter(|(_, p)| p.len() >= 2)
         .collect()
+}
+
+/// Weight-on-bit iso-lines in the RPM–ROP plane: ROP = (W − W_f)Ω_rot/(2πζsa), straight lines
+/// through the origin.
+fn wob_lines(
+    rig: &RigDescription,
+    rpm_lo: f64,
+    rpm_hi: f64,
+    rop_lo: f64,
+    rop_hi: f64,
+) -> Result<Vec<Guide>> {
+    let w_f = rig.friction_weight_n();
+    // the heaviest weight whose line still enters the box (at the lowest speed)
+    let per_newton = rig.rop_m_per_h(rpm_lo, w_f + 1.0);
+    let w_top = w_f + rop_hi / per_newton.max(f64::MIN_POSITIVE);
+    let span = w_top / 1e3;
+    let step = [1.0, 2.0, 5.0, 10.0, 20.0, 50.0, 100.0, 200.0, 500.0]
+        .into_iter()
+        .find(|s| span / s <= 8.0)
+        .unwrap_or(1000.0);
+    Ok((1..=8)
+        .map(|k| k as f64 * step)
+        .filter(|w_kn| w_kn * 1e3 > w_f)
+        .map(|w_kn| {
+            let pts: Vec<(f64, f64)> = (0..=100)
+                .map(|i| rpm_lo + (rpm_hi - rpm_lo) * i as f64 / 100.0)
+                .map(|rpm| (rpm, rig.rop_m_per_h(rpm, w_kn * 1e3)))
+                .filter(|&(_, r)| r >= rop_lo && r <= rop_hi)
+                .collect();
+            (format!("{w_kn:.0} kN"), pts)
+        })
+        .filter(|(_, p)| p.len() >= 2)
+        .collect())
 }

@@ -76,7 +76,10 @@ pub fn fixed_parameters(c: &StabilityChart) -> String {
         (drillstab::Parameter::Psi, b.psi),
         (drillstab::Parameter::Omega, b.omega),
     ] {
-        if p != c.x.parameter && p != c.y.parameter {
+        let derived_psi = p == drillstab::Parameter::Psi
+            && (c.x.parameter == drillstab::Parameter::PsiOmega
+                || c.y.parameter == drillstab::Parameter::PsiOmega);
+        if p != c.x.parameter && p != c.y.parameter && !derived_psi {
             parts.push(format!("{} = {v}", p.symbol()));
         }
     }

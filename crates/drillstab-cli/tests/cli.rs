@@ -619,3 +619,69 @@ fn map_agrees_with_roots_and_chart() {
         String::from_utf8_lossy(&out.stderr).contains("wob must reach above the wear-flat weight")
     );
 }
+
+#[test]
+fn map_by_rate_of_penetration() {
+    let rig = repo_file("examples/rgd_oil_well.toml");
+    let dir = temp_dir("maprop");
+    let js = dir.join("map.json");
+    let out = drillstab(&[
+        "map",
+        "--config",
+        &rig,
+        "--rop",
+        "0:150",
+        "--cells",
+        "40x30",
+        "--json",
+        js.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&js).unwrap()).unwrap();
+    assert_eq!(v["chart_dimensionless"]["disagreements"], 0);
+    assert_eq!(v["chart_dimensionless"]["y"]["parameter"], "psi_omega");
+    // a torsional boundary point (Ω, ΨΩ) is a crossing of `critical --vary psi_omega` at that Ω
+    let d = &v["operating_point"]["dimensionless"];
+    let curve = v["chart_dimensionless"]["curves"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["mode"] == "torsional")
+        .unwrap();
+    let pts = curve["points"].as_array().unwrap();
+    let p = &pts[pts.len() / 3];
+    let (omega, po) = (p["x"].as_f64().unwrap(), p["y"].as_f64().unwrap());
+    let flags: Vec<String> = [
+        ("--nu", "nu"),
+        ("--kappa", "kappa"),
+        ("--ca", "c_axial"),
+        ("--ct", "c_torsional"),
+    ]
+    .iter()
+    .flat_map(|(f, k)| [f.to_string(), d[*k].as_f64().unwrap().to_string()])
+    .chain([
+        "--omega".into(),
+        omega.to_string(),
+        "--from".into(),
+        "0".into(),
+        "--to".into(),
+        (2.0 * po).to_string(),
+    ])
+    .collect();
+    let mut a = vec!["critical", "--vary", "psi_omega", "--json"];
+    a.extend(flags.iter().map(String::as_str));
+    let c = json(&a);
+    assert!(
+        c["transitions"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|t| (t["value"].as_f64().unwrap() / po - 1.0).abs() < 1e-8)
+    );
+}

@@ -175,6 +175,8 @@ impl DrillStringCharacteristic {
         let d_pt = a0 + (1.0 - p.kappa) * e; // ∂D/∂p_T
         match parameter {
             Parameter::Psi => -e * a0,
+            // Ψ = v/Ω at fixed Ω
+            Parameter::PsiOmega => -e * a0 / p.omega,
             Parameter::Kappa => d_a0 - e * pt,
             Parameter::Nu => d_a0 * (2.0 * p.nu * lambda * lambda + 2.0 * p.c_axial * lambda),
             Parameter::CAxial => d_a0 * (2.0 * p.nu * lambda),

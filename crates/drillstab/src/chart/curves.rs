@@ -3,7 +3,7 @@
 
 use super::Axis;
 use crate::characteristic::{CharacteristicFunction, DrillStringCharacteristic, Mode};
-use crate::params::DimensionlessParams;
+use crate::params::{DimensionlessParams, Parameter};
 use num_complex::Complex64;
 use serde::Serialize;
 use std::f64::consts::PI;
@@ -58,6 +58,16 @@ impl Tracer<'_> {
         p.validate().ok().map(|_| p)
     }
 
+    /// ∂D/∂x at fixed y: with y = ΨΩ over x = Ω, Ψ = y/Ω moves with Ω.
+    fn dx_total(&self, cf: &DrillStringCharacteristic, l: Complex64) -> Complex64 {
+        let mut dx = cf.parameter_derivative(l, self.x.parameter);
+        if self.x.parameter == Parameter::Omega && self.y.parameter == Parameter::PsiOmega {
+            let q = cf.params();
+            dx -= cf.parameter_derivative(l, Parameter::Psi) * (q.psi / q.omega);
+        }
+        dx
+    }
+
     /// F (as Re, Im), the 2×3 Jacobian and the scale of D at u.
     fn eval(&self, u: &U) -> Option<Local> {
         let p = self.params(u)?;
@@ -65,7 +75,7 @@ impl Tracer<'_> {
         let w = u[2].exp();
         let l = Complex64::new(0.0, w);
         let v = cf.eval(l);
-        let dx = cf.parameter_derivative(l, self.x.parameter) * self.x.derivative(u[0]);
+        let dx = self.dx_total(&cf, l) * self.x.derivative(u[0]);
         let dy = cf.parameter_derivative(l, self.y.parameter) * self.y.derivative(u[1]);
         let dw = Complex64::i() * v.derivative * w; // ∂/∂ln ω
         Some((
@@ -82,7 +92,7 @@ impl Tracer<'_> {
         let w = u[2].exp();
         let l = Complex64::new(0.0, w);
         let d = cf.eval(l).derivative;
-        let gx = (-cf.parameter_derivative(l, self.x.parameter) / d).re;
+        let gx = (-self.dx_total(&cf, l) / d).re;
         let gy = (-cf.parameter_derivative(l, self.y.parameter) / d).re;
         Some(CurvePoint {
             x: self.x.value(u[0]),

@@ -154,6 +154,11 @@ pub fn compute_chart(
 ) -> Result<StabilityChart> {
     x.validate()?;
     y.validate()?;
+    if x.parameter == Parameter::PsiOmega {
+        return Err(Error::InvalidSystem(
+            "psi_omega (∝ ROP) can only be the vertical axis".into(),
+        ));
+    }
     if x.parameter == y.parameter {
         return Err(Error::InvalidSystem(format!(
             "both axes vary {}",

@@ -73,6 +73,7 @@ impl DimensionlessParams {
             "ca" => self.c_axial,
             "ct" => self.c_torsional,
             "psi" => self.psi,
+            "psi_omega" => self.psi * self.omega,
             "omega" => self.omega,
             "blades" => f64::from(self.n_blades),
             _ => return None,
@@ -87,6 +88,7 @@ impl DimensionlessParams {
             "ca" => self.c_axial = value,
             "ct" => self.c_torsional = value,
             "psi" => self.psi = value,
+            "psi_omega" => self.psi = value / self.omega,
             "omega" => self.omega = value,
             _ => return false,
         }
@@ -165,6 +167,10 @@ pub enum Parameter {
     /// c_T, torsional damping ratio.
     #[serde(rename = "ct")]
     CTorsional,
+    /// ΨΩ, proportional to the rate of penetration (ERRATA §7): a derived axis, set by
+    /// changing Ψ at the current Ω (so set Ω first).
+    #[serde(rename = "psi_omega")]
+    PsiOmega,
 }
 
 impl Parameter {
@@ -187,6 +193,7 @@ impl Parameter {
             Parameter::Nu => "nu",
             Parameter::CAxial => "ca",
             Parameter::CTorsional => "ct",
+            Parameter::PsiOmega => "psi_omega",
         }
     }
 
@@ -199,12 +206,16 @@ impl Parameter {
             Parameter::Nu => "ν",
             Parameter::CAxial => "c_A",
             Parameter::CTorsional => "c_T",
+            Parameter::PsiOmega => "ΨΩ",
         }
     }
 
-    /// Parse a CLI name.
+    /// Parse a CLI name (the six, and `psi_omega`).
     pub fn from_name(name: &str) -> Option<Self> {
-        Self::ALL.into_iter().find(|p| p.name() == name)
+        Self::ALL
+            .into_iter()
+            .chain([Parameter::PsiOmega])
+            .find(|p| p.name() == name)
     }
 
     /// Its value in `p`.

@@ -284,6 +284,16 @@ impl RigDescription {
             * 3600.0
     }
 
+    /// ROP (m/h) per unit of ΨΩ: ROP = ΨΩ·7200·ω_T·k_T/(N a² s) (ERRATA §7: ROP ∝ ΨΩ).
+    pub fn rop_per_psi_omega(&self) -> Result<f64> {
+        let l = self.lumped()?;
+        let omega_t = (l.torsional_stiffness_n_m_per_rad / l.inertia_kg_m2).sqrt();
+        Ok(7200.0 * omega_t * l.torsional_stiffness_n_m_per_rad
+            / (f64::from(self.bit.blades)
+                * self.bit.radius_m.powi(2)
+                * self.rock.intrinsic_specific_energy_pa))
+    }
+
     /// The lumped physical parameters at an operating point (`rpm` and WOB or ROP; the file's
     /// own operating point when `op` is `None`).
     pub fn physical(&self, op: Option<Operating>) -> Result<PhysicalParams> {
@@ -429,6 +439,7 @@ mod tests {
         assert!((r.rpm_of_omega(d.omega).unwrap() / 60.0 - 1.0).abs() < 1e-12);
         let v0 = r.physical(None).unwrap().feed_velocity_m_per_s * 3600.0;
         assert!((r.rop_m_per_h(60.0, 60e3) / v0 - 1.0).abs() < 1e-12);
+        assert!((r.rop_per_psi_omega().unwrap() * d.psi * d.omega / v0 - 1.0).abs() < 1e-12);
     }
 
     #[test]
