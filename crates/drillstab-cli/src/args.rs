@@ -24,6 +24,9 @@ pub enum Command {
     Figure(FigureArgs),
     /// Nonlinear run in time: state-dependent delay, stick-slip and bit bounce.
     Simulate(SimulateArgs),
+    /// Simulations along a parameter line, walked up and down with continuation: severity
+    /// against the parameter (hysteresis shows as two branches).
+    Sweep(SweepArgs),
     /// A rig file (geometry, materials, bit, rock) to lumped and dimensionless parameters.
     Convert(ConvertArgs),
     /// The stability chart of a rig in drilling units: RPM x WOB, with ROP iso-lines and the
@@ -61,6 +64,39 @@ pub struct MapArgs {
     /// No summary on stdout.
     #[arg(long)]
     pub quiet: bool,
+}
+
+#[derive(Debug, Clone, Args)]
+pub struct SweepArgs {
+    #[command(flatten)]
+    pub point: PointArgs,
+    /// The parameter to vary: omega, psi, kappa, nu, ca or ct.
+    #[arg(long)]
+    pub vary: String,
+    /// One end of the line.
+    #[arg(long, allow_negative_numbers = true)]
+    pub from: f64,
+    /// The other end.
+    #[arg(long, allow_negative_numbers = true)]
+    pub to: f64,
+    /// Number of values (>= 2).
+    #[arg(long, default_value_t = 20)]
+    pub steps: usize,
+    /// Duration of each run (τ).
+    #[arg(long, default_value_t = 200.0, allow_negative_numbers = true)]
+    pub duration: f64,
+    /// Initial axial offset of the first run of each pass.
+    #[arg(long, default_value_t = 1e-3, allow_negative_numbers = true)]
+    pub perturb: f64,
+    /// Table as CSV.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Severity against the parameter (.svg or .png).
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
+    /// Print the sweep as one JSON object.
+    #[arg(long)]
+    pub json: bool,
 }
 
 #[derive(Debug, Clone, Args)]

@@ -13,6 +13,7 @@ mod map;
 mod report;
 mod roots;
 mod simulate;
+mod sweep;
 
 use clap::Parser;
 use std::io::Write;
@@ -44,6 +45,7 @@ fn run(cli: args::Cli) -> anyhow::Result<ExitCode> {
         args::Command::Chart(a) => chart::run(&a),
         args::Command::Figure(a) => figure::run(&a),
         args::Command::Simulate(a) => simulate::run(&a),
+        args::Command::Sweep(a) => sweep::run(&a),
         args::Command::Convert(a) => convert::run(&a),
         args::Command::Map(a) => map::run(&a),
     }

@@ -685,3 +685,36 @@ fn map_by_rate_of_penetration() {
             .any(|t| (t["value"].as_f64().unwrap() / po - 1.0).abs() < 1e-8)
     );
 }
+
+#[test]
+fn sweep_walks_both_ways() {
+    let v = json(&[
+        "sweep",
+        "--vary",
+        "psi",
+        "--from",
+        "0.05",
+        "--to",
+        "0.4",
+        "--steps",
+        "3",
+        "--kappa",
+        "1",
+        "--duration",
+        "200",
+        "--json",
+    ]);
+    let pts = v["points"].as_array().unwrap();
+    assert_eq!(pts.len(), 3);
+    assert!(
+        pts.iter()
+            .all(|p| p["up"]["ssi"].as_f64().is_some() && p["down"]["ssi"].as_f64().is_some())
+    );
+    // the linear torsional boundary along the line is marked: the κ = 1 closed form at Ω = 1
+    let c = v["linear_torsional_crossings"].as_array().unwrap();
+    assert_eq!(c.len(), 1);
+    let out = drillstab(&[
+        "sweep", "--vary", "psi", "--from", "0.1", "--to", "0.2", "--steps", "1",
+    ]);
+    assert!(String::from_utf8_lossy(&out.stderr).contains("steps must be >= 2, got 1"));
+}

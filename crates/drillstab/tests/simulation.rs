@@ -243,3 +243,89 @@ fn energy_balances_over_runs_with_stick_slip_and_bounce() {
         );
     }
 }
+
+#[test]
+fn a_resumed_run_continues_the_same_trajectory() {
+    // T + T (resumed) = 2T, to the integration tolerance: the frame rebasing of the state and
+    // the surface is exact
+    let p = point(0.5, 0.2, 8.0);
+    let base = SimulationConfig {
+        perturbation: 0.05,
+        rtol: 1e-11,
+        atol: 1e-14,
+        ..SimulationConfig::default()
+    };
+    let whole = simulate(
+        &p,
+        &SimulationConfig {
+            duration: 6.0,
+            ..base.clone()
+        },
+    )
+    .unwrap();
+    let first = simulate(
+        &p,
+        &SimulationConfig {
+            duration: 3.0,
+            ..base.clone()
+        },
+    )
+    .unwrap();
+    let second = simulate(
+        &p,
+        &SimulationConfig {
+            duration: 3.0,
+            resume: Some(first.final_state.clone()),
+            ..base
+        },
+    )
+    .unwrap();
+    let (a, b) = (whole.final_state.state, second.final_state.state);
+    for i in 0..4 {
+        assert!((a[i] - b[i]).abs() < 1e-8, "{a:?} vs {b:?}");
+    }
+}
+
+#[test]
+fn sweep_up_and_down_across_the_torsional_boundary() {
+    use drillstab::Parameter;
+    use drillstab::boundary::{CrossingConfig, crossings_along};
+    use drillstab::simulate::sweep::sweep;
+    let p = point(1.0, 0.1, 1.0);
+    let values = [0.05, 0.08, 0.4, 0.6];
+    let config = SimulationConfig {
+        duration: 300.0,
+        perturbation: 1e-3,
+        ..SimulationConfig::default()
+    };
+    let pts = sweep(&p, Parameter::Psi, &values, &config).unwrap();
+    let boundary = crossings_along(&p, Parameter::Psi, 0.01, 1.0, &CrossingConfig::default())
+        .unwrap()
+        .first_instability
+        .unwrap();
+    for pt in &pts {
+        let (up, down) = (pt.up.as_ref().unwrap(), pt.down.as_ref().unwrap());
+        if pt.value < boundary {
+            // reached from the steady state, below the linear boundary: the motion dies out
+            assert!(
+                up.stick_events == 0 && up.ssi.unwrap() < 0.01,
+                "Ψ = {}: {up:?}",
+                pt.value
+            );
+            // reached from the stick-slip branch above, the motion lasts longer (hysteresis or a
+            // slow transient near the boundary): never less severe than the upward pass
+            assert!(down.ssi.unwrap() >= up.ssi.unwrap(), "Ψ = {}", pt.value);
+        } else {
+            for m in [up, down] {
+                assert!(
+                    m.ssi.unwrap() >= 1.0 && m.stick_events > 0,
+                    "Ψ = {}: {m:?}",
+                    pt.value
+                );
+            }
+        }
+    }
+    // far below the boundary both passes come to rest
+    let lowest = pts[0].down.as_ref().unwrap();
+    assert!(lowest.ssi.unwrap() < 0.01, "{lowest:?}");
+}

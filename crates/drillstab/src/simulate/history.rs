@@ -9,7 +9,7 @@
 use std::collections::VecDeque;
 
 /// Samples (θ, F, dF/dθ) with θ non-decreasing; cubic Hermite interpolation between them.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Surface {
     nodes: VecDeque<(f64, f64, f64)>,
 }
@@ -42,6 +42,18 @@ impl Surface {
     pub fn forget_before(&mut self, keep_from: f64) {
         while self.nodes.len() > 2 && self.nodes[1].0 <= keep_from {
             self.nodes.pop_front();
+        }
+    }
+
+    /// The surface in another frame: angles shifted by −`dtheta`, heights by −`dvalue`, then
+    /// heights and slopes scaled by `scale` (a new depth-of-cut unit).
+    pub fn shifted(&self, dtheta: f64, dvalue: f64, scale: f64) -> Surface {
+        Surface {
+            nodes: self
+                .nodes
+                .iter()
+                .map(|&(t, f, d)| (t - dtheta, (f - dvalue) * scale, d * scale))
+                .collect(),
         }
     }
 

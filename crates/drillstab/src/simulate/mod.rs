@@ -35,6 +35,7 @@
 pub mod history;
 pub mod integrator;
 pub mod measures;
+pub mod sweep;
 
 use crate::error::{Error, Result};
 use crate::params::DimensionlessParams;
@@ -64,6 +65,27 @@ pub struct SimulationConfig {
     pub friction_torque_ratio: f64,
     /// Spacing of the stored samples (default 0.02).
     pub output_interval: f64,
+    /// Continue from the end of an earlier run (a sweep) instead of the perturbed steady
+    /// state; `perturbation` and `speed_perturbation` are then ignored (default `None`).
+    pub resume: Option<Resume>,
+}
+
+/// Where a run ended, in the frame of a new run starting at τ = 0 (Θ(0) = ψφ, Z(0)/d₀ = u).
+///
+/// A new run with other parameters takes it in its own units: with d₀ and ψ proportional to
+/// Ψ, u, φ and the surface heights are rescaled by Ψ_old/Ψ_new; angles are physical and stay.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Resume {
+    /// [u, u′, φ, φ′].
+    pub state: [f64; 4],
+    /// Contact regime.
+    pub regime: Regime,
+    /// The surface left by the last blade spacing.
+    pub surface: Surface,
+    /// The frozen depth of cut while stuck.
+    pub stuck_depth: f64,
+    /// Ψ of the run that produced it.
+    pub psi: f64,
 }
 
 impl Default for SimulationConfig {
@@ -78,6 +100,7 @@ impl Default for SimulationConfig {
             friction_weight_ratio: 0.0,
             friction_torque_ratio: 0.0,
             output_interval: 0.02,
+            resume: None,
         }
     }
 }
@@ -213,6 +236,9 @@ pub struct Trajectory {
     pub max_surface_nodes: usize,
     /// Energy bookkeeping of the run.
     pub energy: EnergyBalance,
+    /// The end of the run, to continue from.
+    #[serde(skip)]
+    pub final_state: Resume,
 }
 
 /// Energy balance of each degree of freedom over a run, in the equations' own units
@@ -342,16 +368,31 @@ pub fn simulate(params: &DimensionlessParams, config: &SimulationConfig) -> Resu
         0.0,
         0.0,
     ];
-    let start = y;
     let mut impact_loss = 0.0;
     let mut regime = if m.depth(t, &y, &surface).unwrap_or(1.0) > 0.0 {
         Regime::Cutting
     } else {
         Regime::OffBottom
     };
+    let mut stuck_depth = 0.0;
+    if let Some(r) = &config.resume {
+        let scale = r.psi / params.psi;
+        for i in 0..4 {
+            y[i] = r.state[i] * scale;
+        }
+        surface = r.surface.shifted(0.0, 0.0, scale);
+        regime = r.regime;
+        stuck_depth = r.stuck_depth * scale;
+        if regime == Regime::Stuck {
+            // still held: both bit velocities zero in the new units
+            y[1] = -m.advance;
+            y[3] = -params.omega / m.psi_s;
+        }
+    }
+    let start = y;
     // the right-hand limit of F at the start angle (the perturbed state may jump in value and
     // slope from the steady past)
-    if regime == Regime::Cutting {
+    if config.resume.is_none() && regime == Regime::Cutting {
         surface.push(
             0.0,
             m.position(0.0, &y),
@@ -369,14 +410,14 @@ pub fn simulate(params: &DimensionlessParams, config: &SimulationConfig) -> Resu
     let mut h = config.fixed_step.unwrap_or(1e-3 * period);
     // angles at which the bit was, for the delay output: (t, Θ) pairs of accepted steps
     let mut angle_log: std::collections::VecDeque<(f64, f64)> = std::collections::VecDeque::new();
-    angle_log.push_back((0.0, 0.0));
+    let theta0 = m.angle(0.0, &y);
+    angle_log.push_back((0.0, theta0));
     // Angles where F has a kink: the start of the run, and every lift-off and landing.
     // Each kink is (angle, level): level 0 is a jump in F or F′; looking it up makes a jump one
     // derivative higher in the trajectory, hence a new kink of the next level at the current
     // angle. Levels up to 4 are followed (the method's order).
-    let mut stuck_depth = 0.0;
     let mut kinks: std::collections::VecDeque<(f64, u32)> =
-        std::collections::VecDeque::from([(0.0, 0)]);
+        std::collections::VecDeque::from([(theta0, 0)]);
     let stop;
     loop {
         if t >= config.duration {
@@ -611,7 +652,16 @@ pub fn simulate(params: &DimensionlessParams, config: &SimulationConfig) -> Resu
         torsional_force_work: y[6],
         torsional_damping_loss: y[7],
     };
+    let (theta_end, z_end) = (m.angle(t, &y), m.position(t, &y));
+    let final_state = Resume {
+        state: [y[0], y[1], y[2], y[3]],
+        regime,
+        surface: surface.shifted(theta_end - m.psi_s * y[2], z_end - y[0], 1.0),
+        stuck_depth,
+        psi: params.psi,
+    };
     Ok(Trajectory {
+        final_state,
         energy,
         samples,
         events,
