@@ -98,6 +98,12 @@ pub fn run(a: &SimulateArgs) -> Result<ExitCode> {
                 "note: the bit stopped while off bottom at τ = {time:.4} (backward rotation is not modelled); the run ends there"
             )?;
         }
+        if let StopReason::Stalled { time, depth } = run.stop {
+            writeln!(
+                out,
+                "note: the bit stalled at τ = {time:.4} (depth of cut {depth:.1} d₀): with the feed imposed and Ψ > 1 it cuts deeper instead of turning"
+            )?;
+        }
     }
     out.flush()?;
     Ok(ExitCode::SUCCESS)

@@ -329,3 +329,21 @@ fn sweep_up_and_down_across_the_torsional_boundary() {
     let lowest = pts[0].down.as_ref().unwrap();
     assert!(lowest.ssi.unwrap() < 0.01, "{lowest:?}");
 }
+
+#[test]
+fn a_stalling_bit_stops_the_run() {
+    // κ = 0.5, Ψ = 2 > 1 with the feed imposed: the bit sinks into micro stick-slip with ever
+    // deeper cuts and barely turns; the run stops as Stalled once δ exceeds the stall depth
+    let p = point(0.5, 2.0, 1.0);
+    let config = SimulationConfig {
+        duration: 400.0,
+        perturbation: 1e-3,
+        ..SimulationConfig::default()
+    };
+    let run = simulate(&p, &config).unwrap();
+    match run.stop {
+        StopReason::Stalled { time, depth } => assert!(depth > 50.0 && time < 400.0),
+        other => panic!("expected a stall, got {other:?}"),
+    }
+    assert!(run.max_surface_nodes < 50_000, "{}", run.max_surface_nodes);
+}

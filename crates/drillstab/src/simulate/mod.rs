@@ -65,6 +65,9 @@ pub struct SimulationConfig {
     pub friction_torque_ratio: f64,
     /// Spacing of the stored samples (default 0.02).
     pub output_interval: f64,
+    /// Depth of cut per blade, in steady depths d₀, beyond which the run stops as
+    /// [`StopReason::Stalled`] (default 50).
+    pub stall_depth: f64,
     /// Continue from the end of an earlier run (a sweep) instead of the perturbed steady
     /// state; `perturbation` and `speed_perturbation` are then ignored (default `None`).
     pub resume: Option<Resume>,
@@ -100,6 +103,7 @@ impl Default for SimulationConfig {
             friction_weight_ratio: 0.0,
             friction_torque_ratio: 0.0,
             output_interval: 0.02,
+            stall_depth: 50.0,
             resume: None,
         }
     }
@@ -118,6 +122,7 @@ impl SimulationConfig {
         pos("rtol", self.rtol)?;
         pos("atol", self.atol)?;
         pos("output_interval", self.output_interval)?;
+        pos("stall_depth", self.stall_depth)?;
         if let Some(h) = self.fixed_step {
             pos("fixed_step", h)?;
         }
@@ -189,6 +194,18 @@ pub enum StopReason {
     StickReached {
         /// Time τ.
         time: f64,
+    },
+    /// The bit stalled: the depth of cut per blade exceeded
+    /// [`SimulationConfig::stall_depth`] steady depths. With the feed velocity imposed, a bit
+    /// that barely turns while the depth grows at the feed rate gains holding torque faster
+    /// than the string winds up when Ψ > 1 (the static limit, §3.2):
+    /// (d/dτ)(torque excess) = (NΩ/2π)(1/Ψ − 1) < 0. It turns less and less while cutting
+    /// deeper, in ever shorter slips; a real rig stalls.
+    Stalled {
+        /// Time τ.
+        time: f64,
+        /// Depth of cut δ = d/d₀ at the stop.
+        depth: f64,
     },
 }
 
@@ -585,6 +602,13 @@ pub fn simulate(params: &DimensionlessParams, config: &SimulationConfig) -> Resu
         y = y_new;
         f0 = f_new;
         steps += 1;
+        if regime != Regime::OffBottom
+            && let Some(d) = m.depth(t, &y, &surface)
+            && d > config.stall_depth
+        {
+            stop = StopReason::Stalled { time: t, depth: d };
+            break;
+        }
         if let Some(kind) = event {
             events.push(Event { time: t, kind });
             kinks.push_back((theta, 0));
