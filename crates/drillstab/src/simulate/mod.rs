@@ -258,10 +258,11 @@ pub struct Trajectory {
     pub final_state: Resume,
 }
 
-/// Energy balance of each degree of freedom over a run, in the equations' own units
-/// (axial: ½ν²u′² + ½κu², torsional: ½φ′² + ½φ²). For each: change of stored energy =
-/// work of the right-hand-side force (rig load minus bit–rock force) − damping loss − impact
-/// loss (the axial velocity stopped when the bit sticks).
+/// Energy balance of each degree of freedom over a run, in the equations' own units and the
+/// frame moving with the rig (axial: ½ν²u′² + ½κu², torsional: ½φ′² + ½φ²):
+/// rig work = change of stored energy + damping loss + impact loss (the axial velocity stopped
+/// when the bit sticks) + bit–rock work, where the force work ∫F u′ is the rig's steady load
+/// minus the bit–rock force.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct EnergyBalance {
     /// Axial stored energy, end minus start.
@@ -278,6 +279,14 @@ pub struct EnergyBalance {
     pub torsional_force_work: f64,
     /// ∫ 2c_T φ′² dτ.
     pub torsional_damping_loss: f64,
+    /// Work of the rig's steady load on the axial motion, (1 − κ)(1 + w_f)·Δu (constant force).
+    pub axial_rig_work: f64,
+    /// Work the bit–rock contact absorbs axially: rig work − force work.
+    pub axial_bit_rock_work: f64,
+    /// Work of the rig's steady torque, (1 + t_f)·Δφ.
+    pub torsional_rig_work: f64,
+    /// Work the bit–rock contact absorbs in torsion: rig work − force work.
+    pub torsional_bit_rock_work: f64,
 }
 
 impl EnergyBalance {
@@ -675,6 +684,10 @@ pub fn simulate(params: &DimensionlessParams, config: &SimulationConfig) -> Resu
         torsional_stored_change: stored_t(&y) - stored_t(&start),
         torsional_force_work: y[6],
         torsional_damping_loss: y[7],
+        axial_rig_work: (1.0 - params.kappa) * (1.0 + m.wf) * (y[0] - start[0]),
+        axial_bit_rock_work: (1.0 - params.kappa) * (1.0 + m.wf) * (y[0] - start[0]) - y[4],
+        torsional_rig_work: (1.0 + m.tf) * (y[2] - start[2]),
+        torsional_bit_rock_work: (1.0 + m.tf) * (y[2] - start[2]) - y[6],
     };
     let (theta_end, z_end) = (m.angle(t, &y), m.position(t, &y));
     let final_state = Resume {
