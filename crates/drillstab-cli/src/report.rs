@@ -10,26 +10,13 @@ use std::path::Path;
 /// Write `bytes` to `path` through a temporary file in the same folder, then rename, so that a
 /// failure never leaves a half-written file.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let dir = path
-        .parent()
-        .filter(|d| !d.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let name = path
-        .file_name()
-        .context("output path has no file name")?
-        .to_string_lossy();
-    let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
-    let result = (|| {
-        let mut f = std::fs::File::create(&tmp)
+    with_temp(path, |tmp| {
+        let mut f = std::fs::File::create(tmp)
             .with_context(|| format!("cannot create {}", tmp.display()))?;
         f.write_all(bytes)?;
         f.sync_all()?;
-        std::fs::rename(&tmp, path).with_context(|| format!("cannot write {}", path.display()))
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
+        Ok(())
+    })
 }
 
 /// The chart's cells as CSV: x, y, state, count, implied count, spectral abscissa (if computed).
@@ -196,20 +183,9 @@ pub fn with_temp(path: &Path, write: impl FnOnce(&Path) -> Result<()>) -> Result
 /// Render a picture as PNG into `path` (through a temporary file, then renamed).
 pub fn picture_png(pic: &Picture, path: &Path) -> Result<()> {
     register_font()?;
-    let dir = path
-        .parent()
-        .filter(|d| !d.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let tmp = dir.join(format!(".drillstab-{}.png", std::process::id()));
-    let result = (|| {
-        let root = BitMapBackend::new(&tmp, size(pic)).into_drawing_area();
-        render(root, pic)?;
-        std::fs::rename(&tmp, path).with_context(|| format!("cannot write {}", path.display()))
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
+    with_temp(path, |tmp| {
+        render(BitMapBackend::new(tmp, size(pic)).into_drawing_area(), pic)
+    })
 }
 
 fn render<DB: DrawingBackend>(

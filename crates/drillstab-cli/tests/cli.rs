@@ -585,34 +585,9 @@ fn map_agrees_with_roots_and_chart() {
     let pts = curve["points"].as_array().unwrap();
     let p = &pts[pts.len() / 2];
     let (omega, psi) = (p["x"].as_f64().unwrap(), p["y"].as_f64().unwrap());
-    let flags: Vec<String> = [
-        ("--nu", "nu"),
-        ("--kappa", "kappa"),
-        ("--ca", "c_axial"),
-        ("--ct", "c_torsional"),
-    ]
-    .iter()
-    .flat_map(|(f, k)| [f.to_string(), d[*k].as_f64().unwrap().to_string()])
-    .chain([
-        "--omega".into(),
-        omega.to_string(),
-        "--from".into(),
-        "0".into(),
-        "--to".into(),
-        (2.0 * psi).to_string(),
-    ])
-    .collect();
-    let mut a = vec!["critical", "--vary", "psi", "--json"];
-    a.extend(flags.iter().map(String::as_str));
-    let c = json(&a);
     assert!(
-        c["transitions"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .any(|t| (t["value"].as_f64().unwrap() / psi - 1.0).abs() < 1e-8),
-        "Ψ = {psi} at Ω = {omega} not among {:?}",
-        c["transitions"]
+        critical_finds(d, "psi", omega, psi),
+        "Ψ = {psi} at Ω = {omega} not found by critical"
     );
     let out = drillstab(&["map", "--config", &rig, "--wob", "0:10kN"]);
     assert!(
@@ -657,32 +632,9 @@ fn map_by_rate_of_penetration() {
     let pts = curve["points"].as_array().unwrap();
     let p = &pts[pts.len() / 3];
     let (omega, po) = (p["x"].as_f64().unwrap(), p["y"].as_f64().unwrap());
-    let flags: Vec<String> = [
-        ("--nu", "nu"),
-        ("--kappa", "kappa"),
-        ("--ca", "c_axial"),
-        ("--ct", "c_torsional"),
-    ]
-    .iter()
-    .flat_map(|(f, k)| [f.to_string(), d[*k].as_f64().unwrap().to_string()])
-    .chain([
-        "--omega".into(),
-        omega.to_string(),
-        "--from".into(),
-        "0".into(),
-        "--to".into(),
-        (2.0 * po).to_string(),
-    ])
-    .collect();
-    let mut a = vec!["critical", "--vary", "psi_omega", "--json"];
-    a.extend(flags.iter().map(String::as_str));
-    let c = json(&a);
     assert!(
-        c["transitions"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .any(|t| (t["value"].as_f64().unwrap() / po - 1.0).abs() < 1e-8)
+        critical_finds(d, "psi_omega", omega, po),
+        "ΨΩ = {po} at Ω = {omega} not found by critical"
     );
 }
 
@@ -717,4 +669,34 @@ fn sweep_walks_both_ways() {
         "sweep", "--vary", "psi", "--from", "0.1", "--to", "0.2", "--steps", "1",
     ]);
     assert!(String::from_utf8_lossy(&out.stderr).contains("steps must be >= 2, got 1"));
+}
+
+/// Whether `critical --vary <vary>` along [0, 2·value] at Ω = `omega`, with ν, κ, c_A, c_T of
+/// the JSON point `d`, finds a crossing at `value` (to 1e-8).
+fn critical_finds(d: &serde_json::Value, vary: &str, omega: f64, value: f64) -> bool {
+    let mut args: Vec<String> = ["critical", "--vary", vary, "--json"]
+        .map(String::from)
+        .to_vec();
+    for (flag, key) in [
+        ("--nu", "nu"),
+        ("--kappa", "kappa"),
+        ("--ca", "c_axial"),
+        ("--ct", "c_torsional"),
+    ] {
+        args.extend([flag.to_string(), d[key].as_f64().unwrap().to_string()]);
+    }
+    args.extend([
+        "--omega".into(),
+        omega.to_string(),
+        "--from".into(),
+        "0".into(),
+        "--to".into(),
+        (2.0 * value).to_string(),
+    ]);
+    let c = json(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    c["transitions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|t| (t["value"].as_f64().unwrap() / value - 1.0).abs() < 1e-8)
 }
