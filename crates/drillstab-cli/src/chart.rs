@@ -96,16 +96,7 @@ pub fn run(a: &ChartArgs) -> Result<ExitCode> {
         let mut point = a.point.clone();
         // the axes' own flags are replaced by the axis ranges: validate the rest at a corner
         for ax in [x, y] {
-            let v = ax.lo;
-            match ax.parameter {
-                Parameter::Omega => point.omega = v.max(f64::MIN_POSITIVE),
-                Parameter::Psi => point.psi = v,
-                Parameter::Kappa => point.kappa = v,
-                Parameter::Nu => point.nu = v.max(f64::MIN_POSITIVE),
-                Parameter::CAxial => point.ca = v,
-                Parameter::CTorsional => point.ct = v,
-                Parameter::PsiOmega => point.psi = v / point.omega,
-            }
+            roots::set_flag(&mut point, ax.parameter, ax.lo);
         }
         roots::point(&point)?
     };

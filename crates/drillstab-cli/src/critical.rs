@@ -51,15 +51,7 @@ pub fn run(a: &CriticalArgs) -> Result<ExitCode> {
         None => {
             // the varied parameter's own flag is ignored: validate the rest at the start value
             let mut point = a.point.clone();
-            match vary {
-                Parameter::Omega => point.omega = a.from,
-                Parameter::Psi => point.psi = a.from,
-                Parameter::Kappa => point.kappa = a.from,
-                Parameter::Nu => point.nu = a.from,
-                Parameter::CAxial => point.ca = a.from,
-                Parameter::CTorsional => point.ct = a.from,
-                Parameter::PsiOmega => point.psi = a.from / point.omega,
-            }
+            roots::set_flag(&mut point, vary, a.from);
             roots::point(&point)?
         }
     };

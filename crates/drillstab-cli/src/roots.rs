@@ -3,11 +3,24 @@
 use crate::args::{PointArgs, RootsArgs};
 use crate::config;
 use anyhow::Result;
-use drillstab::DimensionlessParams;
 use drillstab::spectrum::{Root, Spectrum, SpectrumConfig, drill_string_spectrum, system_spectrum};
+use drillstab::{DimensionlessParams, Parameter};
 use serde::Serialize;
 use std::io::Write;
 use std::process::ExitCode;
+
+/// Replace the flag of `vary` by `value` (for ΨΩ: Ψ = value/Ω at the flags' Ω).
+pub fn set_flag(point: &mut PointArgs, vary: Parameter, value: f64) {
+    match vary {
+        Parameter::Omega => point.omega = value,
+        Parameter::Psi => point.psi = value,
+        Parameter::Kappa => point.kappa = value,
+        Parameter::Nu => point.nu = value,
+        Parameter::CAxial => point.ca = value,
+        Parameter::CTorsional => point.ct = value,
+        Parameter::PsiOmega => point.psi = value / point.omega,
+    }
+}
 
 /// The dimensionless point from the flags, validated by the library.
 pub fn point(a: &PointArgs) -> Result<DimensionlessParams> {

@@ -40,15 +40,7 @@ pub fn run(a: &SweepArgs) -> Result<ExitCode> {
         );
     }
     let mut point = a.point.clone();
-    match vary {
-        Parameter::Omega => point.omega = lo,
-        Parameter::Psi => point.psi = lo,
-        Parameter::Kappa => point.kappa = lo,
-        Parameter::Nu => point.nu = lo,
-        Parameter::CAxial => point.ca = lo,
-        Parameter::CTorsional => point.ct = lo,
-        Parameter::PsiOmega => point.psi = lo / point.omega,
-    }
+    roots::set_flag(&mut point, vary, lo);
     let base = roots::point(&point)?;
     let values: Vec<f64> = (0..a.steps)
         .map(|k| lo + (hi - lo) * k as f64 / (a.steps - 1) as f64)

@@ -241,25 +241,9 @@ fn energy_balances_over_runs_with_stick_slip_and_bounce() {
             "{p:?}: relative residual {r:e}, {:?}",
             run.energy
         );
-        // the same identity read as rig work = stored + damping + impact + bit–rock work
-        let e = run.energy;
-        let axial = e.axial_rig_work
-            - (e.axial_stored_change
-                + e.axial_damping_loss
-                + e.axial_impact_loss
-                + e.axial_bit_rock_work);
-        let scale = e.axial_rig_work.abs()
-            + e.axial_bit_rock_work.abs()
-            + e.axial_damping_loss
-            + e.axial_stored_change.abs();
-        assert!(axial.abs() <= 1e-6 * scale, "{p:?}: {e:?}");
-        let tors = e.torsional_rig_work
-            - (e.torsional_stored_change + e.torsional_damping_loss + e.torsional_bit_rock_work);
-        let scale = e.torsional_rig_work.abs()
-            + e.torsional_bit_rock_work.abs()
-            + e.torsional_damping_loss
-            + e.torsional_stored_change.abs();
-        assert!(tors.abs() <= 1e-6 * scale, "{p:?}: {e:?}");
+        // (EnergyBalance's rig and bit–rock works split the force work: bit–rock = rig − force,
+        // so "rig = stored + damping + impact + bit–rock" is this same identity, not a second
+        // check, and is not asserted again)
     }
 }
 

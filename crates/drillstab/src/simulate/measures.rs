@@ -41,7 +41,6 @@ pub struct Measures {
 /// axial advance NΩ/(2π).
 pub fn measures(run: &Trajectory, psi: f64, advance: f64) -> Measures {
     let s = &run.samples;
-    let amplitude = |k: usize| s[k].u.abs().max(psi * s[k].phi.abs());
     let small_end = s
         .iter()
         .position(|x| x.u.abs().max(psi * x.phi.abs()) >= 1e-3)
@@ -64,7 +63,6 @@ pub fn measures(run: &Trajectory, psi: f64, advance: f64) -> Measures {
     };
     let speed = stat(&|x| x.bit_speed);
     let total = s.len().max(1) as f64;
-    let _ = amplitude;
     Measures {
         growth_rate,
         dominant_frequency,

@@ -718,8 +718,7 @@ fn lookup_error(t: f64) -> Error {
 
 /// Time since the bit was at angle `past` (linear interpolation of the angle log).
 fn delay_at(log: &std::collections::VecDeque<(f64, f64)>, t: f64, past: f64) -> f64 {
-    for w in log.iter().collect::<Vec<_>>().windows(2) {
-        let ((t0, a0), (t1, a1)) = (*w[0], *w[1]);
+    for (&(t0, a0), &(t1, a1)) in log.iter().zip(log.iter().skip(1)) {
         if past >= a0 && past <= a1 && a1 > a0 {
             return t - (t0 + (past - a0) / (a1 - a0) * (t1 - t0));
         }

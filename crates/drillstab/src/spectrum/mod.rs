@@ -367,14 +367,14 @@ fn automatic_floor(cf: &dyn CharacteristicFunction, n0: Option<usize>, want: usi
 /// Count right of `sigma`; if a root sits on that line, move the line left a little.
 fn count_with_nudge(cf: &dyn CharacteristicFunction, sigma: f64) -> (Result<RootCount>, f64) {
     let mut s = sigma;
-    for k in 0..4 {
+    let mut k = 1.0;
+    loop {
         match count_roots_right_of(cf, s) {
-            Ok(c) => return (Ok(c), s),
-            Err(e) if k == 3 => return (Err(e), s),
-            Err(_) => s -= 1e-3 * s.abs().max(1e-3) * (k + 1) as f64,
+            Err(_) if k < 4.0 => s -= 1e-3 * s.abs().max(1e-3) * k,
+            result => return (result, s),
         }
+        k += 1.0;
     }
-    unreachable!()
 }
 
 struct Located {
