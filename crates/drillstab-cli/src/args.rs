@@ -97,6 +97,9 @@ pub struct SweepArgs {
     /// Print the sweep as one JSON object.
     #[arg(long)]
     pub json: bool,
+    /// What the rig holds fixed axially: feed (default) or hook_load.
+    #[arg(long, default_value = "feed")]
+    pub axial_boundary: String,
 }
 
 #[derive(Debug, Clone, Args)]
@@ -138,6 +141,15 @@ pub struct SimulateArgs {
     /// Print the summary (measures, events) as one JSON object.
     #[arg(long)]
     pub json: bool,
+    /// What the rig holds fixed axially: feed (the feed velocity, the paper's model) or
+    /// hook_load (the weight on bit). Default: the rig file's `operating.axial_boundary`, else
+    /// feed.
+    #[arg(long)]
+    pub axial_boundary: Option<String>,
+    /// Stop once the run has settled on a limit cycle or at the steady state (--duration is
+    /// then the longest run).
+    #[arg(long)]
+    pub until_settled: bool,
 }
 
 #[derive(Debug, Clone, Args)]

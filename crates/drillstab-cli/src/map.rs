@@ -119,6 +119,7 @@ pub fn run(a: &MapArgs) -> Result<ExitCode> {
         rpm: rpm_lo,
         weight_on_bit_n: Some(wob_hi),
         rate_of_penetration_m_per_h: None,
+        axial_boundary: None,
     };
     let base = rig.physical(Some(any_op))?.to_dimensionless()?;
     let x = Axis {

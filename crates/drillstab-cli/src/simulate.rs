@@ -3,6 +3,7 @@
 use crate::args::SimulateArgs;
 use crate::{config, report, roots};
 use anyhow::{Result, bail};
+use drillstab::AxialBoundary;
 use drillstab::simulate::measures::{Measures, measures};
 use drillstab::simulate::{Regime, SimulationConfig, StopReason, Trajectory, simulate};
 use plotters::prelude::*;
@@ -16,6 +17,9 @@ struct Summary<'a> {
     #[serde(flatten)]
     measures: &'a Measures,
     stop: &'a StopReason,
+    axial_boundary: &'static str,
+    settled_on: Option<drillstab::simulate::Settled>,
+    energy_residual: f64,
     events: usize,
     steps: usize,
     rejected_steps: usize,
@@ -25,23 +29,33 @@ struct Summary<'a> {
 
 pub fn run(a: &SimulateArgs) -> Result<ExitCode> {
     // the wear-flat shares: from the rig's steady state, or as given
-    let (p, wf, tf) = match &a.config {
+    let (p, wf, tf, rig_boundary) = match &a.config {
         Some(path) => {
             let rig = config::physical(path)?;
             let ss = rig.steady_state()?;
+            let boundary = config::rig(path)?
+                .and_then(|r| r.operating)
+                .and_then(|o| o.axial_boundary);
             (
                 rig.to_dimensionless()?,
                 ss.friction_weight_n / ss.cutting_weight_n,
                 ss.friction_torque_n_m / ss.cutting_torque_n_m,
+                boundary,
             )
         }
-        None => (roots::point(&a.point)?, a.wf, a.tf),
+        None => (roots::point(&a.point)?, a.wf, a.tf, None),
+    };
+    let axial_boundary = match &a.axial_boundary {
+        Some(name) => AxialBoundary::from_name(name)?,
+        None => rig_boundary.unwrap_or_default(),
     };
     let cfg = SimulationConfig {
         duration: a.duration,
         perturbation: a.perturb,
         friction_weight_ratio: wf,
         friction_torque_ratio: tf,
+        axial_boundary,
+        until_settled: a.until_settled,
         ..SimulationConfig::default()
     };
     let run = simulate(&p, &cfg)?;
@@ -57,6 +71,9 @@ pub fn run(a: &SimulateArgs) -> Result<ExitCode> {
     let summary = Summary {
         measures: &m,
         stop: &run.stop,
+        axial_boundary: axial_boundary.name(),
+        settled_on: run.settled,
+        energy_residual: run.energy.relative_residual(),
         events: run.events.len(),
         steps: run.steps,
         rejected_steps: run.rejected,
@@ -92,16 +109,35 @@ pub fn run(a: &SimulateArgs) -> Result<ExitCode> {
             m.lift_off_events,
             f(m.stick_slip_period)
         )?;
-        if let StopReason::StickReached { time } = run.stop {
-            writeln!(
+        match run.settled {
+            Some(s) if s.steady => {
+                writeln!(out, "settled to the steady state at τ = {:.3}", s.time)?
+            }
+            Some(s) => writeln!(
                 out,
-                "note: the bit stopped while off bottom at τ = {time:.4} (backward rotation is not modelled); the run ends there"
-            )?;
+                "settled on a cycle of period {} (multiplicity {}) at τ = {:.3}; measures over τ ≥ {:.3}",
+                f(s.period),
+                s.multiplicity,
+                s.time,
+                s.window_start
+            )?,
+            None => writeln!(
+                out,
+                "not settled within the run; measures over its second half"
+            )?,
         }
-        if let StopReason::Stalled { time, depth } = run.stop {
+        if let Some(note) = &m.stick_slip_note {
+            writeln!(out, "note: {note}")?;
+        }
+        if let StopReason::Stalled {
+            onset,
+            decided,
+            depth,
+        } = run.stop
+        {
             writeln!(
                 out,
-                "note: the bit stalled at τ = {time:.4} (depth of cut {depth:.1} d₀): with the feed imposed and Ψ > 1 it cuts deeper instead of turning"
+                "note: the bit stalled: stuck at τ = {onset:.4} for good (certain at τ = {decided:.4}, depth of cut {depth:.2} d₀): with the feed imposed and Ψκ ≥ 1 the rig pushes the stuck bit into the rock faster than the string winds up"
             )?;
         }
     }
@@ -135,7 +171,7 @@ fn csv(run: &Trajectory) -> String {
             x.weight,
             x.torque,
             x.bit_speed,
-            num(x.delay)
+            x.delay.map_or(String::new(), num)
         ));
     }
     s

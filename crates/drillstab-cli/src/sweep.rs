@@ -49,6 +49,7 @@ pub fn run(a: &SweepArgs) -> Result<ExitCode> {
         duration: a.duration,
         perturbation: a.perturb,
         output_interval: 0.05,
+        axial_boundary: drillstab::AxialBoundary::from_name(&a.axial_boundary)?,
         ..SimulationConfig::default()
     };
     let points = sweep(&base, vary, &values, &config)?;

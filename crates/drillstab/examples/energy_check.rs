@@ -1,5 +1,6 @@
-//! Energy balance of three runs with stick-slip and bounce: the relative residual of
-//! stored-energy change = force work − damping − impact, per degree of freedom.
+//! Energy balance of runs with stick-slip, bounce and backward turns off bottom, in the lab
+//! frame: change of kinetic + potential energy = rig work − damping − bit–rock work − impact,
+//! per degree of freedom, the works integrated from the trajectory and the contact law.
 //!
 //! `cargo run --release -p drillstab --example energy_check`
 use drillstab::DimensionlessParams;
@@ -10,6 +11,7 @@ fn main() -> Result<(), drillstab::Error> {
         (0.01, 10.0, 1.0, 0.0),
         (0.5, 0.3, 3.0, 0.5),
         (0.05, 5.0, 1.5, 1.0),
+        (0.5, 1.5, 1.0, 0.0),
     ] {
         let p = DimensionlessParams {
             n_blades: 4,

@@ -49,4 +49,6 @@ pub mod simulate;
 pub mod spectrum;
 
 pub use error::{Error, Result};
-pub use params::{DimensionlessParams, Parameter, PhysicalParams, SteadyState, presets};
+pub use params::{
+    AxialBoundary, DimensionlessParams, Parameter, PhysicalParams, SteadyState, presets,
+};

@@ -81,8 +81,8 @@ fn the_delay_is_state_dependent_and_the_run_converges_at_fourth_order() {
     let dev = reference
         .samples
         .iter()
-        .filter(|s| s.delay.is_finite())
-        .map(|s| (s.delay / nominal - 1.0).abs())
+        .filter_map(|s| s.delay)
+        .map(|d| (d / nominal - 1.0).abs())
         .fold(0.0, f64::max);
     assert!(dev > 0.01, "delay deviates by only {dev}");
     let end = |r: &drillstab::simulate::Trajectory| {
@@ -131,11 +131,11 @@ fn bit_bounce_events_are_consistent() {
             assert!(s.depth <= 1e-9 && s.weight == 0.0, "{s:?}");
         }
     }
-    // events alternate
+    // lift-offs and landings alternate
     let kinds: Vec<_> = run
         .events
         .iter()
-        .filter(|e| e.kind != EventKind::StickStart)
+        .filter(|e| matches!(e.kind, EventKind::LiftOff | EventKind::Landing))
         .map(|e| e.kind)
         .collect();
     assert!(kinds.windows(2).all(|w| w[0] != w[1]));
@@ -198,33 +198,41 @@ fn stick_slip_events_are_consistent() {
         for s in &run.samples {
             match s.regime {
                 Regime::Stuck => assert!(s.bit_speed.abs() < 1e-9, "{s:?}"),
-                _ => assert!(s.bit_speed > -1e-9, "negative speed while turning: {s:?}"),
+                // in contact the bit never turns backwards (only off bottom it may)
+                Regime::Cutting => assert!(s.bit_speed > -1e-9, "{s:?}"),
+                Regime::OffBottom => {}
             }
-            if s.regime == Regime::Cutting {
+            if s.regime != Regime::OffBottom {
                 assert!(s.depth >= -1e-9, "{s:?}");
             }
-        }
-        // while stuck the depth of cut is frozen (the bit neither turns nor penetrates)
-        for w in run.samples.windows(2) {
-            if w[0].regime == Regime::Stuck && w[1].regime == Regime::Stuck {
-                assert!((w[0].depth - w[1].depth).abs() < 1e-9);
+            // the contact law: weight δ + w_f in contact, torque δ + t_f while cutting and
+            // within the capacity δ + t_f while stuck
+            if s.regime == Regime::Stuck {
+                assert!(s.torque <= s.depth + 1e-9, "{s:?}");
             }
         }
         let m = measures(&run, p.psi, advance(&p));
         assert!(m.ssi.unwrap() >= 1.0, "{p:?}: SSI {:?}", m.ssi);
         assert!(m.stick_fraction > 0.0 && m.stick_events == starts.len());
-        assert!(m.stick_slip_period.is_some());
+        // a torsional stick-slip cycle, not switching chatter
+        let period = m.stick_slip_period.unwrap();
+        assert!(period >= 0.1 * 2.0 * PI, "{p:?}: period {period}");
+        assert!(run.energy.relative_residual() <= 1e-6, "{:?}", run.energy);
     }
 }
 
 #[test]
 fn energy_balances_over_runs_with_stick_slip_and_bounce() {
-    // For each DOF: change of stored energy = force work − damping loss − impact loss, to
-    // 1e-6 of the terms, through hundreds of events (stick, slip, lift-off, landing).
+    // Lab frame, per DOF: change of kinetic + potential energy = rig work − damping loss −
+    // bit–rock work − impact loss, the works integrated from the trajectory's dense output
+    // and the contact law (not from the integrated right-hand side), to 1e-6 of the terms,
+    // through hundreds of events: stick, slip, lift-off, landing, backward turns off bottom,
+    // long sticks.
     for (p, wf, tf) in [
         (point(0.01, 10.0, 1.0), 0.0, 0.0),
         (point(0.5, 0.3, 3.0), 0.5, 0.5),
         (point(0.05, 5.0, 1.5), 1.0, 1.0),
+        (point(0.5, 1.5, 1.0), 0.0, 0.0), // backward turns off bottom, long sticks
     ] {
         let config = SimulationConfig {
             duration: 200.0,
@@ -234,17 +242,26 @@ fn energy_balances_over_runs_with_stick_slip_and_bounce() {
             ..SimulationConfig::default()
         };
         let run = simulate(&p, &config).unwrap();
-        assert!(!run.events.is_empty(), "{p:?}");
+        assert!(run.events.len() > 20, "{p:?}");
         let r = run.energy.relative_residual();
         assert!(
             r <= 1e-6,
             "{p:?}: relative residual {r:e}, {:?}",
             run.energy
         );
-        // (EnergyBalance's rig and bit–rock works split the force work: bit–rock = rig − force,
-        // so "rig = stored + damping + impact + bit–rock" is this same identity, not a second
-        // check, and is not asserted again)
     }
+    // the backward turns really happened in the last run
+    let run = simulate(
+        &point(0.5, 1.5, 1.0),
+        &SimulationConfig {
+            duration: 200.0,
+            perturbation: 1e-3,
+            ..SimulationConfig::default()
+        },
+    )
+    .unwrap();
+    assert!(run.samples.iter().any(|s| s.bit_speed < -1.0));
+    assert!(run.energy.torsional_impact_loss > 0.0);
 }
 
 #[test]
@@ -334,19 +351,226 @@ fn sweep_up_and_down_across_the_torsional_boundary() {
 }
 
 #[test]
-fn a_stalling_bit_stops_the_run() {
-    // κ = 0.5, Ψ = 2 > 1 with the feed imposed: the bit sinks into micro stick-slip with ever
-    // deeper cuts and barely turns; the run stops as Stalled once δ exceeds the stall depth
-    let p = point(0.5, 2.0, 1.0);
+fn a_stuck_bit_stalls_exactly_when_psi_kappa_reaches_one() {
+    // While stuck the string winds up at NΩ/(2πΨ) and the feed pushes the bit in at κ·NΩ/(2π)
+    // (the axial balance at rest): the torque excess drifts at (NΩ/2π)(1/Ψ − κ). With the feed
+    // imposed a run stalls (the bit stuck for good, certified by the energy bound on the
+    // axial transient) when Ψκ ≥ 1, and never otherwise; under a hook load never.
+    for (kappa, psi, stalls) in [
+        (0.5, 3.0, true),
+        (1.0, 1.5, true),
+        (0.5, 1.5, false),
+        (1.0, 0.5, false),
+    ] {
+        let p = point(kappa, psi, 1.0);
+        let config = SimulationConfig {
+            duration: 300.0,
+            perturbation: 1e-3,
+            ..SimulationConfig::default()
+        };
+        let run = simulate(&p, &config).unwrap();
+        match run.stop {
+            StopReason::Stalled {
+                onset,
+                decided,
+                depth,
+            } => {
+                assert!(stalls, "κ = {kappa}, Ψ = {psi}: stalled");
+                assert!(onset <= decided && depth > 0.0);
+                // the bit did stick at the onset and never turned again
+                let last_start = run
+                    .events
+                    .iter()
+                    .rfind(|e| e.kind == EventKind::StickStart)
+                    .unwrap();
+                assert_eq!(last_start.time, onset);
+                assert!(
+                    run.samples
+                        .iter()
+                        .filter(|s| s.t > onset)
+                        .all(|s| s.regime == Regime::Stuck)
+                );
+            }
+            StopReason::Finished => {
+                assert!(!stalls, "κ = {kappa}, Ψ = {psi}: no stall");
+                assert!(run.events.iter().any(|e| e.kind == EventKind::StickStart));
+            }
+            other => panic!("{other:?}"),
+        }
+        assert!(run.max_surface_nodes < 50_000, "{}", run.max_surface_nodes);
+    }
+}
+
+#[test]
+fn psi_zero_is_the_axial_model() {
+    // Ψ = 0: the torsion cannot move the bit (Θ = Ωτ exactly) and the axial motion is the
+    // paper's Fig. 5 model; its growth rate is the rightmost root of D = [a₀ + (1−κ)E]p_T
+    let p = point(0.5, 0.0, 1.0);
+    let root = drill_string_spectrum(&p, &SpectrumConfig::default())
+        .unwrap()
+        .roots[0];
     let config = SimulationConfig {
-        duration: 400.0,
-        perturbation: 1e-3,
+        duration: 30.0,
+        perturbation: 1e-12,
+        output_interval: 0.005,
         ..SimulationConfig::default()
     };
     let run = simulate(&p, &config).unwrap();
-    match run.stop {
-        StopReason::Stalled { time, depth } => assert!(depth > 50.0 && time < 400.0),
-        other => panic!("expected a stall, got {other:?}"),
-    }
-    assert!(run.max_surface_nodes < 50_000, "{}", run.max_surface_nodes);
+    let m = measures(&run, p.psi, advance(&p));
+    let g = m.growth_rate.unwrap();
+    assert!(
+        (g - root.re).abs() <= 0.01 * root.re.abs(),
+        "growth {g} vs {}",
+        root.re
+    );
+    assert!(
+        run.samples
+            .iter()
+            .all(|s| (s.bit_speed - 1.0).abs() < 1e-15)
+    );
+}
+
+#[test]
+fn hook_load_linearises_to_kappa_zero_with_rescaled_nu_and_damping() {
+    use drillstab::AxialBoundary;
+    use drillstab::linear_model::LinearDelaySystem;
+    use drillstab::spectrum::system_spectrum;
+    let p = point(0.5, 2.0, 1.0);
+    let q = AxialBoundary::HookLoad.linearised(&p).unwrap();
+    // second method: the hook-load equations' own A, B (eq. 18 without the κu spring),
+    // x = [u′, u, φ′, φ], through the general delay-system path
+    let (nu2, k1) = (p.nu * p.nu, 1.0 - p.kappa);
+    let a = vec![
+        vec![-2.0 * p.c_axial / p.nu, -k1 / nu2, 0.0, k1 * p.psi / nu2],
+        vec![1.0, 0.0, 0.0, 0.0],
+        vec![0.0, -1.0, -2.0 * p.c_torsional, p.psi - 1.0],
+        vec![0.0, 0.0, 1.0, 0.0],
+    ];
+    let b = vec![
+        vec![0.0, k1 / nu2, 0.0, -k1 * p.psi / nu2],
+        vec![0.0; 4],
+        vec![0.0, 1.0, 0.0, -p.psi],
+        vec![0.0; 4],
+    ];
+    let sys = LinearDelaySystem::new(a, b, p.delay()).unwrap();
+    let direct = system_spectrum(&sys, &SpectrumConfig::default()).unwrap();
+    let mapped = drill_string_spectrum(&q, &SpectrumConfig::default()).unwrap();
+    // the general path keeps the drift root λ = 0; compare the rightmost non-zero roots
+    let r = direct
+        .roots
+        .iter()
+        .find(|r| r.lambda().norm() > 1e-6)
+        .unwrap()
+        .lambda();
+    let s = mapped.roots[0].lambda();
+    assert!((r - s).norm() <= 1e-10 * s.norm(), "{r} vs {s}");
+    // and the simulation under a hook load grows at that root
+    let config = SimulationConfig {
+        duration: 40.0,
+        perturbation: 1e-12,
+        output_interval: 0.005,
+        axial_boundary: AxialBoundary::HookLoad,
+        ..SimulationConfig::default()
+    };
+    let run = simulate(&p, &config).unwrap();
+    let g = measures(&run, p.psi, advance(&p)).growth_rate.unwrap();
+    assert!(
+        (g - s.re).abs() <= 0.01 * s.re.abs(),
+        "growth {g} vs {}",
+        s.re
+    );
+}
+
+#[test]
+fn hook_load_keeps_the_mean_weight_on_bit() {
+    use drillstab::AxialBoundary;
+    // a settled bit-bounce cycle under a hook load: the mean weight on bit is the set value
+    // (1 + w_f in units of W_c0) up to the mean damping force 2c_Aν⟨u′⟩/(1 − κ) (the
+    // damper acts relative to the frame moving at the steady rate of penetration)
+    let p = point(0.7, 0.5, 3.0);
+    let wf = 0.3;
+    let config = SimulationConfig {
+        duration: 2000.0,
+        perturbation: 1e-2,
+        friction_weight_ratio: wf,
+        axial_boundary: AxialBoundary::HookLoad,
+        until_settled: true,
+        output_interval: 1e-4,
+        ..SimulationConfig::default()
+    };
+    let run = simulate(&p, &config).unwrap();
+    let settled = run.settled.expect("settles");
+    assert!(!settled.steady && matches!(run.stop, StopReason::Settled { .. }));
+    let m = measures(&run, p.psi, advance(&p));
+    assert!(m.lift_off_events > 0 && m.off_bottom_fraction > 0.0);
+    // trapezoid means over the settled cycles (fine samples, whole periods)
+    let period = settled.period.unwrap();
+    let (a, b) = (settled.window_start, settled.window_start + 3.0 * period);
+    let window: Vec<_> = run
+        .samples
+        .iter()
+        .filter(|s| s.t >= a && s.t <= b)
+        .collect();
+    let mean = |f: &dyn Fn(&drillstab::simulate::Sample) -> f64| {
+        let area: f64 = window
+            .windows(2)
+            .map(|w| 0.5 * (f(w[0]) + f(w[1])) * (w[1].t - w[0].t))
+            .sum();
+        area / (window.last().unwrap().t - window[0].t)
+    };
+    let (mean_w, mean_du) = (mean(&|s| s.weight), mean(&|s| s.du));
+    let expected = 1.0 + wf - 2.0 * p.c_axial * p.nu * mean_du / (1.0 - p.kappa);
+    assert!(
+        (mean_w - expected).abs() <= 2e-3 * expected,
+        "{mean_w} vs {expected}"
+    );
+    assert!((mean_w / (1.0 + wf) - 1.0).abs() <= 0.01, "{mean_w}");
+}
+
+#[test]
+fn a_run_settles_on_its_limit_cycle() {
+    // the classical torsional stick-slip cycle (κ = 1): until_settled stops once three
+    // returns to the section φ′ = 0 match, and a longer run finds the same period
+    let p = point(1.0, 0.5, 1.0);
+    let short = simulate(
+        &p,
+        &SimulationConfig {
+            duration: 2000.0,
+            perturbation: 1e-3,
+            until_settled: true,
+            ..SimulationConfig::default()
+        },
+    )
+    .unwrap();
+    let s = short.settled.unwrap();
+    let long = simulate(
+        &p,
+        &SimulationConfig {
+            duration: s.time + 200.0,
+            perturbation: 1e-3,
+            ..SimulationConfig::default()
+        },
+    )
+    .unwrap();
+    let (ms, ml) = (
+        measures(&short, p.psi, advance(&p)),
+        measures(&long, p.psi, advance(&p)),
+    );
+    let (ps, pl) = (ms.stick_slip_period.unwrap(), ml.stick_slip_period.unwrap());
+    assert!((ps / pl - 1.0).abs() < 1e-3, "{ps} vs {pl}");
+    assert!((s.period.unwrap() / ps - 1.0).abs() < 1e-3);
+    assert!((ms.ssi.unwrap() / ml.ssi.unwrap() - 1.0).abs() < 1e-3);
+    // a stable point settles to the steady state
+    let q = point(0.5, 0.2, 8.0);
+    let run = simulate(
+        &q,
+        &SimulationConfig {
+            duration: 2000.0,
+            perturbation: 1e-3,
+            until_settled: true,
+            ..SimulationConfig::default()
+        },
+    )
+    .unwrap();
+    assert!(run.settled.unwrap().steady);
 }

@@ -129,6 +129,10 @@ pub struct Operating {
     pub weight_on_bit_n: Option<f64>,
     /// Rate of penetration V₀ (m/h).
     pub rate_of_penetration_m_per_h: Option<f64>,
+    /// What the rig holds fixed axially: `"feed"` (the feed velocity, the paper's model and
+    /// the default) or `"hook_load"` (the weight on bit).
+    #[serde(default)]
+    pub axial_boundary: Option<crate::params::AxialBoundary>,
 }
 
 /// The whole rig file.
@@ -389,6 +393,7 @@ mod tests {
                 rpm: 60.0,
                 weight_on_bit_n: Some(60e3),
                 rate_of_penetration_m_per_h: None,
+                axial_boundary: None,
             }),
         }
     }
@@ -423,6 +428,7 @@ mod tests {
                 rpm: 60.0,
                 weight_on_bit_n: None,
                 rate_of_penetration_m_per_h: Some(rop),
+                axial_boundary: None,
             }))
             .unwrap();
         let ss = by_rop.steady_state().unwrap();
@@ -473,6 +479,7 @@ mod tests {
             rpm: 60.0,
             weight_on_bit_n: Some(10e3),
             rate_of_penetration_m_per_h: None,
+            axial_boundary: None,
         });
         assert!(
             r.physical(None)

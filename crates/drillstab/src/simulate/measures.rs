@@ -1,9 +1,19 @@
 //! The measures engineers read off a run.
+//!
+//! The nonlinear measures are taken over the settled window when the run settled on a cycle
+//! (the matching cycles of [`super::settle`]), otherwise over the second half of the run.
+//! A stick-slip period is reported only for a torsional event: mean spacing of stick starts
+//! of at least a tenth of the torsional period 2π; faster switching is counted but called
+//! switching (`stick_slip_note`), not a stick-slip cycle.
 
 use super::{EventKind, Regime, Trajectory};
 use serde::Serialize;
+use std::f64::consts::PI;
 
-/// Measures of a run (the transient first half is left out of the nonlinear ones).
+/// Shortest stick-slip period reported, as a fraction of the torsional period 2π.
+pub const MIN_STICK_SLIP_PERIOD: f64 = 0.1;
+
+/// Measures of a run.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Measures {
     /// Exponent of the envelope while the motion is small (max(|u|, Ψ|φ|) < 1e-3); `None` if
@@ -15,26 +25,41 @@ pub struct Measures {
     pub ssi: Option<f64>,
     /// The other convention, (max − min)/mean.
     pub ssi_peak_to_peak: Option<f64>,
-    /// Fraction of time with the bit stopped.
+    /// Fraction of time with the bit stopped (over the window).
     pub stick_fraction: f64,
-    /// Mean time between stick starts in the second half of the run, if there were two or more.
+    /// Mean time between stick starts over the window, if there were two or more and they
+    /// are at least a tenth of the torsional period apart.
     pub stick_slip_period: Option<f64>,
-    /// Fraction of time off bottom.
+    /// Why `stick_slip_period` is absent although the bit stuck, if it is.
+    pub stick_slip_note: Option<String>,
+    /// Fraction of time off bottom (over the window).
     pub off_bottom_fraction: f64,
     /// Peak bit speed over mean bit speed.
     pub peak_speed_ratio: Option<f64>,
+    /// Lowest bit speed over Ω (negative: it turned backwards off bottom).
+    pub min_bit_speed: Option<f64>,
     /// Peak-to-peak axial motion in units of d₀.
     pub axial_peak_to_peak: Option<f64>,
     /// Mean rate of penetration over the steady one.
     pub mean_rop_ratio: Option<f64>,
     /// Mean torque on bit T/T_c0.
     pub mean_torque: Option<f64>,
+    /// Peak-to-peak torque on bit (what a surface sub sees of the severity), T/T_c0.
+    pub torque_peak_to_peak: Option<f64>,
     /// Mean weight on bit W/W_c0.
     pub mean_weight: Option<f64>,
-    /// Number of stick events.
+    /// Number of stick events (whole run).
     pub stick_events: usize,
-    /// Number of lift-off events.
+    /// Number of lift-off events (whole run).
     pub lift_off_events: usize,
+    /// Whether the run settled (on a cycle or to the steady state).
+    pub settled: bool,
+    /// When it was recognised as settled.
+    pub settle_time: Option<f64>,
+    /// Period of the settled cycle.
+    pub cycle_period: Option<f64>,
+    /// Start of the window the nonlinear measures are taken over.
+    pub window_start: f64,
 }
 
 /// Compute the measures of `run` with Ψ (to put φ in depth-of-cut units) and the steady
@@ -46,13 +71,25 @@ pub fn measures(run: &Trajectory, psi: f64, advance: f64) -> Measures {
         .position(|x| x.u.abs().max(psi * x.phi.abs()) >= 1e-3)
         .unwrap_or(s.len());
     let (growth_rate, dominant_frequency) = envelope_fit(run, psi, (small_end * 2) / 5, small_end);
-    let half = s.len() / 2;
-    let tail = &s[half..];
+    let t_end = s.last().map_or(0.0, |x| x.t);
+    // on a settled cycle: a whole number of periods from the first matching return
+    let (window_start, window_end) = match run.settled {
+        Some(st) if !st.steady => {
+            let period = st.period.unwrap_or(f64::INFINITY);
+            let cycles = ((t_end - st.window_start) / period + 1e-9).floor().max(1.0);
+            (st.window_start, st.window_start + cycles * period + 1e-9)
+        }
+        _ => (s.get(s.len() / 2).map_or(0.0, |x| x.t), t_end),
+    };
+    let tail: Vec<&super::Sample> = s
+        .iter()
+        .filter(|x| x.t >= window_start && x.t <= window_end)
+        .collect();
     let stat = |f: &dyn Fn(&super::Sample) -> f64| -> Option<(f64, f64, f64)> {
         if tail.is_empty() {
             return None;
         }
-        let v: Vec<f64> = tail.iter().map(f).collect();
+        let v: Vec<f64> = tail.iter().map(|x| f(x)).collect();
         let mean = v.iter().sum::<f64>() / v.len() as f64;
         let (lo, hi) = v
             .iter()
@@ -62,30 +99,53 @@ pub fn measures(run: &Trajectory, psi: f64, advance: f64) -> Measures {
         Some((lo, hi, mean))
     };
     let speed = stat(&|x| x.bit_speed);
-    let total = s.len().max(1) as f64;
+    let frac = |r: Regime| {
+        if tail.is_empty() {
+            0.0
+        } else {
+            tail.iter().filter(|x| x.regime == r).count() as f64 / tail.len() as f64
+        }
+    };
+    let starts: Vec<f64> = run
+        .events
+        .iter()
+        .filter(|e| {
+            e.kind == EventKind::StickStart && e.time >= window_start && e.time <= window_end
+        })
+        .map(|e| e.time)
+        .collect();
+    let mean_spacing = (starts.len() >= 2)
+        .then(|| (starts[starts.len() - 1] - starts[0]) / (starts.len() - 1) as f64);
+    let (stick_slip_period, stick_slip_note) = match mean_spacing {
+        Some(p) if p >= MIN_STICK_SLIP_PERIOD * 2.0 * PI => (Some(p), None),
+        Some(p) => (
+            None,
+            Some(format!(
+                "stick starts {p:.3e} apart on average: switching faster than a tenth of the torsional period, not a stick-slip cycle"
+            )),
+        ),
+        None if !starts.is_empty() => (
+            None,
+            Some("fewer than two stick starts in the window".to_string()),
+        ),
+        None => (None, None),
+    };
+    let settled_cycle = run.settled.filter(|st| !st.steady);
     Measures {
         growth_rate,
         dominant_frequency,
         ssi: speed.map(|(lo, hi, m)| (hi - lo) / (2.0 * m)),
         ssi_peak_to_peak: speed.map(|(lo, hi, m)| (hi - lo) / m),
-        stick_fraction: s.iter().filter(|x| x.regime == Regime::Stuck).count() as f64 / total,
-        stick_slip_period: {
-            let t_half = s.get(half).map_or(0.0, |x| x.t);
-            let starts: Vec<f64> = run
-                .events
-                .iter()
-                .filter(|e| e.kind == EventKind::StickStart && e.time >= t_half)
-                .map(|e| e.time)
-                .collect();
-            (starts.len() >= 2)
-                .then(|| (starts[starts.len() - 1] - starts[0]) / (starts.len() - 1) as f64)
-        },
-        off_bottom_fraction: s.iter().filter(|x| x.regime == Regime::OffBottom).count() as f64
-            / total,
+        stick_fraction: frac(Regime::Stuck),
+        stick_slip_period,
+        stick_slip_note,
+        off_bottom_fraction: frac(Regime::OffBottom),
         peak_speed_ratio: speed.map(|(_, hi, m)| hi / m),
+        min_bit_speed: speed.map(|(lo, _, _)| lo),
         axial_peak_to_peak: stat(&|x| x.u).map(|(lo, hi, _)| hi - lo),
         mean_rop_ratio: stat(&|x| 1.0 + x.du / advance).map(|(_, _, m)| m),
         mean_torque: stat(&|x| x.torque).map(|(_, _, m)| m),
+        torque_peak_to_peak: stat(&|x| x.torque).map(|(lo, hi, _)| hi - lo),
         mean_weight: stat(&|x| x.weight).map(|(_, _, m)| m),
         stick_events: run
             .events
@@ -97,6 +157,10 @@ pub fn measures(run: &Trajectory, psi: f64, advance: f64) -> Measures {
             .iter()
             .filter(|e| e.kind == EventKind::LiftOff)
             .count(),
+        settled: run.settled.is_some(),
+        settle_time: run.settled.map(|st| st.time),
+        cycle_period: settled_cycle.and_then(|st| st.period),
+        window_start,
     }
 }
 
@@ -155,5 +219,5 @@ fn envelope_fit(run: &Trajectory, psi: f64, from: usize, to: usize) -> (Option<f
     let cov: f64 = peaks.iter().map(|p| (p.0 - mt) * (p.1 - ml)).sum();
     let var: f64 = peaks.iter().map(|p| (p.0 - mt).powi(2)).sum();
     let spacing = (peaks.last().unwrap().0 - peaks[0].0) / (n - 1.0);
-    (Some(cov / var), Some(std::f64::consts::PI / spacing))
+    (Some(cov / var), Some(PI / spacing))
 }

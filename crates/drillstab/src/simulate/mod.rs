@@ -1,53 +1,52 @@
 //! The nonlinear drill-string model in time: eqs. (18)–(21) with the state-dependent delay,
-//! the bit sticking, and the bit leaving the rock (bit bounce).
+//! the bit sticking, the bit leaving the rock (bit bounce) and turning backwards off bottom.
 //!
-//! Variables (dimensionless, as eqs. 16–22): τ = ω_T t, u = z/d₀, φ = ϕ/ψ, with the bit's
-//! cumulative angle Θ = Ωτ + ψφ (ψ = 2πΨ/N) and axial position Z/d₀ = NΩτ/(2π) + u. The depth
-//! of cut per blade is δ = d/d₀ = Z/d₀ − F(Θ − 2π/N), F the surface left by the previous blade
-//! ([`history::Surface`], ERRATA §6). In contact (δ > 0), with the cutting and wear-flat forces
-//! of §2.1 (eqs. 1–5; the wear-flat parts cancel against the steady state):
+//! The pieces, each readable on its own:
+//! - [`model`]: the string between rig and bit (the two oscillators, the rig's axial boundary
+//!   [`AxialBoundary`]: imposed feed or hook load);
+//! - [`contact`]: the bit–rock law — forces by regime, stick, slip, stall (with its sources);
+//! - [`surface`]: the bottom-hole surface over the bit's cumulative angle (ERRATA §6), so the
+//!   state-dependent delay never has to be solved for, backward rotation included;
+//! - [`events`]: where in a step the regime changes (located on the dense output);
+//! - [`integrator`]: Dormand–Prince 5(4) with error control and Hermite dense output;
+//! - [`energy`]: the lab-frame energy balance from the trajectory and the force laws;
+//! - [`settle`]: limit cycles (Poincaré returns) and the return to the steady state;
+//! - [`measures`]: what engineers read off a run; [`sweep`]: continuation along a line.
 //!
-//! ```text
-//! ν²u″ + 2c_Aνu′ + κu = (1 − κ)(1 − δ)          (18)
-//! φ″ + 2c_Tφ′ + φ     = 1 − δ                    (19)
-//! ```
-//!
-//! Off bottom (δ ≤ 0: the blades leave the rock, cutting and wear-flat forces vanish):
-//! the right-hand sides become (1 − κ)(1 + w_f) and 1 + t_f, with w_f = W_f/W_c0 and
-//! t_f = T_f0/T_c0 ([`SimulationConfig`]); the surface is not cut, so F(Θ) = F(Θ − 2π/N).
-//!
-//! Stick (set-valued contact torque, after Richard, Germay & Detournay 2007): when the bit
-//! speed Θ′ reaches 0 and, loaded forward at rest, the bit would not accelerate on
-//! (1 − δ − 2c_Tφ′ − φ ≤ 0), it sticks: Θ′ = 0 and Z′ = 0 (it cannot penetrate without turning;
-//! the axial velocity is stopped inelastically), u′ = −NΩ/(2π), φ′ = −Ω/ψ, u″ = φ″ = 0. The
-//! contact then holds the torque the string applies, T/T_c0 = 1 + t_f − 2c_Tφ′ − φ, while it
-//! stays within the capacity δ + t_f (cutting torque at the frozen depth plus wear-flat
-//! friction); when it exceeds it, the bit slips again (no backward rotation is modelled).
-//! The surface restarts with a cusp there (its node takes the secant slope).
-//!
-//! Integration: Dormand–Prince 5(4) with error control ([`integrator`]), steps capped below the
-//! current delay so the lookup angle is always in the stored surface; events (lift-off,
-//! landing, stick start and end) are located by bisection on the cubic Hermite dense output
-//! and the step is redone to the event; a kink of the surface reaching the lookup angle (a
-//! breaking point of the delay equation) also ends a step. [`StopReason::StickReached`] is
-//! kept for a bit that stops while off bottom (not modelled).
+//! [`Simulator`] is the stepping loop (one accepted step per [`Simulator::step`]); [`simulate`]
+//! runs it to the end. Steps are capped to a quarter blade spacing of rotation so that lookups
+//! stay in the stored surface, end at every event and at every breaking point of the delay
+//! equation (a surface kink or jump reaching the lookup angle, followed to level 4), and the
+//! step size restarts small after a change of regime.
 
-pub mod history;
+pub mod contact;
+pub mod energy;
+mod events;
 pub mod integrator;
 pub mod measures;
+pub(crate) mod model;
+pub mod settle;
+pub mod surface;
 pub mod sweep;
+
+pub use crate::params::AxialBoundary;
+pub use contact::Regime;
+pub use energy::EnergyBalance;
+pub use settle::{SettleConfig, Settled};
 
 use crate::error::{Error, Result};
 use crate::params::DimensionlessParams;
-use history::Surface;
+use events::{Found, Hit, StepView};
 use integrator::{State, dp5_step, hermite};
+use model::Model;
 use serde::Serialize;
-use std::f64::consts::PI;
+use std::collections::VecDeque;
+use surface::{Pin, SMOOTH, Surface};
 
 /// Tuning of [`simulate`]. Pub fields; [`Default`] is documented per field.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SimulationConfig {
-    /// Duration in dimensionless time τ (default 200).
+    /// Duration in dimensionless time τ (default 200); with `until_settled`, the longest.
     pub duration: f64,
     /// Initial axial offset u(0) in units of d₀ (default 1e-6).
     pub perturbation: f64,
@@ -65,30 +64,17 @@ pub struct SimulationConfig {
     pub friction_torque_ratio: f64,
     /// Spacing of the stored samples (default 0.02).
     pub output_interval: f64,
-    /// Depth of cut per blade, in steady depths d₀, beyond which the run stops as
-    /// [`StopReason::Stalled`] (default 50).
-    pub stall_depth: f64,
+    /// The rig's axial boundary (default: the paper's imposed feed).
+    pub axial_boundary: AxialBoundary,
+    /// Stop as soon as the run has settled (default `false`).
+    pub until_settled: bool,
+    /// What "settled" means.
+    pub settle: SettleConfig,
+    /// Accepted steps after which the run fails with its state (default 50 million).
+    pub max_steps: usize,
     /// Continue from the end of an earlier run (a sweep) instead of the perturbed steady
     /// state; `perturbation` and `speed_perturbation` are then ignored (default `None`).
     pub resume: Option<Resume>,
-}
-
-/// Where a run ended, in the frame of a new run starting at τ = 0 (Θ(0) = ψφ, Z(0)/d₀ = u).
-///
-/// A new run with other parameters takes it in its own units: with d₀ and ψ proportional to
-/// Ψ, u, φ and the surface heights are rescaled by Ψ_old/Ψ_new; angles are physical and stay.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Resume {
-    /// [u, u′, φ, φ′].
-    pub state: [f64; 4],
-    /// Contact regime.
-    pub regime: Regime,
-    /// The surface left by the last blade spacing.
-    pub surface: Surface,
-    /// The frozen depth of cut while stuck.
-    pub stuck_depth: f64,
-    /// Ψ of the run that produced it.
-    pub psi: f64,
 }
 
 impl Default for SimulationConfig {
@@ -103,7 +89,10 @@ impl Default for SimulationConfig {
             friction_weight_ratio: 0.0,
             friction_torque_ratio: 0.0,
             output_interval: 0.02,
-            stall_depth: 50.0,
+            axial_boundary: AxialBoundary::ImposedFeed,
+            until_settled: false,
+            settle: SettleConfig::default(),
+            max_steps: 50_000_000,
             resume: None,
         }
     }
@@ -122,7 +111,8 @@ impl SimulationConfig {
         pos("rtol", self.rtol)?;
         pos("atol", self.atol)?;
         pos("output_interval", self.output_interval)?;
-        pos("stall_depth", self.stall_depth)?;
+        pos("settle tolerance", self.settle.tolerance)?;
+        pos("steady amplitude", self.settle.steady_amplitude)?;
         if let Some(h) = self.fixed_step {
             pos("fixed_step", h)?;
         }
@@ -144,21 +134,27 @@ impl SimulationConfig {
                 return Err(Error::invalid(name, v, "finite and >= 0"));
             }
         }
+        if self.settle.cycles == 0 || self.settle.max_multiplicity == 0 {
+            return Err(Error::invalid("settle cycles", 0.0, ">= 1"));
+        }
         Ok(())
     }
 }
 
-/// Contact regime.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Regime {
-    /// Blades cutting (δ > 0), bit rotating.
-    Cutting,
-    /// Blades off the rock (δ ≤ 0).
-    OffBottom,
-    /// Bit stuck: it neither turns nor penetrates (Θ′ = 0, Z′ = 0) while the torque the string
-    /// applies stays within what the contact holds.
-    Stuck,
+/// Where a run ended, in the frame of a new run starting at τ = 0 (Θ(0) = ψφ, Z(0)/d₀ = u).
+///
+/// A new run with other parameters takes it in its own units: with d₀ and ψ proportional to
+/// Ψ, u, φ and the surface heights are rescaled by Ψ_old/Ψ_new; angles are physical and stay.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Resume {
+    /// [u, u′, φ, φ′].
+    pub state: [f64; 4],
+    /// Contact regime.
+    pub regime: Regime,
+    /// The surface, front at the end angle.
+    pub surface: Surface,
+    /// Ψ of the run that produced it.
+    pub psi: f64,
 }
 
 /// What happened at an event.
@@ -167,9 +163,9 @@ pub enum Regime {
 pub enum EventKind {
     /// δ reached 0 from above: the bit leaves the rock.
     LiftOff,
-    /// δ reached 0 from below: the bit lands.
+    /// δ reached 0 from below: the bit lands (turning backwards, it stops at once).
     Landing,
-    /// The bit speed Θ′ reached 0 and the contact holds it: the stick phase starts.
+    /// The bit came to rest in contact and the contact holds it: the stick phase starts.
     StickStart,
     /// The string torque exceeded what the contact holds: the bit slips again.
     StickEnd,
@@ -186,25 +182,24 @@ pub struct Event {
 
 /// Why a run ended.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-#[serde(rename_all = "snake_case")]
+#[serde(rename_all = "snake_case", tag = "kind")]
 pub enum StopReason {
     /// Reached the requested duration.
     Finished,
-    /// The bit stopped while off bottom: nothing holds it, it would turn backwards (not modelled).
-    StickReached {
+    /// Settled (with [`SimulationConfig::until_settled`]): see [`Trajectory::settled`].
+    Settled {
         /// Time τ.
         time: f64,
     },
-    /// The bit stalled: the depth of cut per blade exceeded
-    /// [`SimulationConfig::stall_depth`] steady depths. With the feed velocity imposed, a bit
-    /// that barely turns while the depth grows at the feed rate gains holding torque faster
-    /// than the string winds up when Ψ > 1 (the static limit, §3.2):
-    /// (d/dτ)(torque excess) = (NΩ/2π)(1/Ψ − 1) < 0. It turns less and less while cutting
-    /// deeper, in ever shorter slips; a real rig stalls.
+    /// The bit stalled: it stuck at `onset` and can never turn again — with the feed imposed
+    /// and Ψκ ≥ 1 the rig pushes the stuck bit into the rock faster than the string winds up
+    /// ([`contact::stall_certain`]; decided at `decided`).
     Stalled {
-        /// Time τ.
-        time: f64,
-        /// Depth of cut δ = d/d₀ at the stop.
+        /// When the bit stuck for good.
+        onset: f64,
+        /// When that became certain.
+        decided: f64,
+        /// Depth of cut δ = d/d₀ then.
         depth: f64,
     },
 }
@@ -222,18 +217,19 @@ pub struct Sample {
     pub phi: f64,
     /// φ′.
     pub dphi: f64,
-    /// δ = d/d₀, depth of cut per blade.
+    /// δ = d/d₀, depth of cut per blade (negative off bottom: the height above the rock).
     pub depth: f64,
     /// Weight on bit W/W_c0.
     pub weight: f64,
     /// Torque on bit T/T_c0.
     pub torque: f64,
-    /// Bit speed Θ′/Ω (1 in the steady state).
+    /// Bit speed Θ′/Ω (1 in the steady state; negative turning backwards).
     pub bit_speed: f64,
     /// Regime.
     pub regime: Regime,
-    /// State-dependent delay τ_n: time since the bit was at Θ − 2π/N.
-    pub delay: f64,
+    /// State-dependent delay τ_n: time since the bit was last at Θ − 2π/N, when it is on new
+    /// ground (`None` after a backward turn until it passes its furthest angle again).
+    pub delay: Option<f64>,
 }
 
 /// A simulated run.
@@ -245,511 +241,600 @@ pub struct Trajectory {
     pub events: Vec<Event>,
     /// Why the run ended.
     pub stop: StopReason,
+    /// When and how the run settled, if it did.
+    pub settled: Option<Settled>,
     /// Accepted steps.
     pub steps: usize,
     /// Rejected steps.
     pub rejected: usize,
     /// The largest number of surface nodes held at once (memory stays bounded).
     pub max_surface_nodes: usize,
-    /// Energy bookkeeping of the run.
+    /// Energy balance of the run.
     pub energy: EnergyBalance,
     /// The end of the run, to continue from.
     #[serde(skip)]
     pub final_state: Resume,
 }
 
-/// Energy balance of each degree of freedom over a run, in the equations' own units and the
-/// frame moving with the rig (axial: ½ν²u′² + ½κu², torsional: ½φ′² + ½φ²):
-/// rig work = change of stored energy + damping loss + impact loss (the axial velocity stopped
-/// when the bit sticks) + bit–rock work, where the force work ∫F u′ is the rig's steady load
-/// minus the bit–rock force.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct EnergyBalance {
-    /// Axial stored energy, end minus start.
-    pub axial_stored_change: f64,
-    /// ∫ F_A u′ dτ.
-    pub axial_force_work: f64,
-    /// ∫ 2c_Aν u′² dτ.
-    pub axial_damping_loss: f64,
-    /// Σ ½ν²(u′² before − after) at stick starts.
-    pub axial_impact_loss: f64,
-    /// Torsional stored energy, end minus start.
-    pub torsional_stored_change: f64,
-    /// ∫ F_T φ′ dτ.
-    pub torsional_force_work: f64,
-    /// ∫ 2c_T φ′² dτ.
-    pub torsional_damping_loss: f64,
-    /// Work of the rig's steady load on the axial motion, (1 − κ)(1 + w_f)·Δu (constant force).
-    pub axial_rig_work: f64,
-    /// Work the bit–rock contact absorbs axially: rig work − force work.
-    pub axial_bit_rock_work: f64,
-    /// Work of the rig's steady torque, (1 + t_f)·Δφ.
-    pub torsional_rig_work: f64,
-    /// Work the bit–rock contact absorbs in torsion: rig work − force work.
-    pub torsional_bit_rock_work: f64,
+/// What one [`Simulator::step`] did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum StepOutcome {
+    /// An accepted step to this τ.
+    Step(f64),
+    /// An accepted step ending at an event.
+    Event(Event),
+    /// The run is over.
+    Finished(StopReason),
 }
 
-impl EnergyBalance {
-    /// Largest relative residual of the two balances (relative to the sum of the terms).
-    pub fn relative_residual(&self) -> f64 {
-        let a = self.axial_stored_change
-            - (self.axial_force_work - self.axial_damping_loss - self.axial_impact_loss);
-        let sa = self.axial_stored_change.abs()
-            + self.axial_force_work.abs()
-            + self.axial_damping_loss
-            + self.axial_impact_loss;
-        let t = self.torsional_stored_change
-            - (self.torsional_force_work - self.torsional_damping_loss);
-        let st = self.torsional_stored_change.abs()
-            + self.torsional_force_work.abs()
-            + self.torsional_damping_loss;
-        (a.abs() / sa.max(f64::MIN_POSITIVE)).max(t.abs() / st.max(f64::MIN_POSITIVE))
-    }
+/// The stepping interface: [`Simulator::step`] advances one accepted step.
+pub struct Simulator {
+    m: Model,
+    config: SimulationConfig,
+    surface: Surface,
+    t: f64,
+    y: State,
+    f0: State,
+    regime: Regime,
+    h: f64,
+    samples: Vec<Sample>,
+    events: Vec<Event>,
+    steps: usize,
+    rejected: usize,
+    max_nodes: usize,
+    next_sample: f64,
+    energy: EnergyBalance,
+    stored_start: (f64, f64),
+    angle_log: VecDeque<(f64, f64)>,
+    stick_onset: f64,
+    /// The path of a blade re-cutting its own track below the front, written to the surface
+    /// when the pass ends ([`Surface::recut`]); its last angle is where the blade reads.
+    recut_path: Vec<(f64, f64, f64, u8)>,
+    tracker: settle::Tracker,
+    settled: Option<Settled>,
+    stop: Option<StopReason>,
 }
 
-struct Model {
-    p: DimensionlessParams,
-    psi_s: f64,
-    advance: f64,
-    spacing: f64,
-    wf: f64,
-    tf: f64,
-}
+const RESTART_STEP: f64 = 1e-3;
 
-impl Model {
-    fn angle(&self, t: f64, y: &State) -> f64 {
-        self.p.omega * t + self.psi_s * y[2]
-    }
-    fn position(&self, t: f64, y: &State) -> f64 {
-        self.advance * t + y[0]
-    }
-    fn depth(&self, t: f64, y: &State, s: &Surface) -> Option<f64> {
-        Some(self.position(t, y) - s.value(self.angle(t, y) - self.spacing)?)
-    }
-    fn rhs(&self, t: f64, y: &State, regime: Regime, s: &Surface) -> Option<State> {
-        let p = &self.p;
-        let damp_a = 2.0 * p.c_axial * p.nu * y[1];
-        let damp_t = 2.0 * p.c_torsional * y[3];
-        let (fa, ft) = match regime {
-            Regime::Cutting => {
-                let d = self.depth(t, y, s)?;
-                ((1.0 - p.kappa) * (1.0 - d), 1.0 - d)
-            }
-            Regime::OffBottom => ((1.0 - p.kappa) * (1.0 + self.wf), 1.0 + self.tf),
-            // held: the contact supplies what keeps u″ = φ″ = 0
-            Regime::Stuck => (damp_a + p.kappa * y[0], damp_t + y[2]),
-        };
-        let nu2 = p.nu * p.nu;
-        let (udd, pdd) = match regime {
-            Regime::Stuck => (0.0, 0.0),
-            _ => ((fa - damp_a - p.kappa * y[0]) / nu2, ft - damp_t - y[2]),
-        };
-        // energy integrals: d/dτ of the force work and the damping loss of each DOF
-        Some([
-            y[1],
-            udd,
-            y[3],
-            pdd,
-            fa * y[1],
-            damp_a * y[1],
-            ft * y[3],
-            damp_t * y[3],
-        ])
-    }
-    fn bit_speed(&self, y: &State) -> f64 {
-        self.p.omega + self.psi_s * y[3]
-    }
-}
-
-/// Simulate from the steady state with u(0) = `config.perturbation`.
-pub fn simulate(params: &DimensionlessParams, config: &SimulationConfig) -> Result<Trajectory> {
-    params.validate()?;
-    config.validate()?;
-    if params.psi <= 0.0 {
-        return Err(Error::invalid(
-            "psi",
-            params.psi,
-            "> 0 for a simulation (Ψ = 0 means no cutting)",
-        ));
-    }
-    let n = f64::from(params.n_blades);
-    let m = Model {
-        p: *params,
-        psi_s: 2.0 * PI * params.psi / n,
-        advance: n * params.omega / (2.0 * PI),
-        spacing: 2.0 * PI / n,
-        wf: config.friction_weight_ratio,
-        tf: config.friction_torque_ratio,
-    };
-    // Steady past: F(θ) = Nθ/(2π) for θ ≤ 0.
-    let mut surface = Surface::linear(-2.0 * m.spacing, 0.0, 0.0, n / (2.0 * PI));
-    let mut t = 0.0;
-    let mut y: State = [
-        config.perturbation,
-        0.0,
-        0.0,
-        config.speed_perturbation * params.omega / m.psi_s,
-        0.0,
-        0.0,
-        0.0,
-        0.0,
-    ];
-    let mut impact_loss = 0.0;
-    let mut regime = if m.depth(t, &y, &surface).unwrap_or(1.0) > 0.0 {
-        Regime::Cutting
-    } else {
-        Regime::OffBottom
-    };
-    let mut stuck_depth = 0.0;
-    if let Some(r) = &config.resume {
-        let scale = r.psi / params.psi;
-        for i in 0..4 {
-            y[i] = r.state[i] * scale;
-        }
-        surface = r.surface.shifted(0.0, 0.0, scale);
-        regime = r.regime;
-        stuck_depth = r.stuck_depth * scale;
-        if regime == Regime::Stuck {
-            // still held: both bit velocities zero in the new units
-            y[1] = -m.advance;
-            y[3] = -params.omega / m.psi_s;
-        }
-    }
-    let start = y;
-    // the right-hand limit of F at the start angle (the perturbed state may jump in value and
-    // slope from the steady past)
-    if config.resume.is_none() && regime == Regime::Cutting {
-        surface.push(
-            0.0,
-            m.position(0.0, &y),
-            (m.advance + y[1]) / m.bit_speed(&y),
+impl Simulator {
+    /// Set up a run from the perturbed steady state (or `config.resume`).
+    pub fn new(params: &DimensionlessParams, config: &SimulationConfig) -> Result<Self> {
+        params.validate()?;
+        config.validate()?;
+        config.axial_boundary.validate(params)?;
+        let m = Model::new(
+            params,
+            config.axial_boundary,
+            config.friction_weight_ratio,
+            config.friction_torque_ratio,
         );
-    }
-    let mut f0 = m
-        .rhs(t, &y, regime, &surface)
-        .ok_or_else(|| lookup_error(t))?;
-    let mut samples = Vec::new();
-    let mut events = Vec::new();
-    let (mut steps, mut rejected, mut max_nodes) = (0, 0, surface.len());
-    let mut next_sample = 0.0;
-    let period = 2.0 * PI;
-    let mut h = config.fixed_step.unwrap_or(1e-3 * period);
-    // angles at which the bit was, for the delay output: (t, Θ) pairs of accepted steps
-    let mut angle_log: std::collections::VecDeque<(f64, f64)> = std::collections::VecDeque::new();
-    let theta0 = m.angle(0.0, &y);
-    angle_log.push_back((0.0, theta0));
-    // Angles where F has a kink: the start of the run, and every lift-off and landing.
-    // Each kink is (angle, level): level 0 is a jump in F or F′; looking it up makes a jump one
-    // derivative higher in the trajectory, hence a new kink of the next level at the current
-    // angle. Levels up to 4 are followed (the method's order).
-    let mut kinks: std::collections::VecDeque<(f64, u32)> =
-        std::collections::VecDeque::from([(theta0, 0)]);
-    let stop;
-    loop {
-        if t >= config.duration {
-            stop = StopReason::Finished;
-            break;
-        }
-        // Cap the step below the current delay so lookups stay in the stored surface.
-        let speed = m.bit_speed(&y).max(1e-3 * params.omega);
-        let cap = 0.25 * m.spacing / speed;
-        let h_try = h.min(cap).min(config.duration - t);
-        let mut rhs = |tt: f64, yy: &State| m.rhs(tt, yy, regime, &surface);
-        let Some((y1, f1, err)) = dp5_step(&mut rhs, t, &y, &f0, h_try) else {
-            h = 0.5 * h_try;
-            rejected += 1;
-            if h < 1e-14 {
-                return Err(lookup_error(t));
+        // steady past: G(θ) = Nθ/(2π) below the front θ = 0
+        let mut surface = Surface::steady(m.spacing, 0.0, 0.0, m.advance / params.omega);
+        let speed0 = if m.psi_s > 0.0 {
+            config.speed_perturbation * params.omega / m.psi_s
+        } else {
+            0.0
+        };
+        let mut y: State = [config.perturbation, 0.0, 0.0, speed0];
+        let mut regime = if m.depth(0.0, &y, &surface).unwrap_or(1.0) > 0.0 {
+            Regime::Cutting
+        } else {
+            Regime::OffBottom
+        };
+        if let Some(r) = &config.resume {
+            let scale = r.psi / params.psi;
+            let scale = if scale.is_finite() { scale } else { 1.0 };
+            for i in 0..4 {
+                y[i] = r.state[i] * scale;
             }
-            continue;
-        };
-        let err_norm = (0..integrator::DIM)
-            .map(|i| err[i].abs() / (config.atol + config.rtol * y[i].abs().max(y1[i].abs())))
-            .fold(0.0, f64::max);
-        if config.fixed_step.is_none() && err_norm > 1.0 {
-            h = h_try * (0.9 * err_norm.powf(-0.2)).max(0.2);
-            rejected += 1;
-            continue;
+            surface = r.surface.shifted(0.0, 0.0, scale);
+            regime = r.regime;
+            if regime == Regime::Stuck {
+                y[3] = m.rest_dphi();
+            }
+        } else if regime == Regime::Cutting {
+            // the perturbed start may jump in value and slope from the steady past
+            surface.set_right_limit(m.position(0.0, &y), m.path_slope(&y), 0);
         }
-        // Events on the dense output.
-        let g = |s: f64, surf: &Surface| -> Option<(f64, f64)> {
-            let ys = hermite(&y, &f0, &y1, &f1, h_try, s);
-            let ts = t + s * h_try;
-            Some((m.depth(ts, &ys, surf)?, m.bit_speed(&ys)))
+        let f0 = m
+            .rhs(0.0, &y, regime, &surface)
+            .ok_or_else(|| lookup_error(&m, 0.0, &y, regime, &surface))?;
+        let theta0 = m.angle(0.0, &y);
+        Ok(Self {
+            stored_start: energy::stored(&m, &y),
+            tracker: settle::Tracker::new(
+                config.settle,
+                params.nu,
+                params.psi,
+                config.axial_boundary == AxialBoundary::HookLoad,
+                &y,
+            ),
+            m,
+            config: config.clone(),
+            max_nodes: surface.len(),
+            surface,
+            t: 0.0,
+            y,
+            f0,
+            regime,
+            h: config.fixed_step.unwrap_or(RESTART_STEP),
+            samples: Vec::new(),
+            events: Vec::new(),
+            steps: 0,
+            rejected: 0,
+            next_sample: 0.0,
+            energy: EnergyBalance::default(),
+            angle_log: VecDeque::from([(0.0, theta0)]),
+            stick_onset: 0.0,
+            recut_path: Vec::new(),
+            settled: None,
+            stop: None,
+        })
+    }
+
+    /// Current τ.
+    pub fn time(&self) -> f64 {
+        self.t
+    }
+
+    /// Current regime.
+    pub fn regime(&self) -> Regime {
+        self.regime
+    }
+
+    #[doc(hidden)]
+    pub fn debug(&self) -> String {
+        let m = &self.m;
+        format!(
+            "{:?} speed {:.3e} theta {:.6} front {:.6} u {:.4e} du {:.4e} phi {:.4e} dphi {:.4e} depth {:?} excess {:?} h {:.2e} nodes {}",
+            self.regime,
+            m.bit_speed(&self.y) / m.p.omega,
+            m.angle(self.t, &self.y),
+            self.surface.front(),
+            self.y[0],
+            self.y[1],
+            self.y[2],
+            self.y[3],
+            m.depth(self.t, &self.y, &self.surface),
+            m.depth(self.t, &self.y, &self.surface)
+                .map(|d| m.excess(&self.y, d)),
+            self.h,
+            self.surface.len()
+        )
+    }
+
+    /// Advance by one accepted step (rejected attempts included).
+    pub fn step(&mut self) -> Result<StepOutcome> {
+        if let Some(stop) = self.stop {
+            return Ok(StepOutcome::Finished(stop));
+        }
+        if self.t >= self.config.duration {
+            return Ok(self.finish(StopReason::Finished));
+        }
+        if self.steps >= self.config.max_steps {
+            return Err(self.failure(&format!(
+                "{} accepted steps without reaching tau = {}",
+                self.steps, self.config.duration
+            )));
+        }
+        let m = self.m;
+        let theta = m.angle(self.t, &self.y);
+        self.surface.set_pin(Pin::None);
+        let pin = match self.regime {
+            Regime::OffBottom => Pin::None,
+            _ if self.surface.on_new_ground(theta) => Pin::NewGround,
+            _ => Pin::From(
+                self.recut_path
+                    .last()
+                    .map_or_else(|| self.surface.lookup_angle(theta), |n| n.0),
+            ),
         };
-        let (d0, w0) = g(0.0, &surface).ok_or_else(|| lookup_error(t))?;
-        let (d1, w1) = g(1.0, &surface).ok_or_else(|| lookup_error(t))?;
-        let depth_event = match regime {
-            Regime::Cutting => d1 <= 0.0 && d0 > 0.0,
-            Regime::OffBottom => d1 > 0.0 && d0 <= 0.0,
-            Regime::Stuck => false,
-        };
-        // the bit speed reaching zero: stick in contact; off bottom nothing holds the bit (the run
-        // stops there, see StopReason::StickReached)
-        let stick_event = regime != Regime::Stuck && w1 <= 0.0 && w0 > 0.0;
-        // Stuck: slip when the torque the contact must hold, 1 + t_f − 2c_Tφ′ − φ, exceeds its
-        // capacity δ + t_f (cutting torque at the frozen depth plus wear-flat friction).
-        let excess = |s: f64| {
-            let ys = hermite(&y, &f0, &y1, &f1, h_try, s);
-            1.0 - 2.0 * params.c_torsional * ys[3] - ys[2] - stuck_depth
-        };
-        let slip_event = regime == Regime::Stuck && excess(0.0) <= 0.0 && excess(1.0) > 0.0;
-        // A kink of the surface reaching the lookup angle is a breaking point of the delay
-        // equation: end the step there to keep the order.
-        let lookup =
-            |s: f64| m.angle(t + s * h_try, &hermite(&y, &f0, &y1, &f1, h_try, s)) - m.spacing;
-        let kink = kinks
-            .front()
-            .map(|k| k.0)
-            .filter(|&k| lookup(0.0) < k && lookup(1.0) >= k);
-        let (t_new, y_new, f_new, event) =
-            if depth_event || stick_event || slip_event || kink.is_some() {
-                // bisection on s for the earliest sign change
-                let which = |s: f64| -> bool {
-                    let (d, w) = g(s, &surface).unwrap_or((d1, w1));
-                    let de = match regime {
-                        Regime::Cutting => d <= 0.0,
-                        Regime::OffBottom => d > 0.0,
-                        Regime::Stuck => false,
-                    };
-                    (slip_event && excess(s) > 0.0)
-                        || (depth_event && de)
-                        || (stick_event && w <= 0.0)
-                        || kink.is_some_and(|k| lookup(s) >= k)
-                };
-                let (mut lo, mut hi) = (0.0, 1.0);
-                for _ in 0..60 {
-                    let mid = 0.5 * (lo + hi);
-                    if which(mid) { hi = mid } else { lo = mid }
+        self.surface.set_pin(pin);
+        loop {
+            // cap the rotation per step so that lookups stay in the stored surface
+            let speed = m.bit_speed(&self.y).abs().max(1e-3 * m.p.omega);
+            let cap = 0.25 * m.spacing / speed;
+            let h_try = self.h.min(cap).min(self.config.duration - self.t);
+            let (regime, surface) = (self.regime, &self.surface);
+            let mut rhs = |tt: f64, yy: &State| m.rhs(tt, yy, regime, surface);
+            let Some((y1, f1, err)) = dp5_step(&mut rhs, self.t, &self.y, &self.f0, h_try) else {
+                self.reject(0.5 * h_try)?;
+                continue;
+            };
+            let err_norm = (0..integrator::DIM)
+                .map(|i| {
+                    err[i].abs()
+                        / (self.config.atol + self.config.rtol * self.y[i].abs().max(y1[i].abs()))
+                })
+                .fold(0.0, f64::max);
+            if self.config.fixed_step.is_none() && err_norm > 1.0 {
+                self.reject(h_try * (0.9 * err_norm.powf(-0.2)).max(0.2))?;
+                continue;
+            }
+            let view = StepView {
+                t: self.t,
+                h: h_try,
+                y0: &self.y,
+                f0: &self.f0,
+                y1: &y1,
+                f1: &f1,
+            };
+            let found = events::locate(&m, regime, surface, &view);
+            let (h_acc, y_new, f_new) = match found {
+                Some(Found { s, .. }) => {
+                    let he = s * h_try;
+                    match dp5_step(&mut rhs, self.t, &self.y, &self.f0, he) {
+                        Some((ye, fe, _)) => (he, ye, fe),
+                        None => {
+                            self.reject(0.5 * h_try)?;
+                            continue;
+                        }
+                    }
                 }
-                let he = hi * h_try;
-                let mut rhs = |tt: f64, yy: &State| m.rhs(tt, yy, regime, &surface);
-                let (ye, fe, _) =
-                    dp5_step(&mut rhs, t, &y, &f0, he).ok_or_else(|| lookup_error(t))?;
-                // which condition holds at the end of the bisection: that is the event
-                let (dh, wh) = g(hi, &surface).unwrap_or((d1, w1));
-                let depth_hit = depth_event
-                    && match regime {
-                        Regime::Cutting => dh <= 0.0,
-                        Regime::OffBottom => dh > 0.0,
-                        Regime::Stuck => false,
-                    };
-                let kind = if slip_event && excess(hi) > 0.0 {
-                    Some(EventKind::StickEnd)
-                } else if stick_event && wh <= 0.0 {
-                    Some(EventKind::StickStart)
-                } else if depth_hit {
-                    Some(if regime == Regime::Cutting {
-                        EventKind::LiftOff
-                    } else {
-                        EventKind::Landing
-                    })
-                } else {
-                    None // a surface kink reached the lookup angle
+                None => (h_try, y1, f1),
+            };
+            let outcome = self.accept(h_acc, y_new, f_new, found.map(|f| f.hit))?;
+            if self.config.fixed_step.is_none() {
+                self.h = match outcome {
+                    StepOutcome::Event(_) => RESTART_STEP.min(self.h),
+                    _ => h_try * (0.9 * err_norm.max(1e-10).powf(-0.2)).clamp(0.2, 5.0),
                 };
-                let (mut ye, mut fe) = (ye, fe);
-                if kind.is_none()
-                    && let Some((k, level)) = kinks.pop_front()
+            }
+            return Ok(outcome);
+        }
+    }
+
+    fn reject(&mut self, h: f64) -> Result<()> {
+        self.rejected += 1;
+        self.h = h;
+        if h < 1e-14 * self.t.abs().max(1.0) {
+            return Err(self.failure("the step size fell below rounding"));
+        }
+        Ok(())
+    }
+
+    /// Book an accepted step of length `h` ending at `y1` (at an event or breaking point if
+    /// `hit`), write the surface, switch the regime.
+    fn accept(&mut self, h: f64, y1: State, f1: State, hit: Option<Hit>) -> Result<StepOutcome> {
+        let m = self.m;
+        let (t0, y0, f0) = (self.t, self.y, self.f0);
+        let t1 = t0 + h;
+        let regime = self.regime;
+        // works and samples over the step, on the surface as it was during the step
+        self.energy
+            .add_step(&m, regime, &self.surface, t0, h, (&y0, &f0, &y1, &f1));
+        self.record_samples(t0, h, (&y0, &f0, &y1, &f1));
+        let mut y1 = y1;
+        // land exactly on the event or on the far side of the breaking point
+        match hit {
+            Some(Hit::Event(EventKind::LiftOff | EventKind::Landing)) => {
+                // a continuous crossing lands on δ = 0 exactly; a jump of δ (the blade meeting a
+                // ledge of the surface, or passing a drop) is left as it is
+                if let Some(d) = m.depth(t1, &y1, &self.surface)
+                    && d.abs() <= 1e-6
                 {
-                    if level < 4 {
-                        kinks.push_back((m.angle(t + he, &ye), level + 1));
-                    }
-                    // land on the far side of the kink (a rounding-level nudge of φ) and restart
-                    // the derivative there: the next step sees F's right-hand limit only
-                    let need = (k + m.spacing - params.omega * (t + he)) / m.psi_s;
-                    if ye[2] < need {
-                        ye[2] = need;
-                    }
-                    fe = m
-                        .rhs(t + he, &ye, regime, &surface)
-                        .ok_or_else(|| lookup_error(t))?;
+                    y1[0] -= d;
                 }
-                (t + he, ye, fe, kind)
-            } else {
-                (t + h_try, y1, f1, None)
-            };
-        // Dense samples over the accepted interval.
-        while next_sample <= t_new + 1e-15 && next_sample <= config.duration {
-            let s = ((next_sample - t) / (t_new - t)).clamp(0.0, 1.0);
-            let ys = hermite(&y, &f0, &y_new, &f_new, t_new - t, s);
-            let d = m.depth(next_sample, &ys, &surface).unwrap_or(f64::NAN);
-            let theta = m.angle(next_sample, &ys);
-            samples.push(sample(
-                &m,
-                next_sample,
-                &ys,
-                d,
-                regime,
-                delay_at(&angle_log, next_sample, theta - m.spacing),
-            ));
-            next_sample += config.output_interval;
+            }
+            Some(Hit::Event(EventKind::StickStart)) => y1[3] = m.rest_dphi(),
+            Some(Hit::Wrap { angle, forward }) if m.psi_s > 0.0 => {
+                let theta = m.angle(t1, &y1);
+                let nudge = 4.0 * f64::EPSILON * angle.abs().max(1.0);
+                if forward && theta < angle {
+                    y1[2] += (angle - theta) / m.psi_s;
+                } else if !forward && theta >= angle {
+                    y1[2] -= (theta - angle + nudge) / m.psi_s;
+                }
+            }
+            Some(Hit::Break { angle, .. }) if m.psi_s > 0.0 => {
+                let theta_a = m.angle(t0, &y0);
+                let l_a = self.surface.lookup_angle(theta_a);
+                let l_end = l_a + (m.angle(t1, &y1) - theta_a);
+                if l_end < angle {
+                    y1[2] += (angle - l_end) / m.psi_s;
+                }
+            }
+            _ => {}
         }
-        // Advance, cut the surface.
-        let theta = m.angle(t_new, &y_new);
-        let speed = m.bit_speed(&y_new);
+        // write the surface
+        let level = match hit {
+            Some(Hit::Event(_)) => 0,
+            Some(Hit::Wrap { .. }) => 1,
+            Some(Hit::Break { level, .. }) if level < 4 => level + 1,
+            _ => SMOOTH,
+        };
+        let (theta_a, theta_b) = (m.angle(t0, &y0), m.angle(t1, &y1));
+        let front = self.surface.front();
         match regime {
-            // at rest the cut's slope is undefined: the node is set when the bit slips again
-            Regime::Cutting if event == Some(EventKind::StickStart) => {}
             Regime::Cutting => {
-                let slope = (m.advance + y_new[1]) / speed.max(1e-12);
-                surface.push(theta, m.position(t_new, &y_new), slope);
-            }
-            Regime::Stuck => {}
-            Regime::OffBottom => {
-                if let Some((v, sl)) = surface.value_and_slope(theta - m.spacing) {
-                    surface.push(theta, v, sl);
-                }
-            }
-        }
-        surface.forget_before(theta - 1.5 * m.spacing);
-        max_nodes = max_nodes.max(surface.len());
-        angle_log.push_back((t_new, theta));
-        while angle_log.len() > 2 && angle_log[1].1 < theta - 1.5 * m.spacing {
-            angle_log.pop_front();
-        }
-        t = t_new;
-        y = y_new;
-        f0 = f_new;
-        steps += 1;
-        if regime != Regime::OffBottom
-            && let Some(d) = m.depth(t, &y, &surface)
-            && d > config.stall_depth
-        {
-            stop = StopReason::Stalled { time: t, depth: d };
-            break;
-        }
-        if let Some(kind) = event {
-            events.push(Event { time: t, kind });
-            kinks.push_back((theta, 0));
-            // the surface's slope jumps here: store the right-hand limit of the new regime
-            let right = match kind {
-                EventKind::LiftOff => surface.value_and_slope(theta - m.spacing),
-                EventKind::Landing => Some((
-                    m.position(t, &y),
-                    (m.advance + y[1]) / m.bit_speed(&y).max(1e-12),
-                )),
-                EventKind::StickStart | EventKind::StickEnd => None,
-            };
-            if let Some((v, sl)) = right {
-                surface.push(theta, v, sl);
-            }
-            match kind {
-                EventKind::StickStart if regime == Regime::OffBottom => {
-                    stop = StopReason::StickReached { time: t };
-                    break;
-                }
-                EventKind::StickStart => {
-                    // the contact holds the bit only if, loaded forward at rest, it would not
-                    // accelerate on (1 − δ − 2c_Tφ′ − φ ≤ 0); otherwise the speed only touches 0
-                    let d = m.depth(t, &y, &surface).unwrap_or(0.0);
-                    if 1.0 - d - 2.0 * params.c_torsional * y[3] - y[2] <= 0.0 {
-                        regime = Regime::Stuck;
-                        stuck_depth = d;
-                        // neither turning nor penetrating: both bit velocities vanish (an
-                        // inelastic stop of the axial motion)
-                        impact_loss +=
-                            0.5 * params.nu * params.nu * (y[1] * y[1] - m.advance * m.advance);
-                        y[1] = -m.advance;
-                        y[3] = -params.omega / m.psi_s;
-                    } else {
-                        events.pop();
-                        let slope = (m.advance + y[1]) / m.bit_speed(&y).max(1e-12);
-                        surface.push(theta, m.position(t, &y), slope);
+                let zb = m.position(t1, &y1);
+                let sb = m.path_slope(&y1);
+                if self.surface.on_new_ground(theta_a) {
+                    self.surface.append_cut(theta_b, zb, sb, level);
+                } else {
+                    // the lookup angle carried from the previous step, not recomputed (rounding
+                    // would put it on the wrong side of the jump the blade leaves behind it)
+                    let l_a = self
+                        .recut_path
+                        .last()
+                        .map_or_else(|| self.surface.lookup_angle(theta_a), |n| n.0);
+                    if self.recut_path.is_empty() {
+                        let sa = if m.bit_speed(&y0) > 0.0 {
+                            m.path_slope(&y0)
+                        } else {
+                            f64::NAN
+                        };
+                        self.recut_path.push((l_a, m.position(t0, &y0), sa, 0));
                     }
+                    let l_b = (l_a + (theta_b - theta_a)).min(front);
+                    self.recut_path.push((l_b, zb, sb, level));
                 }
-                EventKind::StickEnd => {
-                    regime = Regime::Cutting;
-                    // the cut restarts from rest with a cusp: slope unknown, take the secant
-                    surface.push(theta, m.position(t, &y), f64::NAN);
-                }
-                EventKind::LiftOff => regime = Regime::OffBottom,
-                EventKind::Landing => regime = Regime::Cutting,
             }
-            f0 = m
-                .rhs(t, &y, regime, &surface)
-                .ok_or_else(|| lookup_error(t))?;
+            Regime::OffBottom => self.surface.copy_ahead(theta_b),
+            Regime::Stuck => {}
         }
-        if config.fixed_step.is_none() {
-            h = h_try * (0.9 * err_norm.max(1e-10).powf(-0.2)).clamp(0.2, 5.0);
+        // a re-cutting pass ends where the blade leaves the rock, passes a wrap of the lookup
+        // (its track continues at the other end of the window) or reaches the front
+        if matches!(hit, Some(Hit::Event(EventKind::LiftOff) | Hit::Wrap { .. }))
+            || self.surface.on_new_ground(theta_b)
+        {
+            self.end_recut();
+        }
+        self.surface.forget();
+        self.max_nodes = self.max_nodes.max(self.surface.len());
+        self.angle_log.push_back((t1, theta_b));
+        while self.angle_log.len() > 2 && self.angle_log[1].1 < theta_b - 1.5 * m.spacing {
+            self.angle_log.pop_front();
+        }
+        self.t = t1;
+        self.y = y1;
+        self.steps += 1;
+        if let Some(s) = self.tracker.observe(t0, h, &y0, &f0, &y1, &f1)
+            && self.settled.is_none()
+        {
+            self.settled = Some(s);
+        }
+        let mut outcome = StepOutcome::Step(t1);
+        if let Some(Hit::Event(kind)) = hit {
+            outcome = self.switch(kind);
+        }
+        self.f0 = m
+            .rhs(self.t, &self.y, self.regime, &self.surface)
+            .ok_or_else(|| self.failure("surface lookup outside the stored blade spacing"))?;
+        if self.regime == Regime::Stuck
+            && let Some(depth) = m.depth(self.t, &self.y, &self.surface)
+        {
+            let stuck = contact::StuckAxial {
+                nu: m.p.nu,
+                c_axial: m.p.c_axial,
+                kappa: m.p.kappa,
+                spring: m.spring,
+                psi: m.p.psi,
+                advance: m.advance,
+                u: self.y[0],
+                du: self.y[1],
+                depth,
+                excess: m.excess(&self.y, depth),
+            };
+            if contact::stall_certain(&stuck) {
+                return Ok(self.finish(StopReason::Stalled {
+                    onset: self.stick_onset,
+                    decided: self.t,
+                    depth,
+                }));
+            }
+        }
+        if self.config.until_settled
+            && let Some(s) = self.settled
+        {
+            return Ok(self.finish(StopReason::Settled { time: s.time }));
+        }
+        Ok(outcome)
+    }
+
+    /// The regime change at an event located at the current state.
+    fn switch(&mut self, kind: EventKind) -> StepOutcome {
+        let m = self.m;
+        let (t, theta) = (self.t, m.angle(self.t, &self.y));
+        let push = |events: &mut Vec<Event>, kind| {
+            let e = Event { time: t, kind };
+            events.push(e);
+            e
+        };
+        let depth = m.depth(t, &self.y, &self.surface).unwrap_or(0.0);
+        match kind {
+            EventKind::StickStart => {
+                // at rest in contact: held if the string torque is within the capacity
+                if m.excess(&self.y, depth) <= 0.0 {
+                    self.regime = Regime::Stuck;
+                    self.stick_onset = t;
+                    return StepOutcome::Event(push(&mut self.events, kind));
+                }
+                // it only touched zero speed: it accelerates on
+                StepOutcome::Step(t)
+            }
+            EventKind::StickEnd => {
+                self.regime = Regime::Cutting;
+                if self.surface.on_new_ground(theta) {
+                    // the cut restarts from rest, deeper if the bit indented while stuck
+                    self.surface
+                        .set_right_limit(m.position(t, &self.y), f64::NAN, 0);
+                }
+                StepOutcome::Event(push(&mut self.events, kind))
+            }
+            EventKind::LiftOff => {
+                self.regime = Regime::OffBottom;
+                self.surface.mark_front(0);
+                StepOutcome::Event(push(&mut self.events, kind))
+            }
+            EventKind::Landing => {
+                let e = push(&mut self.events, kind);
+                if m.bit_speed(&self.y) > 0.0 {
+                    self.regime = Regime::Cutting;
+                    if self.surface.on_new_ground(theta) {
+                        // near rest the path is near-vertical: take the secant instead
+                        let slope = if m.bit_speed(&self.y) > 1e-3 * m.p.omega {
+                            m.path_slope(&self.y)
+                        } else {
+                            f64::NAN
+                        };
+                        self.surface
+                            .set_right_limit(m.position(t, &self.y), slope, 0);
+                    }
+                    return StepOutcome::Event(e);
+                }
+                // landing while turning backwards: the blades catch, the rotation stops
+                let w = m.bit_speed(&self.y);
+                self.energy.torsional_impact_loss += 0.5 * w * w;
+                self.y[3] = m.rest_dphi();
+                if m.excess(&self.y, depth) > 0.0 {
+                    self.regime = Regime::Cutting;
+                } else {
+                    self.regime = Regime::Stuck;
+                    self.stick_onset = t;
+                    push(&mut self.events, EventKind::StickStart);
+                }
+                StepOutcome::Event(e)
+            }
         }
     }
-    let stored_a =
-        |y: &State| 0.5 * params.nu * params.nu * y[1] * y[1] + 0.5 * params.kappa * y[0] * y[0];
-    let stored_t = |y: &State| 0.5 * y[3] * y[3] + 0.5 * y[2] * y[2];
-    let energy = EnergyBalance {
-        axial_stored_change: stored_a(&y) - stored_a(&start),
-        axial_force_work: y[4],
-        axial_damping_loss: y[5],
-        axial_impact_loss: impact_loss,
-        torsional_stored_change: stored_t(&y) - stored_t(&start),
-        torsional_force_work: y[6],
-        torsional_damping_loss: y[7],
-        axial_rig_work: (1.0 - params.kappa) * (1.0 + m.wf) * (y[0] - start[0]),
-        axial_bit_rock_work: (1.0 - params.kappa) * (1.0 + m.wf) * (y[0] - start[0]) - y[4],
-        torsional_rig_work: (1.0 + m.tf) * (y[2] - start[2]),
-        torsional_bit_rock_work: (1.0 + m.tf) * (y[2] - start[2]) - y[6],
-    };
-    let (theta_end, z_end) = (m.angle(t, &y), m.position(t, &y));
-    let final_state = Resume {
-        state: [y[0], y[1], y[2], y[3]],
-        regime,
-        surface: surface.shifted(theta_end - m.psi_s * y[2], z_end - y[0], 1.0),
-        stuck_depth,
-        psi: params.psi,
-    };
-    Ok(Trajectory {
-        final_state,
-        energy,
-        samples,
-        events,
-        stop,
-        steps,
-        rejected,
-        max_surface_nodes: max_nodes,
-    })
+
+    fn record_samples(&mut self, t0: f64, h: f64, ends: (&State, &State, &State, &State)) {
+        let m = self.m;
+        let (y0, f0, y1, f1) = ends;
+        let t1 = t0 + h;
+        while self.next_sample <= t1 + 1e-15 && self.next_sample <= self.config.duration {
+            let ts = self.next_sample;
+            let s = ((ts - t0) / h).clamp(0.0, 1.0);
+            let y = hermite(y0, f0, y1, f1, h, s);
+            let depth = m.depth(ts, &y, &self.surface).unwrap_or(0.0);
+            let contact_depth = if self.regime == Regime::OffBottom {
+                0.0
+            } else {
+                depth
+            };
+            let (weight, torque) = m.contact_forces(self.regime, &y, contact_depth);
+            let theta = m.angle(ts, &y);
+            let delay = self
+                .surface
+                .on_new_ground(theta)
+                .then(|| delay_at(&self.angle_log, ts, theta - m.spacing))
+                .flatten();
+            self.samples.push(Sample {
+                t: ts,
+                u: y[0],
+                du: y[1],
+                phi: y[2],
+                dphi: y[3],
+                depth,
+                weight,
+                torque,
+                bit_speed: m.bit_speed(&y) / m.p.omega,
+                regime: self.regime,
+                delay,
+            });
+            self.next_sample += self.config.output_interval;
+        }
+    }
+
+    /// Write a finished re-cutting pass into the surface.
+    fn end_recut(&mut self) {
+        if !self.recut_path.is_empty() {
+            self.surface.recut(&self.recut_path);
+            self.recut_path.clear();
+        }
+    }
+
+    fn finish(&mut self, stop: StopReason) -> StepOutcome {
+        self.stop = Some(stop);
+        StepOutcome::Finished(stop)
+    }
+
+    fn failure(&self, what: &str) -> Error {
+        lookup_error_with(&self.m, self.t, &self.y, self.regime, &self.surface, what)
+    }
+
+    /// The run so far as a [`Trajectory`].
+    pub fn into_trajectory(mut self) -> Trajectory {
+        self.end_recut();
+        let m = self.m;
+        let (a, t) = energy::stored(&m, &self.y);
+        let mut energy = self.energy;
+        energy.axial_stored_change = a - self.stored_start.0;
+        energy.torsional_stored_change = t - self.stored_start.1;
+        let (theta_end, z_end) = (m.angle(self.t, &self.y), m.position(self.t, &self.y));
+        let y = self.y;
+        let final_state = Resume {
+            state: [y[0], y[1], y[2], y[3]],
+            regime: self.regime,
+            surface: self
+                .surface
+                .shifted(theta_end - m.psi_s * y[2], z_end - y[0], 1.0),
+            psi: m.p.psi,
+        };
+        Trajectory {
+            samples: self.samples,
+            events: self.events,
+            stop: self.stop.unwrap_or(StopReason::Finished),
+            settled: self.settled,
+            steps: self.steps,
+            rejected: self.rejected,
+            max_surface_nodes: self.max_nodes,
+            energy,
+            final_state,
+        }
+    }
 }
 
-fn lookup_error(t: f64) -> Error {
+/// Simulate from the steady state with u(0) = `config.perturbation` (or from
+/// `config.resume`) to `config.duration`, or until settled.
+pub fn simulate(params: &DimensionlessParams, config: &SimulationConfig) -> Result<Trajectory> {
+    let mut sim = Simulator::new(params, config)?;
+    while !matches!(sim.step()?, StepOutcome::Finished(_)) {}
+    Ok(sim.into_trajectory())
+}
+
+fn lookup_error(m: &Model, t: f64, y: &State, regime: Regime, s: &Surface) -> Error {
+    lookup_error_with(
+        m,
+        t,
+        y,
+        regime,
+        s,
+        "surface lookup outside the stored blade spacing",
+    )
+}
+
+fn lookup_error_with(
+    m: &Model,
+    t: f64,
+    y: &State,
+    regime: Regime,
+    s: &Surface,
+    what: &str,
+) -> Error {
+    let theta = m.angle(t, y);
     Error::SimulationFailed {
         time: t,
-        reason: "surface lookup outside the stored blade spacing".into(),
+        reason: format!(
+            "{what} ({regime:?}, bit speed {:.6}·Omega, angle {theta:.6} vs front {:.6}, u = {:.6e}, phi = {:.6e}, depth {})",
+            m.bit_speed(y) / m.p.omega,
+            s.front(),
+            y[0],
+            y[2],
+            m.depth(t, y, s)
+                .map_or("undefined".into(), |d| format!("{d:.6e}")),
+        ),
     }
 }
 
 /// Time since the bit was at angle `past` (linear interpolation of the angle log).
-fn delay_at(log: &std::collections::VecDeque<(f64, f64)>, t: f64, past: f64) -> f64 {
+fn delay_at(log: &VecDeque<(f64, f64)>, t: f64, past: f64) -> Option<f64> {
     for (&(t0, a0), &(t1, a1)) in log.iter().zip(log.iter().skip(1)) {
         if past >= a0 && past <= a1 && a1 > a0 {
-            return t - (t0 + (past - a0) / (a1 - a0) * (t1 - t0));
+            return Some(t - (t0 + (past - a0) / (a1 - a0) * (t1 - t0)));
         }
     }
-    f64::NAN
-}
-
-fn sample(m: &Model, t: f64, y: &State, depth: f64, regime: Regime, delay: f64) -> Sample {
-    let (weight, torque) = match regime {
-        Regime::Cutting => (depth + m.wf, depth + m.tf),
-        Regime::OffBottom => (0.0, 0.0),
-        Regime::Stuck => {
-            // what the contact must hold (eqs. 18–19 with u″ = φ″ = 0), in units of W_c0, T_c0
-            let p = &m.p;
-            let w =
-                ((1.0 - p.kappa) * (1.0 + m.wf) - 2.0 * p.c_axial * p.nu * y[1] - p.kappa * y[0])
-                    / (1.0 - p.kappa).max(f64::MIN_POSITIVE);
-            (w, 1.0 + m.tf - 2.0 * p.c_torsional * y[3] - y[2])
-        }
-    };
-    Sample {
-        t,
-        u: y[0],
-        du: y[1],
-        phi: y[2],
-        dphi: y[3],
-        depth,
-        weight,
-        torque,
-        bit_speed: m.bit_speed(y) / m.p.omega,
-        regime,
-        delay,
-    }
+    None
 }

@@ -1,0 +1,134 @@
+//! The simulation over a grid of the domain, counting how runs end.
+//!
+//! `cargo run --release -p drillstab --example simulation_grid [-- issue|dense] [feed|hook_load]`
+//!
+//! `issue` (default): κ ∈ {0.01, 0.5, 1}, Ω ∈ {0.3, 1, 3, 10}, Ψ ∈ {0.05, 0.2, 0.5, 1.5, 3, 10},
+//! the other parameters the CLI defaults, τ = 300, u(0) = 1e-3. `dense`: a seeded random set
+//! over Ω 0.1–20, Ψ 0–20, κ 0–1, ν 0.01–1, c 0–0.3, N 1–8.
+
+use drillstab::simulate::measures::measures;
+use drillstab::simulate::{AxialBoundary, SimulationConfig, StopReason, simulate};
+use drillstab::{DimensionlessParams, presets};
+use rayon::prelude::*;
+use std::collections::BTreeMap;
+use std::time::Instant;
+
+fn points(which: &str) -> Vec<DimensionlessParams> {
+    let base = presets::cli_example();
+    match which {
+        "dense" => {
+            // xorshift, seeded: reproducible without a dependency
+            let mut state: u64 = 0x9E37_79B9_7F4A_7C15;
+            let mut next = move || {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                (state >> 11) as f64 / (1u64 << 53) as f64
+            };
+            (0..200)
+                .map(|_| DimensionlessParams {
+                    n_blades: 1 + (next() * 8.0) as u32 % 8,
+                    nu: 0.01 * 100f64.powf(next()),
+                    kappa: next(),
+                    c_axial: 0.3 * next(),
+                    c_torsional: 0.3 * next(),
+                    psi: 20.0 * next(),
+                    omega: 0.1 * 200f64.powf(next()),
+                })
+                .collect()
+        }
+        _ => {
+            let mut v = Vec::new();
+            for kappa in [0.01, 0.5, 1.0] {
+                for omega in [0.3, 1.0, 3.0, 10.0] {
+                    for psi in [0.05, 0.2, 0.5, 1.5, 3.0, 10.0] {
+                        v.push(DimensionlessParams {
+                            kappa,
+                            omega,
+                            psi,
+                            ..base
+                        });
+                    }
+                }
+            }
+            v
+        }
+    }
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let which = args.first().map_or("issue", String::as_str).to_string();
+    let boundary = args.get(1).map_or(AxialBoundary::ImposedFeed, |b| {
+        AxialBoundary::from_name(b).expect("feed or hook_load")
+    });
+    let pts: Vec<DimensionlessParams> = points(&which)
+        .into_iter()
+        .filter(|p| boundary.validate(p).is_ok())
+        .collect();
+    let config = SimulationConfig {
+        duration: 300.0,
+        perturbation: 1e-3,
+        axial_boundary: boundary,
+        ..SimulationConfig::default()
+    };
+    let start = Instant::now();
+    let results: Vec<(DimensionlessParams, String, f64)> = pts
+        .par_iter()
+        .map(|p| {
+            let t0 = Instant::now();
+            let line = match simulate(p, &config) {
+                Ok(run) => {
+                    let adv = f64::from(p.n_blades) * p.omega / (2.0 * std::f64::consts::PI);
+                    let m = measures(&run, p.psi, adv);
+                    let outcome = match run.stop {
+                        StopReason::Finished => "finished",
+                        StopReason::Settled { .. } => "settled",
+                        StopReason::Stalled { .. } => "stalled",
+                    };
+                    format!(
+                        "{outcome} t_end={:.1} settled={} ssi={:?} stick={:.3} off={:.3} min_speed={:?} period={:?} sticks={} lifts={} energy={:.1e} note={:?} stop={:?}",
+                        run.samples.last().map_or(0.0, |s| s.t),
+                        run.settled.is_some(),
+                        m.ssi.map(|v| (v * 1e3).round() / 1e3),
+                        m.stick_fraction,
+                        m.off_bottom_fraction,
+                        m.min_bit_speed.map(|v| (v * 1e3).round() / 1e3),
+                        m.stick_slip_period.map(|v| (v * 1e3).round() / 1e3),
+                        m.stick_events,
+                        m.lift_off_events,
+                        run.energy.relative_residual(),
+                        m.stick_slip_note,
+                        run.stop,
+                    )
+                }
+                Err(e) => format!("failed {e}"),
+            };
+            (*p, line, t0.elapsed().as_secs_f64())
+        })
+        .collect();
+    let mut counts: BTreeMap<String, usize> = BTreeMap::new();
+    let mut worst_energy: f64 = 0.0;
+    for (p, line, secs) in &results {
+        println!(
+            "N={} nu={:.3} kappa={:.3} ca={:.3} ct={:.3} psi={:.3} omega={:.3} [{secs:.2}s] {line}",
+            p.n_blades, p.nu, p.kappa, p.c_axial, p.c_torsional, p.psi, p.omega
+        );
+        let key = line.split_whitespace().next().unwrap_or("").to_string();
+        *counts.entry(key).or_default() += 1;
+        if let Some(e) = line.split("energy=").nth(1) {
+            worst_energy = worst_energy.max(
+                e.split_whitespace()
+                    .next()
+                    .and_then(|x| x.parse().ok())
+                    .unwrap_or(0.0),
+            );
+        }
+    }
+    println!(
+        "{which} grid, {} boundary: {} runs in {:.1} s: {counts:?}; worst energy residual {worst_energy:.1e}",
+        boundary.name(),
+        results.len(),
+        start.elapsed().as_secs_f64()
+    );
+}

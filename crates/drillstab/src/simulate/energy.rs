@@ -1,0 +1,135 @@
+//! Energy balance of a run in the lab frame, computed from the trajectory and the force laws,
+//! not from the integrated right-hand side.
+//!
+//! Per unit of the equations (axial in the units of eq. 18, torsional in angle units, i.e.
+//! eq. 19 multiplied by ψ = 2πΨ/N so that Θ′ is the bit's angular speed):
+//!
+//! ```text
+//! axial:      d/dτ[½ν²Z′² + ½k_s u² − (1 − κ)(1 + w_f)u] = (NΩ/2π)·W_s − 2c_Aν u′² − Z′·(1 − κ)W_b
+//! torsional:  d/dτ[½Θ′² + ½(ψ(1 + t_f) − ψφ)²]         = Ω·ψT_s − 2c_T(ψφ′)² − Θ′·ψT_b
+//! ```
+//!
+//! (kinetic energy of the bit plus the string's potential energy = rig work − damping loss −
+//! bit–rock work), with the string's force W_s, torque T_s and the contact's W_b, T_b of
+//! [`super::model`]. The works are integrated by 4-point Gauss–Legendre quadrature over each
+//! step's dense output with the contact forces evaluated from the state and the surface; the
+//! stored energies come from the end states. An inelastic stop of a bit landing while turning
+//! backwards loses ½Θ′² (booked as impact loss). The residual therefore checks the
+//! trajectory itself: an error of the integrator, of an event location or of the surface
+//! shows in it.
+
+use super::contact::Regime;
+use super::integrator::{State, hermite};
+use super::model::Model;
+use super::surface::Surface;
+use serde::Serialize;
+
+/// The balance of each degree of freedom over a run (see the module doc for the units).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct EnergyBalance {
+    /// Axial kinetic + potential energy, end minus start.
+    pub axial_stored_change: f64,
+    /// ∫ (NΩ/2π) W_s dτ: the rig's work on the axial motion.
+    pub axial_rig_work: f64,
+    /// ∫ 2c_Aν u′² dτ.
+    pub axial_damping_loss: f64,
+    /// ∫ Z′(1 − κ)W_b dτ: work done on the rock axially.
+    pub axial_bit_rock_work: f64,
+    /// Torsional kinetic + potential energy, end minus start.
+    pub torsional_stored_change: f64,
+    /// ∫ Ω ψT_s dτ: the rig's (top drive's) work.
+    pub torsional_rig_work: f64,
+    /// ∫ 2c_T (ψφ′)² dτ.
+    pub torsional_damping_loss: f64,
+    /// ∫ Θ′ ψT_b dτ: work done on the rock in rotation.
+    pub torsional_bit_rock_work: f64,
+    /// Kinetic energy lost in inelastic rotational stops (landing while turning backwards).
+    pub torsional_impact_loss: f64,
+}
+
+impl EnergyBalance {
+    /// Axial residual: stored change − (rig − damping − bit–rock).
+    pub fn axial_residual(&self) -> f64 {
+        self.axial_stored_change
+            - (self.axial_rig_work - self.axial_damping_loss - self.axial_bit_rock_work)
+    }
+    /// Torsional residual.
+    pub fn torsional_residual(&self) -> f64 {
+        self.torsional_stored_change
+            - (self.torsional_rig_work
+                - self.torsional_damping_loss
+                - self.torsional_bit_rock_work
+                - self.torsional_impact_loss)
+    }
+    /// Largest residual of the two balances relative to the sum of the magnitudes of its
+    /// terms (0 where a balance has no terms, as the torsion at Ψ = 0).
+    pub fn relative_residual(&self) -> f64 {
+        let rel = |r: f64, scale: f64| if scale > 0.0 { r.abs() / scale } else { 0.0 };
+        let sa = self.axial_stored_change.abs()
+            + self.axial_rig_work.abs()
+            + self.axial_damping_loss
+            + self.axial_bit_rock_work.abs();
+        let st = self.torsional_stored_change.abs()
+            + self.torsional_rig_work.abs()
+            + self.torsional_damping_loss
+            + self.torsional_bit_rock_work.abs()
+            + self.torsional_impact_loss;
+        rel(self.axial_residual(), sa).max(rel(self.torsional_residual(), st))
+    }
+}
+
+/// Stored energies (axial, torsional) of a state.
+pub(crate) fn stored(m: &Model, y: &State) -> (f64, f64) {
+    let p = &m.p;
+    let z1 = m.axial_speed(y);
+    let axial = 0.5 * p.nu * p.nu * z1 * z1 + 0.5 * m.spring * y[0] * y[0]
+        - (1.0 - p.kappa) * (1.0 + m.wf) * y[0];
+    let w = m.bit_speed(y);
+    let twist = m.psi_s * (1.0 + m.tf - y[2]);
+    (axial, 0.5 * w * w + 0.5 * twist * twist)
+}
+
+const GAUSS: [(f64, f64); 4] = [
+    (0.069_431_844_202_973_71, 0.173_927_422_568_726_93),
+    (0.330_009_478_207_571_9, 0.326_072_577_431_273_07),
+    (0.669_990_521_792_428_1, 0.326_072_577_431_273_07),
+    (0.930_568_155_797_026_3, 0.173_927_422_568_726_93),
+];
+
+impl EnergyBalance {
+    /// Add the works of one step [t, t + h] in `regime` (before the step's cut is written).
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn add_step(
+        &mut self,
+        m: &Model,
+        regime: Regime,
+        surface: &Surface,
+        t: f64,
+        h: f64,
+        ends: (&State, &State, &State, &State),
+    ) {
+        let p = &m.p;
+        let (y0, f0, y1, f1) = ends;
+        for (s, w) in GAUSS {
+            let ts = t + s * h;
+            let y = hermite(y0, f0, y1, f1, h, s);
+            let depth = match regime {
+                Regime::OffBottom => 0.0,
+                _ => m.depth(ts, &y, surface).unwrap_or(0.0),
+            };
+            let (wb, tb) = m.contact_forces(regime, &y, depth);
+            let wh = w * h;
+            self.axial_rig_work += wh * m.advance * m.string_force(&y);
+            self.axial_damping_loss += wh * 2.0 * p.c_axial * p.nu * y[1] * y[1];
+            self.axial_bit_rock_work += wh * m.axial_speed(&y) * (1.0 - p.kappa) * wb;
+            let (ts_psi, dphi_psi) = (m.psi_s * m.string_torque(&y), m.psi_s * y[3]);
+            self.torsional_rig_work += wh * p.omega * ts_psi;
+            self.torsional_damping_loss += wh * 2.0 * p.c_torsional * dphi_psi * dphi_psi;
+            let speed = match regime {
+                Regime::Stuck => 0.0,
+                _ => m.bit_speed(&y),
+            };
+            self.torsional_bit_rock_work += wh * speed * m.psi_s * tb;
+        }
+    }
+}

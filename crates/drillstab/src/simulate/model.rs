@@ -1,0 +1,118 @@
+//! The string between rig and bit: the two oscillators of eqs. (18)–(19) driven by the rig
+//! and loaded by the contact law ([`super::contact`]).
+//!
+//! Variables (dimensionless, eqs. 16–22): τ = ω_T t, u = z/d₀, φ = ϕ/ψ. The bit's cumulative
+//! angle is Θ = Ωτ + ψφ (ψ = 2πΨ/N) and its axial position Z/d₀ = NΩτ/(2π) + u. The string
+//! applies to the bit
+//!
+//! ```text
+//! W_s = (1 − κ)(1 + w_f) − k_s u − 2c_Aν u′      (axial; k_s = κ with the feed imposed, 0 under a hook load)
+//! T_s = 1 + t_f − φ − 2c_T φ′                    (torsional)
+//! ```
+//!
+//! and the bit obeys ν²u″ = W_s − (1 − κ)W_b, φ″ = T_s − T_b with the contact's weight W_b and
+//! torque T_b. In the steady state (δ = 1, u = φ = 0) W_s = (1 − κ)W_b and T_s = T_b.
+
+use super::contact::{self, Regime};
+use super::integrator::State;
+use super::surface::Surface;
+use crate::params::{AxialBoundary, DimensionlessParams};
+use std::f64::consts::PI;
+
+/// The lumped string with its rig boundary and the contact parameters.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Model {
+    pub p: DimensionlessParams,
+    /// ψ = 2πΨ/N: angle per unit of φ.
+    pub psi_s: f64,
+    /// NΩ/(2π): the steady feed rate in d₀ per unit τ.
+    pub advance: f64,
+    /// 2π/N.
+    pub spacing: f64,
+    pub wf: f64,
+    pub tf: f64,
+    /// k_s of the axial equation.
+    pub spring: f64,
+}
+
+impl Model {
+    pub fn new(p: &DimensionlessParams, boundary: AxialBoundary, wf: f64, tf: f64) -> Self {
+        let n = f64::from(p.n_blades);
+        Self {
+            p: *p,
+            psi_s: 2.0 * PI * p.psi / n,
+            advance: n * p.omega / (2.0 * PI),
+            spacing: 2.0 * PI / n,
+            wf,
+            tf,
+            spring: boundary.spring(p.kappa),
+        }
+    }
+    /// Θ.
+    pub fn angle(&self, t: f64, y: &State) -> f64 {
+        self.p.omega * t + self.psi_s * y[2]
+    }
+    /// Z/d₀.
+    pub fn position(&self, t: f64, y: &State) -> f64 {
+        self.advance * t + y[0]
+    }
+    /// Θ′.
+    pub fn bit_speed(&self, y: &State) -> f64 {
+        self.p.omega + self.psi_s * y[3]
+    }
+    /// Z′ (d₀ per unit τ).
+    pub fn axial_speed(&self, y: &State) -> f64 {
+        self.advance + y[1]
+    }
+    /// dZ/dΘ of the blade's path.
+    pub fn path_slope(&self, y: &State) -> f64 {
+        self.axial_speed(y) / self.bit_speed(y)
+    }
+    /// W_s.
+    pub fn string_force(&self, y: &State) -> f64 {
+        let p = &self.p;
+        (1.0 - p.kappa) * (1.0 + self.wf) - self.spring * y[0] - 2.0 * p.c_axial * p.nu * y[1]
+    }
+    /// T_s.
+    pub fn string_torque(&self, y: &State) -> f64 {
+        1.0 + self.tf - y[2] - 2.0 * self.p.c_torsional * y[3]
+    }
+    /// δ = Z/d₀ − G(ℓ(Θ)).
+    pub fn depth(&self, t: f64, y: &State, s: &Surface) -> Option<f64> {
+        Some(self.position(t, y) - s.under(self.angle(t, y))?.0)
+    }
+    /// The contact's torque excess [`contact::slip_excess`] at depth δ.
+    pub fn excess(&self, y: &State, depth: f64) -> f64 {
+        contact::slip_excess(self.string_torque(y), depth, self.tf)
+    }
+    /// Weight W/W_c0 and torque T/T_c0 on the bit.
+    pub fn contact_forces(&self, regime: Regime, y: &State, depth: f64) -> (f64, f64) {
+        (
+            contact::weight_on_bit(regime, depth, self.wf),
+            contact::torque_on_bit(regime, depth, self.tf, self.string_torque(y)),
+        )
+    }
+    /// y′ in a regime at depth δ.
+    pub fn derivatives(&self, regime: Regime, y: &State, depth: f64) -> State {
+        let (w, tq) = self.contact_forces(regime, y, depth);
+        let nu2 = self.p.nu * self.p.nu;
+        let udd = (self.string_force(y) - (1.0 - self.p.kappa) * w) / nu2;
+        let pdd = match regime {
+            Regime::Stuck => 0.0,
+            _ => self.string_torque(y) - tq,
+        };
+        [y[1], udd, y[3], pdd]
+    }
+    /// y′ with the depth looked up on the surface.
+    pub fn rhs(&self, t: f64, y: &State, regime: Regime, s: &Surface) -> Option<State> {
+        let depth = match regime {
+            Regime::OffBottom => 0.0,
+            _ => self.depth(t, y, s)?,
+        };
+        Some(self.derivatives(regime, y, depth))
+    }
+    /// φ′ of a bit at rest.
+    pub fn rest_dphi(&self) -> f64 {
+        -self.p.omega / self.psi_s
+    }
+}

@@ -1,0 +1,535 @@
+//! The bottom-hole surface as a function of the bit's cumulative angle (ERRATA §6).
+//!
+//! G(θ) is the axial position (in units of d₀, positive downwards) of the rock surface last cut
+//! at cumulative angle θ. The blades are identical and 2π/N apart, so one blade spacing of the
+//! newest cut describes the whole bottom: with the *front* Θ_max (the furthest angle the bit
+//! has reached) the surface under a blade at angle Θ is G at the lookup angle
+//!
+//! ```text
+//! ℓ(Θ) = Θ + k·2π/N ∈ [Θ_max − 2π/N, Θ_max),   k = ⌈(Θ_max − Θ)/(2π/N)⌉ − 1,
+//! ```
+//!
+//! which is Θ − 2π/N on new ground (Θ ≥ Θ_max: the surface the previous blade left, so the
+//! state-dependent delay of eqs. 7/13 never has to be solved for) and the bit's own track
+//! after it has turned backwards (Θ < Θ_max, k ≥ 0). The depth of cut is δ = Z/d₀ − G(ℓ(Θ)).
+//! A stuck bit (Θ′ = 0, t_n → ∞) keeps a well-defined lookup.
+//!
+//! Cutting replaces the surface by the blade's path (the deeper of the two, since δ > 0):
+//! appended beyond the front, written over the own track below it ([`Surface::recut`]). Off
+//! bottom on new ground the surface ahead is the previous blade's, copied node by node
+//! ([`Surface::copy_ahead`]): a cubic restricted to a sub-interval is the cubic Hermite of its
+//! end values and slopes, so the copy is exact (no re-interpolation, no overshoot).
+//!
+//! Nodes carry a *break level*: 0 for a jump in G or G′ (a lift-off, a landing, a stick, the
+//! start of the run), L + 1 for the node cut when the lookup passed a break of level L (the
+//! breaking points of a delay equation), [`SMOOTH`] otherwise. The stepper ends steps at
+//! breaks up to level 4, the order of the method.
+
+use std::collections::VecDeque;
+
+/// Break level of a node where G is smooth.
+pub const SMOOTH: u8 = u8::MAX;
+
+/// Relative distance below the front still taken as on the front (rounding of Θ).
+const FRONT_TOLERANCE: f64 = 1e-13;
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Node {
+    theta: f64,
+    value: f64,
+    /// dG/dθ; NaN: take the secant of the adjacent segment (the cusp where a bit at rest
+    /// starts to turn).
+    slope: f64,
+    level: u8,
+}
+
+/// Samples (θ, G, dG/dθ) with θ non-decreasing, two at one θ for a jump (left, then right
+/// limit); cubic Hermite interpolation between them. Memory: about one blade spacing.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Surface {
+    nodes: VecDeque<Node>,
+    spacing: f64,
+    /// How lookups are held during a step of a bit in contact (it only moves forward).
+    pin: Pin,
+}
+
+/// How the lookups of one step are held ([`Surface::set_pin`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Pin {
+    /// By angle only.
+    None,
+    /// On new ground: a bit in contact starting at the front must not wobble (by rounding, or
+    /// a Runge–Kutta stage that overshoots backwards) onto its own track.
+    NewGround,
+    /// Below the front, not behind this lookup angle (the step's start): the blade re-cuts its
+    /// own track and reads the old surface ahead of it, never the path it is writing.
+    From(f64),
+}
+
+fn differs(a: f64, b: f64) -> bool {
+    (a - b).abs() > 1e-12 * a.abs().max(b.abs()).max(1.0)
+}
+
+impl Surface {
+    /// The steady-state past G(θ) = slope·θ + value_at_front − slope·front on two blade
+    /// spacings below `front` (exact for a linear function with two nodes).
+    pub fn steady(spacing: f64, front: f64, value_at_front: f64, slope: f64) -> Self {
+        let lo = front - 2.0 * spacing;
+        let mut nodes = VecDeque::new();
+        for (theta, value) in [
+            (lo, value_at_front - slope * (front - lo)),
+            (front, value_at_front),
+        ] {
+            nodes.push_back(Node {
+                theta,
+                value,
+                slope,
+                level: SMOOTH,
+            });
+        }
+        Self {
+            nodes,
+            spacing,
+            pin: Pin::None,
+        }
+    }
+
+    /// Hold the lookups of the next step (see [`Pin`]).
+    pub fn set_pin(&mut self, pin: Pin) {
+        self.pin = pin;
+    }
+
+    /// Whether `theta` is at (within rounding of) or beyond the front.
+    pub fn on_new_ground(&self, theta: f64) -> bool {
+        let front = self.front();
+        theta >= front - FRONT_TOLERANCE * front.abs().max(1.0)
+    }
+
+    /// Blade spacing 2π/N.
+    pub fn spacing(&self) -> f64 {
+        self.spacing
+    }
+
+    /// The front Θ_max: the furthest angle the bit has reached.
+    pub fn front(&self) -> f64 {
+        self.nodes.back().map_or(0.0, |n| n.theta)
+    }
+
+    /// Number of stored nodes (bounded on long runs).
+    pub fn len(&self) -> usize {
+        self.nodes.len()
+    }
+
+    /// Whether no node is stored.
+    pub fn is_empty(&self) -> bool {
+        self.nodes.is_empty()
+    }
+
+    /// The lookup angle ℓ(Θ) of the surface under a blade at `theta` (module doc).
+    pub fn lookup_angle(&self, theta: f64) -> f64 {
+        let front = self.front();
+        // within rounding of the front the bit is on new ground (a stuck bit's angle, exact in
+        // exact arithmetic, wobbles by ulps)
+        if self.pin == Pin::NewGround || self.on_new_ground(theta) {
+            return theta - self.spacing;
+        }
+        let k = ((front - theta) / self.spacing).ceil() - 1.0;
+        let l = theta + k * self.spacing;
+        match self.pin {
+            Pin::From(from) => l.max(from),
+            _ => l,
+        }
+    }
+
+    /// The next blade angle above `theta` where ℓ jumps (the front, or the front less a
+    /// whole number of spacings): a breaking point of the lookup.
+    pub fn next_wrap_above(&self, theta: f64) -> f64 {
+        let front = self.front();
+        let j = ((front - theta) / self.spacing).ceil() - 1.0;
+        let w = front - j * self.spacing;
+        // a bit just put on a wrap point (by rounding on either side) looks for the next one
+        if w <= theta + FRONT_TOLERANCE * front.abs().max(1.0) {
+            w + self.spacing
+        } else {
+            w
+        }
+    }
+
+    /// The next blade angle below `theta` where ℓ jumps, not within rounding of it.
+    pub fn next_wrap_below(&self, theta: f64) -> f64 {
+        let mut w = self.next_wrap_above(theta) - self.spacing;
+        while w >= theta - FRONT_TOLERANCE * self.front().abs().max(1.0) {
+            w -= self.spacing;
+        }
+        w
+    }
+
+    /// G(ℓ(Θ)) and dG/dθ there: the surface under a blade at `theta`.
+    pub fn under(&self, theta: f64) -> Option<(f64, f64)> {
+        self.value_and_slope(self.lookup_angle(theta))
+    }
+
+    /// G(θ) and dG/dθ at a lookup angle (right limit at a jump); `None` outside the stored
+    /// range.
+    pub fn value_and_slope(&self, theta: f64) -> Option<(f64, f64)> {
+        let n = self.nodes.len();
+        if n == 0 || !(theta >= self.nodes[0].theta && theta <= self.nodes[n - 1].theta) {
+            return None;
+        }
+        let lo = self.last_at_or_below(theta);
+        let a = self.nodes[lo];
+        let Some(&b) = self.nodes.get(lo + 1) else {
+            return Some((a.value, a.slope));
+        };
+        let h = b.theta - a.theta;
+        if h <= 0.0 {
+            return Some((b.value, b.slope));
+        }
+        let secant = (b.value - a.value) / h;
+        let (d0, d1) = (
+            if a.slope.is_finite() { a.slope } else { secant },
+            if b.slope.is_finite() { b.slope } else { secant },
+        );
+        let s = (theta - a.theta) / h;
+        let (s2, s3) = (s * s, s * s * s);
+        let value = (2.0 * s3 - 3.0 * s2 + 1.0) * a.value
+            + (s3 - 2.0 * s2 + s) * h * d0
+            + (-2.0 * s3 + 3.0 * s2) * b.value
+            + (s3 - s2) * h * d1;
+        let slope = ((6.0 * s2 - 6.0 * s) * a.value + (-6.0 * s2 + 6.0 * s) * b.value) / h
+            + (3.0 * s2 - 4.0 * s + 1.0) * d0
+            + (3.0 * s2 - 2.0 * s) * d1;
+        Some((value, slope))
+    }
+
+    /// Index of the last node with θ ≤ `theta` (0 if none).
+    fn last_at_or_below(&self, theta: f64) -> usize {
+        self.nodes
+            .partition_point(|n| n.theta <= theta)
+            .saturating_sub(1)
+    }
+
+    /// The first break (level < [`SMOOTH`]) at a lookup angle in (`from`, `to`], with its
+    /// level (one within rounding above `from` counts as passed).
+    pub fn next_break(&self, from: f64, to: f64) -> Option<(f64, u8)> {
+        // a break within rounding of `from` has been passed
+        let from = from + FRONT_TOLERANCE * from.abs().max(1.0);
+        let start = self.nodes.partition_point(|n| n.theta <= from);
+        self.nodes
+            .iter()
+            .skip(start)
+            .take_while(|n| n.theta <= to)
+            .find(|n| n.level != SMOOTH)
+            .map(|n| (n.theta, n.level))
+    }
+
+    /// Cut beyond the front: the blade at `theta` > front is at depth `value`; `slope` is
+    /// dZ/dΘ of its path, limited to three times the secant of the new segment (the
+    /// Fritsch–Carlson bound: no overshoot where the bit nearly stops and the slope is
+    /// near-vertical; smooth paths are not touched).
+    pub fn append_cut(&mut self, theta: f64, value: f64, slope: f64, level: u8) {
+        let Some(&last) = self.nodes.back() else {
+            return;
+        };
+        if theta <= last.theta {
+            return;
+        }
+        let secant = (value - last.value) / (theta - last.theta);
+        let bound = 3.0 * secant.abs();
+        // a near-vertical tangent at the last node (the bit nearly at rest there) would bend
+        // the new segment far out: the new segment leaves it with a limited slope (a kink)
+        let steep = 100.0 / self.spacing;
+        if last.slope.is_finite() && last.slope.abs() > bound.max(steep) {
+            let n = self.nodes.len();
+            let paired = n >= 2 && self.nodes[n - 2].theta == last.theta;
+            let right = Node {
+                slope: last.slope.clamp(-bound, bound),
+                level: 0,
+                ..last
+            };
+            if paired {
+                self.nodes[n - 1] = right;
+            } else {
+                self.nodes[n - 1].level = 0;
+                self.nodes.push_back(right);
+            }
+        }
+        let slope = if slope.is_finite() {
+            slope.clamp(-bound, bound)
+        } else {
+            secant
+        };
+        self.nodes.push_back(Node {
+            theta,
+            value,
+            slope,
+            level,
+        });
+    }
+
+    /// At the front: make the surface continue from `value` (a jump if it differs from the
+    /// stored right limit, e.g. where a stuck bit indented or a run starts perturbed).
+    pub fn set_right_limit(&mut self, value: f64, slope: f64, level: u8) {
+        let n = self.nodes.len();
+        let Some(&last) = self.nodes.back() else {
+            return;
+        };
+        let paired = n >= 2 && self.nodes[n - 2].theta == last.theta;
+        let same_slope =
+            !(slope.is_finite() && last.slope.is_finite() && differs(last.slope, slope));
+        if !differs(last.value, value) && same_slope {
+            self.nodes[n - 1].level = self.nodes[n - 1].level.min(level);
+            return;
+        }
+        let node = Node {
+            theta: last.theta,
+            value,
+            slope,
+            level,
+        };
+        if paired {
+            self.nodes[n - 1] = node;
+        } else {
+            self.nodes[n - 1].level = 0;
+            self.nodes.push_back(node);
+        }
+    }
+
+    /// Mark the newest node a break of `level` (a kink where the regime changed).
+    pub fn mark_front(&mut self, level: u8) {
+        if let Some(last) = self.nodes.back_mut() {
+            last.level = last.level.min(level);
+        }
+    }
+
+    /// Off bottom on new ground, from the front to `theta`: the surface ahead is the previous
+    /// blade's, G(θ) = G(θ − 2π/N), copied exactly.
+    pub fn copy_ahead(&mut self, theta: f64) {
+        let front = self.front();
+        if theta <= front {
+            return;
+        }
+        let (from, to) = (front - self.spacing, theta - self.spacing);
+        let (Some((v_from, s_from)), Some((v_end, s_end))) =
+            (self.value_and_slope(from), self.value_and_slope(to))
+        else {
+            return;
+        };
+        // the previous blade's surface continues from the front (a step where the bit left
+        // its own cut off level with it, e.g. lifting off after indenting while stuck)
+        self.set_right_limit(v_from, s_from, 0);
+        let start = self.nodes.partition_point(|n| n.theta <= from);
+        let copied: Vec<Node> = self
+            .nodes
+            .iter()
+            .skip(start)
+            .take_while(|n| n.theta < to)
+            .map(|n| Node {
+                theta: n.theta + self.spacing,
+                ..*n
+            })
+            .collect();
+        self.nodes.extend(copied);
+        self.nodes.push_back(Node {
+            theta,
+            value: v_end,
+            slope: s_end,
+            level: SMOOTH,
+        });
+    }
+
+    /// Cut below the front (the bit turning forward again over its own track): the blade's
+    /// path `path` = [(lookup angle, depth, slope, level)], angles increasing within the
+    /// window, replaces the surface between its ends; it leaves the old surface at the start
+    /// and joins it at the end with jumps (the blade is below it: δ > 0). The stepper keeps the
+    /// path aside while the blade moves on (it reads the old surface ahead of it, never the
+    /// path it is writing) and writes it here when the pass ends.
+    pub fn recut(&mut self, path: &[(f64, f64, f64, u8)]) {
+        let (Some(&(a, za, sa, _)), Some(&(b, zb, _, _))) = (path.first(), path.last()) else {
+            return;
+        };
+        if b <= a {
+            return;
+        }
+        let front = self.front();
+        let old_a = self.value_and_slope(a);
+        let old_b = if b < front {
+            self.value_and_slope(b)
+        } else {
+            None
+        };
+        let i0 = self.nodes.partition_point(|n| n.theta < a);
+        let i1 = self.nodes.partition_point(|n| n.theta <= b);
+        let left_a = self
+            .nodes
+            .get(i0)
+            .filter(|n| n.theta == a)
+            .copied()
+            .or_else(|| {
+                old_a.map(|(v, s)| Node {
+                    theta: a,
+                    value: v,
+                    slope: s,
+                    level: 0,
+                })
+            });
+        self.nodes.drain(i0..i1);
+        let mut new = Vec::with_capacity(path.len() + 3);
+        if let Some(l) = left_a {
+            new.push(Node { level: 0, ..l });
+            if differs(l.value, za) {
+                new.push(Node {
+                    theta: a,
+                    value: za,
+                    slope: sa,
+                    level: 0,
+                });
+            }
+        }
+        let mut last = (a, za);
+        for &(theta, value, slope, level) in &path[1..] {
+            if theta <= last.0 {
+                continue;
+            }
+            let secant = (value - last.1) / (theta - last.0);
+            let bound = 3.0 * secant.abs();
+            let slope = if slope.is_finite() {
+                slope.clamp(-bound, bound)
+            } else {
+                secant
+            };
+            new.push(Node {
+                theta,
+                value,
+                slope,
+                level,
+            });
+            last = (theta, value);
+        }
+        if let Some(n) = new.last_mut() {
+            n.level = 0;
+        }
+        if let Some((v, s)) = old_b
+            && differs(v, zb)
+        {
+            new.push(Node {
+                theta: b,
+                value: v,
+                slope: s,
+                level: 0,
+            });
+        }
+        for (k, node) in new.into_iter().enumerate() {
+            self.nodes.insert(i0 + k, node);
+        }
+    }
+
+    /// Drop nodes no lookup can reach any more (more than a blade spacing behind the front).
+    pub fn forget(&mut self) {
+        let keep_from = self.front() - self.spacing;
+        while self.nodes.len() > 2 && self.nodes[1].theta <= keep_from {
+            self.nodes.pop_front();
+        }
+    }
+
+    /// The surface in another frame: angles shifted by −`dtheta`, heights by −`dvalue`, then
+    /// heights and slopes scaled by `scale` (a new depth-of-cut unit).
+    pub fn shifted(&self, dtheta: f64, dvalue: f64, scale: f64) -> Surface {
+        Surface {
+            nodes: self
+                .nodes
+                .iter()
+                .map(|n| Node {
+                    theta: n.theta - dtheta,
+                    value: (n.value - dvalue) * scale,
+                    slope: n.slope * scale,
+                    level: n.level,
+                })
+                .collect(),
+            spacing: self.spacing,
+            pin: Pin::None,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const SP: f64 = std::f64::consts::FRAC_PI_2;
+
+    #[test]
+    fn hermite_is_exact_on_cubics_and_memory_stays_bounded() {
+        let f = |t: f64| 0.3 * t * t * t - t + 2.0;
+        let df = |t: f64| 0.9 * t * t - 1.0;
+        let mut s = Surface::steady(SP, 0.0, f(0.0), df(0.0));
+        s.nodes.clear();
+        s.nodes.push_back(Node {
+            theta: 0.0,
+            value: f(0.0),
+            slope: df(0.0),
+            level: SMOOTH,
+        });
+        for k in 1..=100 {
+            let t = k as f64 * 0.1;
+            s.append_cut(t, f(t), df(t), SMOOTH);
+        }
+        for t in [0.05, 3.333, 7.77] {
+            assert!((s.value_and_slope(t).unwrap().0 - f(t)).abs() < 1e-12);
+        }
+        s.forget();
+        assert!(s.len() <= 20 && s.value_and_slope(9.5).is_some());
+        assert!(s.value_and_slope(8.0).is_none());
+    }
+
+    #[test]
+    fn lookup_maps_new_ground_and_the_own_track() {
+        let s = Surface::steady(SP, 10.0, 0.0, 1.0);
+        // new ground: one spacing back
+        assert!((s.lookup_angle(10.0) - (10.0 - SP)).abs() < 1e-15);
+        assert!((s.lookup_angle(10.3) - (10.3 - SP)).abs() < 1e-15);
+        // turned backwards: its own track, mapped into [front − sp, front)
+        assert!((s.lookup_angle(9.9) - 9.9).abs() < 1e-15);
+        let back = 10.0 - 1.5 * SP;
+        assert!((s.lookup_angle(back) - (back + SP)).abs() < 1e-12);
+        assert!((s.next_wrap_above(9.9) - 10.0).abs() < 1e-15);
+        assert!((s.next_wrap_above(back) - (10.0 - SP)).abs() < 1e-12);
+        assert!((s.next_wrap_below(9.9) - (10.0 - SP)).abs() < 1e-12);
+        // on a wrap point: the next one on either side
+        assert!((s.next_wrap_above(10.0 - SP) - 10.0).abs() < 1e-12);
+        assert!((s.next_wrap_below(10.0 - SP) - (10.0 - 2.0 * SP)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn copying_ahead_is_exact_and_recutting_joins_with_a_jump() {
+        // a cubic cut over one spacing, then off bottom: the copy reproduces it a spacing on
+        let f = |t: f64| 0.2 * t * t * t - 0.5 * t * t + t;
+        let df = |t: f64| 0.6 * t * t - t + 1.0;
+        let mut s = Surface::steady(SP, 0.0, 0.0, 1.0);
+        for k in 1..=10 {
+            let t = k as f64 * SP / 10.0;
+            s.append_cut(t, f(t), df(t), SMOOTH);
+        }
+        s.copy_ahead(SP + 0.77);
+        for t in [SP + 0.1, SP + 0.5, SP + 0.77] {
+            let (v, d) = s.value_and_slope(t).unwrap();
+            assert!((v - f(t - SP)).abs() < 1e-14 && (d - df(t - SP)).abs() < 1e-12);
+        }
+        // re-cut a piece of the own track 0.3 deeper: a jump back to the old surface at b
+        let (a, b) = (SP + 0.2, SP + 0.4);
+        let zb = f(b - SP) + 0.3;
+        let path: Vec<(f64, f64, f64, u8)> = (0..=4)
+            .map(|k| {
+                let t = a + (b - a) * k as f64 / 4.0;
+                (t, f(t - SP) + 0.3, df(t - SP), SMOOTH)
+            })
+            .collect();
+        s.recut(&path);
+        let mid = SP + 0.3;
+        assert!((s.value_and_slope(mid).unwrap().0 - (f(mid - SP) + 0.3)).abs() < 1e-12);
+        // right limit at b is the old surface; just before b the new path
+        assert!((s.value_and_slope(b).unwrap().0 - f(b - SP)).abs() < 1e-14);
+        assert!((s.value_and_slope(b - 1e-9).unwrap().0 - zb).abs() < 1e-6);
+        assert!(s.next_break(a - 1e-9, b).is_some());
+    }
+}
