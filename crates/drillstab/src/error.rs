@@ -19,6 +19,18 @@ pub enum Error {
         /// The allowed range, as words (e.g. `> 0`).
         expected: String,
     },
+    /// A range LO:HI is not finite, empty, or does not cover what it must.
+    #[error("{name} must {expected}, got {lo}:{hi}")]
+    InvalidRange {
+        /// Range name as the user spells it (e.g. `rpm range`, `wob`).
+        name: String,
+        /// Lower end.
+        lo: f64,
+        /// Upper end.
+        hi: f64,
+        /// The requirement, as words (e.g. `be finite with LO < HI`).
+        expected: String,
+    },
     /// Matrices of a linear delay system do not fit together.
     #[error("invalid linear system: {0}")]
     InvalidSystem(String),

@@ -36,6 +36,7 @@
 //! | eq. (23), Appendix A (Q⁻¹ = 2c, ERRATA §1) | [`linear_model::drill_string_system`] |
 //! | eq. (24) characteristic matrix | [`linear_model::LinearDelaySystem::characteristic_matrix`] |
 //! | eq. (25) — wrong as printed (ERRATA §2); D(λ) of ERRATA §1 instead | [`characteristic::DrillStringCharacteristic`] |
+//! | ERRATA §7 drilling units (RPM, WOB, ROP) | [`map::rig_map`] |
 //! | roots, verdict | [`spectrum::compute_spectrum`], [`spectrum::count_roots_right_of`] |
 
 pub mod boundary;
@@ -43,6 +44,7 @@ pub mod characteristic;
 pub mod chart;
 pub mod error;
 pub mod linear_model;
+pub mod map;
 pub mod params;
 pub(crate) mod poly;
 pub mod simulate;
