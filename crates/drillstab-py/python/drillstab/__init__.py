@@ -1,0 +1,53 @@
+"""drillstab: stick-slip stability of drill strings, from Python.
+
+The axial-torsional drill-string model of Shi & Li with the Detournay-Defourny bit-rock law and
+the corrections of ERRATA.md. Its linearisation about the steady state is the constant-delay
+system x'(tau) = A x(tau) + B x(tau - dtau), dtau = 2 pi / (N Omega), whose characteristic
+function D(lambda) = nu^2 det(lambda I - A - exp(-lambda dtau) B) (ERRATA section 1) decides
+linear stability.
+
+Entry points (keyword arguments; the CLI's defaults):
+
+- ``Point(n_blades=4, nu=0.1, kappa=0.5, c_axial=0.05, c_torsional=0.05, psi=2.0, omega=1.0)``
+- ``roots(point, count=None, floor=None)``: rightmost roots and the verdict
+- ``critical(point, vary="psi", start=0.0, stop=30.0, mode="all")``: crossings along a line
+- ``chart(point, x=("omega", 0.1, 20.0, 200), y=("psi", 0.0, 15.0, 150))``: stability chart
+- ``simulate(point, duration=200.0, perturb=1e-6)``: the nonlinear model in time
+- ``Rig.from_toml(path)`` / ``Rig.from_dict(d)``, ``.map(rpm=..., wob=..., cells=...)``
+- ``roots_many(points)`` / ``chart_many(points)``: parallel batches (rayon)
+
+Every computation releases the GIL. Bad input raises ``ValueError`` with the message of the
+``drillstab`` command line; a numerical failure raises ``drillstab.NumericalError``.
+"""
+
+from ._drillstab import (
+    Chart,
+    Map,
+    NumericalError,
+    Point,
+    Rig,
+    Roots,
+    Simulation,
+    chart,
+    chart_many,
+    critical,
+    roots,
+    roots_many,
+    simulate,
+)
+
+__all__ = [
+    "Chart",
+    "Map",
+    "NumericalError",
+    "Point",
+    "Rig",
+    "Roots",
+    "Simulation",
+    "chart",
+    "chart_many",
+    "critical",
+    "roots",
+    "roots_many",
+    "simulate",
+]

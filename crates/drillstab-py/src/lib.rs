@@ -1,0 +1,1705 @@
+//! Python bindings of `drillstab`: the extension module `drillstab._drillstab`, re-exported by
+//! the package `drillstab` (see `python/drillstab/__init__.pyi` for the Python signatures).
+//!
+//! Every computation runs with the GIL released ([`Python::detach`]); library errors become
+//! `ValueError` (bad input: the same message as the CLI) or `drillstab.NumericalError`.
+//! Results that the library serialises (measures, stop reasons, rig groups) are handed over
+//! through serde, so that new fields of the library appear in Python without changes here.
+
+use drillstab::boundary::{CrossingConfig, Direction, ModeFilter, crossings_along};
+use drillstab::chart::{Axis, CellState, ChartConfig, StabilityChart, compute_chart};
+use drillstab::map::{MapSpec, RigMap, Vertical, rig_map};
+use drillstab::params::rig::RigDescription;
+use drillstab::simulate::measures::measures;
+use drillstab::simulate::{SimulationConfig, simulate as run_simulation};
+use drillstab::spectrum::{Spectrum, SpectrumConfig, drill_string_spectrum};
+use drillstab::{DimensionlessParams, Parameter};
+use num_complex::Complex64;
+use numpy::{PyArray1, PyArray2, PyArrayMethods};
+use pyo3::IntoPyObjectExt;
+use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList, PyTuple};
+use rayon::prelude::*;
+use serde::Serialize;
+use serde_json::Value;
+use std::path::PathBuf;
+
+pyo3::create_exception!(
+    drillstab,
+    NumericalError,
+    PyRuntimeError,
+    "A computation did not succeed numerically (eigenvalue solver, root count, simulation)."
+);
+
+/// Library error → Python exception: bad input is `ValueError`, the rest `NumericalError`.
+fn py_err(e: drillstab::Error) -> PyErr {
+    match e {
+        drillstab::Error::InvalidParameter { .. }
+        | drillstab::Error::InvalidRange { .. }
+        | drillstab::Error::InvalidSystem(_) => PyValueError::new_err(e.to_string()),
+        _ => NumericalError::new_err(e.to_string()),
+    }
+}
+
+fn value_error(msg: String) -> PyErr {
+    PyValueError::new_err(msg)
+}
+
+// ---------------------------------------------------------------------------------------------
+// JSON values <-> Python objects
+
+/// A serde_json value as a Python object (null → None, objects → dict, arrays → list).
+fn json_to_py<'py>(py: Python<'py>, v: &Value) -> PyResult<Bound<'py, PyAny>> {
+    Ok(match v {
+        Value::Null => py.None().into_bound(py),
+        Value::Bool(b) => b.into_bound_py_any(py)?,
+        Value::Number(n) => {
+            if let Some(i) = n.as_i64() {
+                i.into_bound_py_any(py)?
+            } else if let Some(u) = n.as_u64() {
+                u.into_bound_py_any(py)?
+            } else {
+                n.as_f64().unwrap_or(f64::NAN).into_bound_py_any(py)?
+            }
+        }
+        Value::String(s) => s.into_bound_py_any(py)?,
+        Value::Array(a) => {
+            let items = a
+                .iter()
+                .map(|x| json_to_py(py, x))
+                .collect::<PyResult<Vec<_>>>()?;
+            PyList::new(py, items)?.into_any()
+        }
+        Value::Object(o) => {
+            let d = PyDict::new(py);
+            for (k, x) in o {
+                d.set_item(k, json_to_py(py, x)?)?;
+            }
+            d.into_any()
+        }
+    })
+}
+
+/// Any serialisable value as a Python object.
+fn to_py<'py, T: Serialize>(py: Python<'py>, v: &T) -> PyResult<Bound<'py, PyAny>> {
+    let v = serde_json::to_value(v).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    json_to_py(py, &v)
+}
+
+/// A Python object (dict, list, str, number, bool, None) as a serde_json value.
+fn py_to_json(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<Value> {
+    if obj.is_none() {
+        return Ok(Value::Null);
+    }
+    if let Ok(b) = obj.cast::<pyo3::types::PyBool>() {
+        return Ok(Value::Bool(b.is_true()));
+    }
+    if let Ok(d) = obj.cast::<PyDict>() {
+        let mut m = serde_json::Map::new();
+        for (k, v) in d.iter() {
+            let k: String = k
+                .extract()
+                .map_err(|_| PyTypeError::new_err(format!("{path}: keys must be str")))?;
+            let sub = if path.is_empty() {
+                k.clone()
+            } else {
+                format!("{path}.{k}")
+            };
+            m.insert(k, py_to_json(&v, &sub)?);
+        }
+        return Ok(Value::Object(m));
+    }
+    if let Ok(s) = obj.extract::<String>() {
+        return Ok(Value::String(s));
+    }
+    if obj.cast::<pyo3::types::PyInt>().is_ok()
+        && let Ok(i) = obj.extract::<i64>()
+    {
+        return Ok(Value::from(i));
+    }
+    if let Ok(x) = obj.extract::<f64>() {
+        // NaN and infinities pass as numbers so that validation can name them
+        return Ok(serde_json::Number::from_f64(x)
+            .map(Value::Number)
+            .unwrap_or_else(|| Value::String(format!("{x}"))));
+    }
+    if let Ok(l) = obj.cast::<PyList>() {
+        return l
+            .iter()
+            .enumerate()
+            .map(|(i, x)| py_to_json(&x, &format!("{path}[{i}]")))
+            .collect::<PyResult<Vec<_>>>()
+            .map(Value::Array);
+    }
+    Err(PyTypeError::new_err(format!(
+        "{path} must be a dict, str, number or list, got {}",
+        obj.get_type().name()?
+    )))
+}
+
+// ---------------------------------------------------------------------------------------------
+// Points
+
+/// A dimensionless parameter point (ERRATA §1, §7):
+/// N blades, ν = ω_T/ω_A, κ = k_A/(k_A + ζsaN), c_A, c_T damping ratios,
+/// Ψ = Na(W₀ − W_f)/(4πζk_T) cutting weight, Ω = Ω_rot/ω_T rotary speed.
+#[pyclass(frozen, eq, from_py_object, module = "drillstab")]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Point {
+    /// Number of blades N (integer ≥ 1).
+    #[pyo3(get)]
+    n_blades: u32,
+    /// ν = ω_T/ω_A (> 0).
+    #[pyo3(get)]
+    nu: f64,
+    /// κ = k_A/(k_A + ζsaN) (in [0, 1]).
+    #[pyo3(get)]
+    kappa: f64,
+    /// c_A axial damping ratio (≥ 0).
+    #[pyo3(get)]
+    c_axial: f64,
+    /// c_T torsional damping ratio (≥ 0).
+    #[pyo3(get)]
+    c_torsional: f64,
+    /// Ψ dimensionless cutting weight (≥ 0).
+    #[pyo3(get)]
+    psi: f64,
+    /// Ω dimensionless rotary speed (> 0).
+    #[pyo3(get)]
+    omega: f64,
+}
+
+impl Point {
+    fn params(&self) -> DimensionlessParams {
+        DimensionlessParams {
+            n_blades: self.n_blades,
+            nu: self.nu,
+            kappa: self.kappa,
+            c_axial: self.c_axial,
+            c_torsional: self.c_torsional,
+            psi: self.psi,
+            omega: self.omega,
+        }
+    }
+    fn from_params(p: &DimensionlessParams) -> Self {
+        Point {
+            n_blades: p.n_blades,
+            nu: p.nu,
+            kappa: p.kappa,
+            c_axial: p.c_axial,
+            c_torsional: p.c_torsional,
+            psi: p.psi,
+            omega: p.omega,
+        }
+    }
+}
+
+/// The CLI's blades check (`blades must be an integer >= 1`).
+fn blades(n: i64) -> PyResult<u32> {
+    if n < 1 || n > i64::from(u32::MAX) {
+        return Err(value_error(format!(
+            "blades must be an integer >= 1, got {n}"
+        )));
+    }
+    Ok(n as u32)
+}
+
+#[pymethods]
+impl Point {
+    #[new]
+    #[pyo3(signature = (n_blades=4, nu=0.1, kappa=0.5, c_axial=0.05, c_torsional=0.05, psi=2.0, omega=1.0))]
+    fn new(
+        n_blades: i64,
+        nu: f64,
+        kappa: f64,
+        c_axial: f64,
+        c_torsional: f64,
+        psi: f64,
+        omega: f64,
+    ) -> PyResult<Self> {
+        let p = DimensionlessParams {
+            n_blades: blades(n_blades)?,
+            nu,
+            kappa,
+            c_axial,
+            c_torsional,
+            psi,
+            omega,
+        };
+        p.validate().map_err(py_err)?;
+        Ok(Point::from_params(&p))
+    }
+
+    /// Delay Δτ = 2π/(NΩ) (eq. 22).
+    #[getter]
+    fn delay(&self) -> f64 {
+        self.params().delay()
+    }
+
+    /// The seven values as a dict (the CLI's JSON names).
+    #[pyo3(name = "to_dict")]
+    fn as_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_py(py, &self.params())
+    }
+
+    /// A copy with some values replaced (validated).
+    #[pyo3(signature = (*, n_blades=None, nu=None, kappa=None, c_axial=None, c_torsional=None, psi=None, omega=None))]
+    fn replace(
+        &self,
+        n_blades: Option<i64>,
+        nu: Option<f64>,
+        kappa: Option<f64>,
+        c_axial: Option<f64>,
+        c_torsional: Option<f64>,
+        psi: Option<f64>,
+        omega: Option<f64>,
+    ) -> PyResult<Self> {
+        let kw = Keywords {
+            n_blades,
+            nu,
+            kappa,
+            c_axial,
+            c_torsional,
+            psi,
+            omega,
+        };
+        let p = kw.apply(self.params())?;
+        p.validate().map_err(py_err)?;
+        Ok(Point::from_params(&p))
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Point(n_blades={}, nu={}, kappa={}, c_axial={}, c_torsional={}, psi={}, omega={})",
+            self.n_blades,
+            self.nu,
+            self.kappa,
+            self.c_axial,
+            self.c_torsional,
+            self.psi,
+            self.omega
+        )
+    }
+}
+
+/// The point keywords every function accepts (override `point=`).
+#[derive(Default, Clone, Copy)]
+struct Keywords {
+    n_blades: Option<i64>,
+    nu: Option<f64>,
+    kappa: Option<f64>,
+    c_axial: Option<f64>,
+    c_torsional: Option<f64>,
+    psi: Option<f64>,
+    omega: Option<f64>,
+}
+
+impl Keywords {
+    /// `p` with the given keywords replaced (not validated, except the blade count).
+    fn apply(&self, mut p: DimensionlessParams) -> PyResult<DimensionlessParams> {
+        if let Some(n) = self.n_blades {
+            p.n_blades = blades(n)?;
+        }
+        let set = |slot: &mut f64, v: Option<f64>| {
+            if let Some(v) = v {
+                *slot = v;
+            }
+        };
+        set(&mut p.nu, self.nu);
+        set(&mut p.kappa, self.kappa);
+        set(&mut p.c_axial, self.c_axial);
+        set(&mut p.c_torsional, self.c_torsional);
+        set(&mut p.psi, self.psi);
+        set(&mut p.omega, self.omega);
+        Ok(p)
+    }
+}
+
+/// The CLI's default point (N = 4, ν = 0.1, κ = 0.5, c_A = c_T = 0.05, Ψ = 2, Ω = 1).
+fn cli_default() -> DimensionlessParams {
+    DimensionlessParams {
+        n_blades: 4,
+        nu: 0.1,
+        kappa: 0.5,
+        c_axial: 0.05,
+        c_torsional: 0.05,
+        psi: 2.0,
+        omega: 1.0,
+    }
+}
+
+/// Where a point came from: the friction shares of a rig matter to `simulate`.
+struct Resolved {
+    params: DimensionlessParams,
+    /// (W_f/W_c0, T_f/T_c0) of a rig's steady state.
+    friction: Option<(f64, f64)>,
+}
+
+/// `point=` (a `Point`, a `Rig` at its operating point, a dict of keywords, or `None` for the
+/// CLI defaults) with the keywords on top; not validated.
+fn resolve(point: Option<&Bound<'_, PyAny>>, kw: &Keywords) -> PyResult<Resolved> {
+    let (base, friction) = match point {
+        None => (cli_default(), None),
+        Some(obj) if obj.is_none() => (cli_default(), None),
+        Some(obj) => {
+            if let Ok(p) = obj.cast::<Point>() {
+                (p.get().params(), None)
+            } else if let Ok(r) = obj.cast::<Rig>() {
+                let (p, f) = r.get().operating_params()?;
+                (p, Some(f))
+            } else if let Ok(d) = obj.cast::<PyDict>() {
+                (point_from_dict(d)?, None)
+            } else {
+                return Err(PyTypeError::new_err(format!(
+                    "point must be a drillstab.Point, a drillstab.Rig or a dict, got {}",
+                    obj.get_type().name()?
+                )));
+            }
+        }
+    };
+    Ok(Resolved {
+        params: kw.apply(base)?,
+        friction,
+    })
+}
+
+/// A point from a dict of the `Point` keywords (missing ones: the CLI defaults).
+fn point_from_dict(d: &Bound<'_, PyDict>) -> PyResult<DimensionlessParams> {
+    let mut kw = Keywords::default();
+    for (k, v) in d.iter() {
+        let k: String = k.extract()?;
+        let f = || -> PyResult<f64> { v.extract::<f64>() };
+        match k.as_str() {
+            "n_blades" => kw.n_blades = Some(v.extract::<i64>()?),
+            "nu" => kw.nu = Some(f()?),
+            "kappa" => kw.kappa = Some(f()?),
+            "c_axial" => kw.c_axial = Some(f()?),
+            "c_torsional" => kw.c_torsional = Some(f()?),
+            "psi" => kw.psi = Some(f()?),
+            "omega" => kw.omega = Some(f()?),
+            other => {
+                return Err(PyTypeError::new_err(format!(
+                    "unknown point key {other:?} (expected n_blades, nu, kappa, c_axial, c_torsional, psi, omega)"
+                )));
+            }
+        }
+    }
+    kw.apply(cli_default())
+}
+
+fn validated(p: DimensionlessParams) -> PyResult<DimensionlessParams> {
+    p.validate().map_err(py_err)?;
+    Ok(p)
+}
+
+/// A parameter name as the CLI spells it, or the `Point` keyword.
+fn parameter(name: &str, what: &str) -> PyResult<Parameter> {
+    let cli = match name {
+        "c_axial" => "ca",
+        "c_torsional" => "ct",
+        other => other,
+    };
+    Parameter::from_name(cli).ok_or_else(|| {
+        value_error(format!(
+            "{what} must be one of omega, psi, kappa, nu, ca, ct, got {name}"
+        ))
+    })
+}
+
+/// Set `vary` to `value` as the CLI's `set_flag` does (for ΨΩ: Ψ = value/Ω).
+fn set_parameter(p: &mut DimensionlessParams, vary: Parameter, value: f64) {
+    match vary {
+        Parameter::PsiOmega => p.psi = value / p.omega,
+        other => *p = other.with(p, value),
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// roots
+
+/// The rightmost characteristic roots of D(λ) = ν²·det(λI − A − e^{−λΔτ}B) (ERRATA §1) and the
+/// verdict.
+#[pyclass(frozen, module = "drillstab")]
+pub struct Roots {
+    spectrum: Spectrum,
+    params: DimensionlessParams,
+    shown: usize,
+}
+
+#[derive(Serialize)]
+struct RootsJson<'a> {
+    verdict: &'static str,
+    spectral_abscissa: Option<f64>,
+    unstable_count: Option<usize>,
+    spectral_unstable_count: Option<usize>,
+    drift_root_removed: bool,
+    roots: &'a [drillstab::spectrum::Root],
+    floor: f64,
+    complete: bool,
+    count_right_of_floor: Option<usize>,
+    collocation_nodes: usize,
+    windows: usize,
+    notes: &'a [String],
+    parameters: DimensionlessParams,
+}
+
+impl Roots {
+    fn shown(&self) -> &[drillstab::spectrum::Root] {
+        &self.spectrum.roots[..self.shown]
+    }
+}
+
+#[pymethods]
+impl Roots {
+    /// λ (complex128), by decreasing real part (conjugates both listed).
+    #[getter]
+    fn roots<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<Complex64>> {
+        PyArray1::from_iter(py, self.shown().iter().map(|r| r.lambda()))
+    }
+    /// Relative residual |D(λ)|/scale of each root after Newton.
+    #[getter]
+    fn residuals<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_iter(py, self.shown().iter().map(|r| r.residual))
+    }
+    /// Share of each root's motion in the axial factor (NaN when not defined).
+    #[getter]
+    fn axial_fractions<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_iter(
+            py,
+            self.shown()
+                .iter()
+                .map(|r| r.axial_fraction.unwrap_or(f64::NAN)),
+        )
+    }
+    /// Mode label of each root: "axial", "torsional" or "coupled".
+    #[getter]
+    fn modes(&self) -> Vec<&'static str> {
+        self.shown().iter().map(|r| r.mode.as_str()).collect()
+    }
+    /// "stable", "unstable" or "marginal".
+    #[getter]
+    fn verdict(&self) -> &'static str {
+        self.spectrum.verdict.as_str()
+    }
+    /// Roots with Re λ > 0 by the argument principle (None if the count failed).
+    #[getter]
+    fn unstable_count(&self) -> Option<usize> {
+        self.spectrum.unstable_count
+    }
+    /// max Re λ (drift root excluded); NaN if no root was found.
+    #[getter]
+    fn spectral_abscissa(&self) -> f64 {
+        self.spectrum.spectral_abscissa
+    }
+    /// Every root right of this floor is listed (when `complete`).
+    #[getter]
+    fn floor(&self) -> f64 {
+        self.spectrum.floor
+    }
+    /// Whether the list matches the argument-principle count right of the floor.
+    #[getter]
+    fn complete(&self) -> bool {
+        self.spectrum.complete
+    }
+    /// Whether the drift root λ = 0 (κ = 0) was set aside.
+    #[getter]
+    fn drift_root_removed(&self) -> bool {
+        self.spectrum.drift_root_removed
+    }
+    /// Why the verdict is marginal or the list incomplete.
+    #[getter]
+    fn notes(&self) -> Vec<String> {
+        self.spectrum.notes.clone()
+    }
+    /// The point.
+    #[getter]
+    fn point(&self) -> Point {
+        Point::from_params(&self.params)
+    }
+    /// The CLI's `drillstab roots --json` object.
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let s = &self.spectrum;
+        to_py(
+            py,
+            &RootsJson {
+                verdict: s.verdict.as_str(),
+                spectral_abscissa: s
+                    .spectral_abscissa
+                    .is_finite()
+                    .then_some(s.spectral_abscissa),
+                unstable_count: s.unstable_count,
+                spectral_unstable_count: s.spectral_unstable_count,
+                drift_root_removed: s.drift_root_removed,
+                roots: self.shown(),
+                floor: s.floor,
+                complete: s.complete,
+                count_right_of_floor: s.count_right_of_floor,
+                collocation_nodes: s.collocation_nodes,
+                windows: s.windows,
+                notes: &s.notes,
+                parameters: self.params,
+            },
+        )
+    }
+    fn __len__(&self) -> usize {
+        self.shown
+    }
+    fn __repr__(&self) -> String {
+        format!(
+            "Roots(verdict={:?}, unstable_count={}, spectral_abscissa={:e}, {} roots)",
+            self.verdict(),
+            self.spectrum
+                .unstable_count
+                .map_or("None".to_string(), |c| c.to_string()),
+            self.spectrum.spectral_abscissa,
+            self.shown
+        )
+    }
+}
+
+/// The CLI's checks of `--count` and `--floor`.
+fn spectrum_config(count: Option<i64>, floor: Option<f64>) -> PyResult<SpectrumConfig> {
+    if let Some(k) = count
+        && k <= 0
+    {
+        return Err(value_error(format!("count must be >= 1, got {k}")));
+    }
+    if let Some(f) = floor
+        && !f.is_finite()
+    {
+        return Err(value_error(format!("floor must be finite, got {f}")));
+    }
+    Ok(SpectrumConfig {
+        min_real_part: floor,
+        ..SpectrumConfig::default()
+    })
+}
+
+fn roots_of(
+    p: &DimensionlessParams,
+    cfg: &SpectrumConfig,
+    count: Option<i64>,
+) -> drillstab::Result<Roots> {
+    let spectrum = drill_string_spectrum(p, cfg)?;
+    let shown = count
+        .map_or(usize::MAX, |k| usize::try_from(k).unwrap_or(usize::MAX))
+        .min(spectrum.roots.len());
+    Ok(Roots {
+        spectrum,
+        params: *p,
+        shown,
+    })
+}
+
+/// Rightmost characteristic roots and the verdict (`drillstab roots`).
+#[pyfunction]
+#[pyo3(signature = (point=None, *, n_blades=None, nu=None, kappa=None, c_axial=None, c_torsional=None, psi=None, omega=None, count=None, floor=None))]
+fn roots(
+    py: Python<'_>,
+    point: Option<&Bound<'_, PyAny>>,
+    n_blades: Option<i64>,
+    nu: Option<f64>,
+    kappa: Option<f64>,
+    c_axial: Option<f64>,
+    c_torsional: Option<f64>,
+    psi: Option<f64>,
+    omega: Option<f64>,
+    count: Option<i64>,
+    floor: Option<f64>,
+) -> PyResult<Roots> {
+    let kw = Keywords {
+        n_blades,
+        nu,
+        kappa,
+        c_axial,
+        c_torsional,
+        psi,
+        omega,
+    };
+    let cfg = spectrum_config(count, floor)?;
+    let p = validated(resolve(point, &kw)?.params)?;
+    py.detach(|| roots_of(&p, &cfg, count)).map_err(py_err)
+}
+
+// ---------------------------------------------------------------------------------------------
+// critical
+
+#[derive(Serialize)]
+struct TransitionJson {
+    value: f64,
+    direction: &'static str,
+    frequency: f64,
+    mode: &'static str,
+    lobe: u32,
+    axial_fraction: Option<f64>,
+    residual: f64,
+}
+
+/// Every crossing of the imaginary axis along a line of one parameter (`drillstab critical`).
+#[pyfunction]
+#[pyo3(signature = (point=None, *, vary="psi", start=0.0, stop=30.0, mode="all", n_blades=None, nu=None, kappa=None, c_axial=None, c_torsional=None, psi=None, omega=None))]
+fn critical<'py>(
+    py: Python<'py>,
+    point: Option<&Bound<'py, PyAny>>,
+    vary: &str,
+    start: f64,
+    stop: f64,
+    mode: &str,
+    n_blades: Option<i64>,
+    nu: Option<f64>,
+    kappa: Option<f64>,
+    c_axial: Option<f64>,
+    c_torsional: Option<f64>,
+    psi: Option<f64>,
+    omega: Option<f64>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let kw = Keywords {
+        n_blades,
+        nu,
+        kappa,
+        c_axial,
+        c_torsional,
+        psi,
+        omega,
+    };
+    let vary = parameter(vary, "vary")?;
+    for (name, v) in [("start", start), ("stop", stop)] {
+        if !v.is_finite() {
+            return Err(value_error(format!("{name} must be finite, got {v}")));
+        }
+    }
+    let mode = match mode {
+        "all" => ModeFilter::All,
+        "axial" => ModeFilter::Axial,
+        "torsional" => ModeFilter::Torsional,
+        other => {
+            return Err(value_error(format!(
+                "mode must be one of all, axial, torsional, got {other}"
+            )));
+        }
+    };
+    let mut base = resolve(point, &kw)?.params;
+    // the varied parameter's own value is ignored: validate the rest at the start value
+    set_parameter(&mut base, vary, start);
+    let base = vary.with(&validated(base)?, start);
+    let config = CrossingConfig {
+        mode,
+        ..CrossingConfig::default()
+    };
+    let r = py
+        .detach(|| crossings_along(&base, vary, start, stop, &config))
+        .map_err(py_err)?;
+    let list: Vec<TransitionJson> = r
+        .transitions
+        .iter()
+        .map(|t| TransitionJson {
+            value: t.value,
+            direction: match t.direction {
+                Direction::Destabilizing => "destabilizing",
+                Direction::Stabilizing => "stabilizing",
+            },
+            frequency: t.frequency,
+            mode: t.mode.as_str(),
+            lobe: t.lobe,
+            axial_fraction: t.axial_fraction,
+            residual: t.residual,
+        })
+        .collect();
+    to_py(py, &list)
+}
+
+// ---------------------------------------------------------------------------------------------
+// charts
+
+/// Most cells of one chart (a bound against exhausting memory; 10⁷ cells take hours anyway).
+const MAX_CELLS: usize = 10_000_000;
+
+/// An axis `(name, lo, hi)` or `(name, lo, hi, cells)`.
+fn axis(obj: &Bound<'_, PyAny>, default_cells: usize, what: &str) -> PyResult<Axis> {
+    let t = obj.cast::<PyTuple>().map_err(|_| {
+        PyTypeError::new_err(format!(
+            "{what} must be a tuple (name, lo, hi) or (name, lo, hi, cells)"
+        ))
+    })?;
+    if !(3..=4).contains(&t.len()) {
+        return Err(value_error(format!(
+            "{what} must be (name, lo, hi) or (name, lo, hi, cells), got {} items",
+            t.len()
+        )));
+    }
+    let name: String = t.get_item(0)?.extract()?;
+    let parameter = parameter(&name, "axis parameter")?;
+    let lo: f64 = t.get_item(1)?.extract()?;
+    let hi: f64 = t.get_item(2)?.extract()?;
+    let cells = if t.len() == 4 {
+        let c: i64 = t.get_item(3)?.extract()?;
+        usize::try_from(c)
+            .map_err(|_| value_error(format!("{} cells must be >= 2, got {c}", parameter.name())))?
+    } else {
+        default_cells
+    };
+    let a = Axis {
+        parameter,
+        lo,
+        hi,
+        cells,
+    };
+    a.validate().map_err(py_err)?;
+    Ok(a)
+}
+
+fn check_cells(nx: usize, ny: usize) -> PyResult<()> {
+    if nx.saturating_mul(ny) > MAX_CELLS {
+        return Err(value_error(format!(
+            "cells must be at most {MAX_CELLS} in all, got {nx} x {ny}"
+        )));
+    }
+    Ok(())
+}
+
+/// A stability chart: cells (row j = y index, column i = x index) and boundary curves.
+#[pyclass(frozen, module = "drillstab")]
+pub struct Chart {
+    chart: StabilityChart,
+}
+
+fn opt_count(v: Option<usize>) -> i64 {
+    v.map_or(-1, |c| c as i64)
+}
+
+impl Chart {
+    fn grid<'py>(
+        &self,
+        py: Python<'py>,
+        f: impl Fn(usize) -> i64,
+    ) -> PyResult<Bound<'py, PyArray2<i64>>> {
+        let c = &self.chart;
+        let flat: Vec<i64> = (0..c.states.len()).map(f).collect();
+        PyArray1::from_vec(py, flat).reshape([c.y.cells, c.x.cells])
+    }
+}
+
+#[pymethods]
+impl Chart {
+    /// Cell centres along x.
+    #[getter]
+    fn x<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let a = self.chart.x;
+        PyArray1::from_iter(py, (0..a.cells).map(|i| a.centre(i)))
+    }
+    /// Cell centres along y.
+    #[getter]
+    fn y<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let a = self.chart.y;
+        PyArray1::from_iter(py, (0..a.cells).map(|i| a.centre(i)))
+    }
+    /// Names of the axes' parameters (x, y).
+    #[getter]
+    fn axes(&self) -> (&'static str, &'static str) {
+        (self.chart.x.parameter.name(), self.chart.y.parameter.name())
+    }
+    /// Unstable roots per cell, shape (len(y), len(x)); −1 where undetermined.
+    #[getter]
+    fn unstable_count<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<i64>>> {
+        let c = &self.chart;
+        self.grid(py, |k| match c.states[k] {
+            CellState::Undetermined => -1,
+            _ => opt_count(c.counts[k]),
+        })
+    }
+    /// The cell's own count as stored (the CLI CSV's `unstable_count`; −1 where empty).
+    #[getter]
+    fn counts<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<i64>>> {
+        let c = &self.chart;
+        self.grid(py, |k| opt_count(c.counts[k]))
+    }
+    /// The count implied by the column crossings (the CSV's `implied_count`; −1 where empty).
+    #[getter]
+    fn implied_count<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<i64>>> {
+        let c = &self.chart;
+        self.grid(py, |k| opt_count(c.implied[k]))
+    }
+    /// Spectral abscissa per cell (only with `abscissa=True`; NaN where it failed).
+    #[getter]
+    fn abscissa<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyArray2<f64>>>> {
+        let c = &self.chart;
+        c.abscissa
+            .as_ref()
+            .map(|a| {
+                let flat: Vec<f64> = a.iter().map(|v| v.unwrap_or(f64::NAN)).collect();
+                PyArray1::from_vec(py, flat).reshape([c.y.cells, c.x.cells])
+            })
+            .transpose()
+    }
+    /// "stable", "unstable" or "undetermined" per cell, shape (len(y), len(x)).
+    #[getter]
+    fn verdict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let c = &self.chart;
+        let rows = (0..c.y.cells)
+            .map(|j| {
+                let row: Vec<&str> = (0..c.x.cells)
+                    .map(|i| match c.states[j * c.x.cells + i] {
+                        CellState::Stable => "stable",
+                        CellState::Unstable => "unstable",
+                        CellState::Undetermined => "undetermined",
+                    })
+                    .collect();
+                PyList::new(py, row)
+            })
+            .collect::<PyResult<Vec<_>>>()?;
+        py.import("numpy")?
+            .call_method1("array", (PyList::new(py, rows)?,))
+    }
+    /// Cells where the grid count and the curves disagree after the retry.
+    #[getter]
+    fn undetermined(&self) -> usize {
+        self.chart.disagreements
+    }
+    /// Boundary curves: dicts with `mode` (str) and arrays `x`, `y`, `frequency`, `lobe`,
+    /// `axial_fraction` (NaN where undefined).
+    #[getter]
+    fn curves<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        curves_list(py, &self.chart)
+    }
+    /// The fixed parameters.
+    #[getter]
+    fn base(&self) -> Point {
+        Point::from_params(&self.chart.base)
+    }
+    /// The whole chart as the library serialises it (the CLI's `--json` `chart` object).
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_py(py, &self.chart)
+    }
+    fn __repr__(&self) -> String {
+        let c = &self.chart;
+        format!(
+            "Chart({} x {} cells of {} x {}, {} undetermined, {} curves)",
+            c.x.cells,
+            c.y.cells,
+            c.x.parameter.name(),
+            c.y.parameter.name(),
+            c.disagreements,
+            c.curves.len()
+        )
+    }
+}
+
+fn curves_list<'py>(py: Python<'py>, c: &StabilityChart) -> PyResult<Bound<'py, PyList>> {
+    let items = c
+        .curves
+        .iter()
+        .map(|curve| {
+            let d = PyDict::new(py);
+            d.set_item("mode", curve.mode.as_str())?;
+            let pts = &curve.points;
+            d.set_item("x", PyArray1::from_iter(py, pts.iter().map(|p| p.x)))?;
+            d.set_item("y", PyArray1::from_iter(py, pts.iter().map(|p| p.y)))?;
+            d.set_item(
+                "frequency",
+                PyArray1::from_iter(py, pts.iter().map(|p| p.frequency)),
+            )?;
+            d.set_item(
+                "lobe",
+                PyArray1::from_iter(py, pts.iter().map(|p| i64::from(p.lobe))),
+            )?;
+            d.set_item(
+                "axial_fraction",
+                PyArray1::from_iter(py, pts.iter().map(|p| p.axial_fraction.unwrap_or(f64::NAN))),
+            )?;
+            Ok(d)
+        })
+        .collect::<PyResult<Vec<_>>>()?;
+    PyList::new(py, items)
+}
+
+/// Resolve and check a chart's inputs as `drillstab chart` does.
+fn chart_inputs(
+    point: Option<&Bound<'_, PyAny>>,
+    kw: &Keywords,
+    x: &Bound<'_, PyAny>,
+    y: &Bound<'_, PyAny>,
+) -> PyResult<(DimensionlessParams, Axis, Axis)> {
+    let x = axis(x, 160, "x")?;
+    let y = axis(y, 120, "y")?;
+    check_cells(x.cells, y.cells)?;
+    let mut base = resolve(point, kw)?.params;
+    // the axes' own values are replaced by the axis ranges: validate the rest at a corner
+    for a in [x, y] {
+        set_parameter(&mut base, a.parameter, a.lo);
+    }
+    Ok((validated(base)?, x, y))
+}
+
+/// A stability chart in the plane of two parameters (`drillstab chart`).
+#[pyfunction]
+#[pyo3(signature = (point=None, *, x=None, y=None, abscissa=false, n_blades=None, nu=None, kappa=None, c_axial=None, c_torsional=None, psi=None, omega=None))]
+fn chart(
+    py: Python<'_>,
+    point: Option<&Bound<'_, PyAny>>,
+    x: Option<&Bound<'_, PyAny>>,
+    y: Option<&Bound<'_, PyAny>>,
+    abscissa: bool,
+    n_blades: Option<i64>,
+    nu: Option<f64>,
+    kappa: Option<f64>,
+    c_axial: Option<f64>,
+    c_torsional: Option<f64>,
+    psi: Option<f64>,
+    omega: Option<f64>,
+) -> PyResult<Chart> {
+    let kw = Keywords {
+        n_blades,
+        nu,
+        kappa,
+        c_axial,
+        c_torsional,
+        psi,
+        omega,
+    };
+    let dx = ("omega", 0.1, 20.0, 200).into_bound_py_any(py)?;
+    let dy = ("psi", 0.0, 15.0, 150).into_bound_py_any(py)?;
+    let (base, x, y) = chart_inputs(point, &kw, x.unwrap_or(&dx), y.unwrap_or(&dy))?;
+    let config = ChartConfig {
+        abscissa,
+        ..ChartConfig::default()
+    };
+    let chart = py
+        .detach(|| compute_chart(&base, x, y, &config))
+        .map_err(py_err)?;
+    Ok(Chart { chart })
+}
+
+// ---------------------------------------------------------------------------------------------
+// batches
+
+/// Points from a list (of `Point`, dict or `Rig`) or a structured numpy array whose fields are
+/// `Point` keywords (missing fields: the CLI defaults). Validated; the error names the index.
+fn points_of(points: &Bound<'_, PyAny>) -> PyResult<Vec<DimensionlessParams>> {
+    let names = points
+        .getattr("dtype")
+        .and_then(|d| d.getattr("names"))
+        .ok()
+        .filter(|n| !n.is_none());
+    let raw: Vec<DimensionlessParams> = if let Some(names) = names {
+        let names: Vec<String> = names.extract()?;
+        let np = points.py().import("numpy")?;
+        let n: usize = points.len()?;
+        let mut out = vec![cli_default(); n];
+        for name in &names {
+            let col = np.call_method1("asarray", (points.get_item(name)?, "float64"))?;
+            let col = col.cast_into::<PyArray1<f64>>()?;
+            let col = col.readonly();
+            let col = col
+                .as_slice()
+                .map_err(|e| value_error(format!("points[{name:?}]: {e}")))?;
+            for (p, &v) in out.iter_mut().zip(col) {
+                match name.as_str() {
+                    "n_blades" => {
+                        if v.fract() != 0.0 || !v.is_finite() {
+                            return Err(value_error(format!(
+                                "blades must be an integer >= 1, got {v}"
+                            )));
+                        }
+                        p.n_blades = blades(v as i64)?;
+                    }
+                    "nu" => p.nu = v,
+                    "kappa" => p.kappa = v,
+                    "c_axial" => p.c_axial = v,
+                    "c_torsional" => p.c_torsional = v,
+                    "psi" => p.psi = v,
+                    "omega" => p.omega = v,
+                    other => {
+                        return Err(PyTypeError::new_err(format!(
+                            "unknown point field {other:?} (expected n_blades, nu, kappa, c_axial, c_torsional, psi, omega)"
+                        )));
+                    }
+                }
+            }
+        }
+        out
+    } else {
+        points
+            .try_iter()?
+            .map(|item| Ok(resolve(Some(&item?), &Keywords::default())?.params))
+            .collect::<PyResult<Vec<_>>>()?
+    };
+    raw.into_iter()
+        .enumerate()
+        .map(|(i, p)| {
+            p.validate()
+                .map_err(|e| value_error(format!("points[{i}]: {e}")))?;
+            Ok(p)
+        })
+        .collect()
+}
+
+/// On a numerical failure: raise, or put None in its place.
+fn on_error(errors: &str) -> PyResult<bool> {
+    match errors {
+        "raise" => Ok(true),
+        "none" => Ok(false),
+        other => Err(value_error(format!(
+            "errors must be one of raise, none, got {other}"
+        ))),
+    }
+}
+
+fn batch<T, U: Send>(
+    py: Python<'_>,
+    results: Vec<drillstab::Result<U>>,
+    raise: bool,
+    wrap: impl Fn(U) -> T,
+) -> PyResult<Vec<Option<T>>> {
+    let _ = py;
+    results
+        .into_iter()
+        .enumerate()
+        .map(|(i, r)| match r {
+            Ok(v) => Ok(Some(wrap(v))),
+            Err(e) if raise => {
+                let e = py_err(e);
+                Err(match e.is_instance_of::<PyValueError>(py) {
+                    true => value_error(format!("points[{i}]: {}", e.value(py))),
+                    false => NumericalError::new_err(format!("points[{i}]: {}", e.value(py))),
+                })
+            }
+            Err(_) => Ok(None),
+        })
+        .collect()
+}
+
+/// `roots` at many points, in parallel (rayon; `RAYON_NUM_THREADS` sets the threads).
+#[pyfunction]
+#[pyo3(signature = (points, *, count=None, floor=None, errors="raise"))]
+fn roots_many(
+    py: Python<'_>,
+    points: &Bound<'_, PyAny>,
+    count: Option<i64>,
+    floor: Option<f64>,
+    errors: &str,
+) -> PyResult<Vec<Option<Roots>>> {
+    let raise = on_error(errors)?;
+    let cfg = spectrum_config(count, floor)?;
+    let pts = points_of(points)?;
+    let results = py.detach(|| {
+        pts.par_iter()
+            .map(|p| roots_of(p, &cfg, count))
+            .collect::<Vec<_>>()
+    });
+    batch(py, results, raise, |r| r)
+}
+
+/// `chart` at many base points, in parallel (rayon; each chart is parallel inside too).
+#[pyfunction]
+#[pyo3(signature = (points, *, x=None, y=None, abscissa=false, errors="raise"))]
+fn chart_many(
+    py: Python<'_>,
+    points: &Bound<'_, PyAny>,
+    x: Option<&Bound<'_, PyAny>>,
+    y: Option<&Bound<'_, PyAny>>,
+    abscissa: bool,
+    errors: &str,
+) -> PyResult<Vec<Option<Chart>>> {
+    let raise = on_error(errors)?;
+    let dx = ("omega", 0.1, 20.0, 200).into_bound_py_any(py)?;
+    let dy = ("psi", 0.0, 15.0, 150).into_bound_py_any(py)?;
+    let (x, y) = (x.unwrap_or(&dx), y.unwrap_or(&dy));
+    let x = axis(x, 160, "x")?;
+    let y = axis(y, 120, "y")?;
+    check_cells(x.cells, y.cells)?;
+    let bases = points_of(points)?
+        .into_iter()
+        .map(|mut p| {
+            for a in [x, y] {
+                set_parameter(&mut p, a.parameter, a.lo);
+            }
+            p
+        })
+        .collect::<Vec<_>>();
+    let config = ChartConfig {
+        abscissa,
+        ..ChartConfig::default()
+    };
+    let results = py.detach(|| {
+        bases
+            .par_iter()
+            .map(|p| compute_chart(p, x, y, &config))
+            .collect::<Vec<_>>()
+    });
+    batch(py, results, raise, |chart| Chart { chart })
+}
+
+// ---------------------------------------------------------------------------------------------
+// simulate
+
+/// A nonlinear run in time (state-dependent delay, stick-slip, bit bounce): the CLI's CSV
+/// columns as arrays, the measures and the stop reason.
+#[pyclass(frozen, module = "drillstab")]
+pub struct Simulation {
+    /// Sample columns by name (serde names of `drillstab::simulate::Sample`).
+    columns: Vec<(String, Column)>,
+    measures: Value,
+    stop: Value,
+    events: Value,
+    steps: usize,
+    rejected: usize,
+    params: DimensionlessParams,
+}
+
+enum Column {
+    Numbers(Vec<f64>),
+    Labels(Vec<String>),
+}
+
+/// The keys of a serialised struct in declaration order (serde_json's `Value` sorts them).
+struct OrderedKeys(Vec<String>);
+
+impl<'de> serde::Deserialize<'de> for OrderedKeys {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Keys;
+        impl<'de> serde::de::Visitor<'de> for Keys {
+            type Value = OrderedKeys;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a JSON object")
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(
+                self,
+                mut m: A,
+            ) -> Result<OrderedKeys, A::Error> {
+                let mut keys = Vec::new();
+                while let Some((k, _)) = m.next_entry::<String, serde::de::IgnoredAny>()? {
+                    keys.push(k);
+                }
+                Ok(OrderedKeys(keys))
+            }
+        }
+        d.deserialize_map(Keys)
+    }
+}
+
+/// Split samples into columns named and ordered as the struct's serde fields (numbers →
+/// float, null → NaN, strings → labels): new fields of `Sample` appear without changes here.
+fn columns<T: Serialize>(samples: &[T]) -> Vec<(String, Column)> {
+    let Some(first) = samples.first() else {
+        return Vec::new();
+    };
+    let keys = serde_json::to_string(first)
+        .ok()
+        .and_then(|s| serde_json::from_str::<OrderedKeys>(&s).ok())
+        .map_or_else(Vec::new, |k| k.0);
+    let values: Vec<Value> = samples.iter().map(json).collect();
+    keys.into_iter()
+        .map(|key| {
+            let col = if values[0][&key].is_string() {
+                Column::Labels(
+                    values
+                        .iter()
+                        .map(|s| s[&key].as_str().unwrap_or("").to_string())
+                        .collect(),
+                )
+            } else {
+                Column::Numbers(
+                    values
+                        .iter()
+                        .map(|s| s[&key].as_f64().unwrap_or(f64::NAN))
+                        .collect(),
+                )
+            };
+            (key, col)
+        })
+        .collect()
+}
+
+fn column_to_py<'py>(py: Python<'py>, c: &Column) -> PyResult<Bound<'py, PyAny>> {
+    match c {
+        Column::Numbers(v) => Ok(PyArray1::from_slice(py, v).into_any()),
+        Column::Labels(v) => py
+            .import("numpy")?
+            .call_method1("array", (PyList::new(py, v)?,)),
+    }
+}
+
+/// The serde variant name of a serialised enum (`"finished"`, or the key of `{"stalled": …}`).
+fn variant_name(v: &Value) -> String {
+    match v {
+        Value::String(s) => s.clone(),
+        Value::Object(o) => o.keys().next().cloned().unwrap_or_default(),
+        other => other.to_string(),
+    }
+}
+
+#[pymethods]
+impl Simulation {
+    /// Dimensionless time τ = ω_T t of each sample.
+    #[getter]
+    fn t<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        self.column(py, "t")
+    }
+    /// Column names (the CLI CSV's header).
+    #[getter]
+    fn column_names(&self) -> Vec<String> {
+        self.columns.iter().map(|(k, _)| k.clone()).collect()
+    }
+    /// One column by name (also available as an attribute: `run.bit_speed`).
+    fn column<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyAny>> {
+        match self.columns.iter().find(|(k, _)| k == name) {
+            Some((_, c)) => column_to_py(py, c),
+            None => Err(pyo3::exceptions::PyKeyError::new_err(name.to_string())),
+        }
+    }
+    fn __getattr__<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyAny>> {
+        match self.columns.iter().find(|(k, _)| k == name) {
+            Some((_, c)) => column_to_py(py, c),
+            None => Err(pyo3::exceptions::PyAttributeError::new_err(format!(
+                "'Simulation' object has no attribute '{name}'"
+            ))),
+        }
+    }
+    /// Growth rate, frequency, SSI, stick and off-bottom fractions, … (the CLI's JSON names).
+    #[getter]
+    fn measures<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        json_to_py(py, &self.measures)
+    }
+    /// Why the run ended: the serde name of the stop reason (e.g. "finished", "stalled").
+    #[getter]
+    fn stop(&self) -> String {
+        variant_name(&self.stop)
+    }
+    /// The stop reason as the CLI's JSON `stop` value (with its time, depth, …).
+    #[getter]
+    fn stop_info<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        json_to_py(py, &self.stop)
+    }
+    /// Events (stick, lift-off, …) as dicts.
+    #[getter]
+    fn events<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        json_to_py(py, &self.events)
+    }
+    /// Accepted and rejected integrator steps.
+    #[getter]
+    fn steps(&self) -> (usize, usize) {
+        (self.steps, self.rejected)
+    }
+    /// The point.
+    #[getter]
+    fn point(&self) -> Point {
+        Point::from_params(&self.params)
+    }
+    fn __dir__(&self) -> Vec<String> {
+        let mut v: Vec<String> = [
+            "t",
+            "column_names",
+            "column",
+            "measures",
+            "stop",
+            "stop_info",
+            "events",
+            "steps",
+            "point",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        v.extend(self.columns.iter().map(|(k, _)| k.clone()));
+        v
+    }
+    fn __repr__(&self) -> String {
+        let n = self.columns.first().map_or(0, |(_, c)| match c {
+            Column::Numbers(v) => v.len(),
+            Column::Labels(v) => v.len(),
+        });
+        format!("Simulation({n} samples, stop={:?})", self.stop())
+    }
+}
+
+/// The nonlinear model in time (`drillstab simulate`).
+#[pyfunction]
+#[pyo3(signature = (point=None, *, duration=200.0, perturb=1e-6, wf=None, tf=None, n_blades=None, nu=None, kappa=None, c_axial=None, c_torsional=None, psi=None, omega=None))]
+fn simulate(
+    py: Python<'_>,
+    point: Option<&Bound<'_, PyAny>>,
+    duration: f64,
+    perturb: f64,
+    wf: Option<f64>,
+    tf: Option<f64>,
+    n_blades: Option<i64>,
+    nu: Option<f64>,
+    kappa: Option<f64>,
+    c_axial: Option<f64>,
+    c_torsional: Option<f64>,
+    psi: Option<f64>,
+    omega: Option<f64>,
+) -> PyResult<Simulation> {
+    let kw = Keywords {
+        n_blades,
+        nu,
+        kappa,
+        c_axial,
+        c_torsional,
+        psi,
+        omega,
+    };
+    let r = resolve(point, &kw)?;
+    let p = validated(r.params)?;
+    let (rig_wf, rig_tf) = r.friction.unwrap_or((0.0, 0.0));
+    let cfg = SimulationConfig {
+        duration,
+        perturbation: perturb,
+        friction_weight_ratio: wf.unwrap_or(rig_wf),
+        friction_torque_ratio: tf.unwrap_or(rig_tf),
+        ..SimulationConfig::default()
+    };
+    let out = py.detach(move || -> drillstab::Result<_> {
+        let run = run_simulation(&p, &cfg)?;
+        let advance = f64::from(p.n_blades) * p.omega / (2.0 * std::f64::consts::PI);
+        let m = measures(&run, p.psi, advance);
+        Ok((
+            columns(&run.samples),
+            json(&m),
+            json(&run.stop),
+            json(&run.events),
+            run.steps,
+            run.rejected,
+        ))
+    });
+    let (columns, measures, stop, events, steps, rejected) = out.map_err(py_err)?;
+    Ok(Simulation {
+        columns,
+        measures,
+        stop,
+        events,
+        steps,
+        rejected,
+        params: p,
+    })
+}
+
+/// Anything serialisable as a JSON value (non-finite numbers become null, as in the CLI).
+fn json<T: Serialize>(v: &T) -> Value {
+    serde_json::to_value(v).unwrap_or(Value::Null)
+}
+
+// ---------------------------------------------------------------------------------------------
+// rigs and maps
+
+/// A rig described by geometry and materials (SI units in the key names), lumped into
+/// k_T = 1/Σ L/(GJ), k_A = 1/Σ L/(EA), I, m (see `drillstab convert`).
+#[pyclass(frozen, module = "drillstab")]
+pub struct Rig {
+    desc: RigDescription,
+}
+
+impl Rig {
+    /// The dimensionless point at the rig's operating point and its friction shares
+    /// (W_f/W_c0, T_f/T_c0) of the steady state.
+    fn operating_params(&self) -> PyResult<(DimensionlessParams, (f64, f64))> {
+        let phys = self.desc.physical(None).map_err(py_err)?;
+        let ss = phys.steady_state().map_err(py_err)?;
+        let p = phys.to_dimensionless().map_err(py_err)?;
+        Ok((
+            p,
+            (
+                ss.friction_weight_n / ss.cutting_weight_n,
+                ss.friction_torque_n_m / ss.cutting_torque_n_m,
+            ),
+        ))
+    }
+}
+
+/// A validation error `section.key must be …` with the file and the line of that key (the
+/// CLI's message).
+fn with_line(path: &str, text: &str, e: drillstab::Error) -> PyErr {
+    let message = e.to_string();
+    let key = message.split_whitespace().next().unwrap_or("");
+    let line = key.split_once('.').and_then(|(section, name)| {
+        let mut in_section = false;
+        text.lines().enumerate().find_map(|(k, l)| {
+            let l = l.trim();
+            if l.starts_with('[') {
+                in_section = l.trim_matches(|c| c == '[' || c == ']').trim() == section;
+                return None;
+            }
+            let found = in_section && l.split('=').next().map(str::trim) == Some(name);
+            found.then_some(k + 1)
+        })
+    });
+    match line {
+        Some(n) => value_error(format!("{path}, line {n}: {message}")),
+        None => value_error(format!("{path}: {message}")),
+    }
+}
+
+fn toml_error(path: &str, e: impl std::fmt::Display) -> PyErr {
+    let message = e
+        .to_string()
+        .split_whitespace()
+        .collect::<Vec<_>>()
+        .join(" ");
+    value_error(format!("{path}: {message}"))
+}
+
+/// A range tuple (lo, hi) of floats.
+fn pair(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<(f64, f64)> {
+    obj.extract::<(f64, f64)>()
+        .map_err(|_| PyTypeError::new_err(format!("{name} must be a pair (lo, hi) of numbers")))
+}
+
+#[pymethods]
+impl Rig {
+    /// Read a rig file (TOML: [pipe], [collars], [material], [bit], [rock], [damping],
+    /// optional [operating]), as `drillstab convert --config` does.
+    #[staticmethod]
+    fn from_toml(path: PathBuf) -> PyResult<Rig> {
+        let shown = path.display().to_string();
+        let text = std::fs::read_to_string(&path).map_err(|e| {
+            let msg = format!("cannot read {shown}: {e}");
+            match e.kind() {
+                std::io::ErrorKind::NotFound => pyo3::exceptions::PyFileNotFoundError::new_err(msg),
+                _ => pyo3::exceptions::PyOSError::new_err(msg),
+            }
+        })?;
+        let table: toml::Table = text.parse().map_err(|e| toml_error(&shown, e))?;
+        if !table.contains_key("pipe") {
+            return Err(value_error(format!(
+                "{shown}: not a rig description (it needs the tables [pipe], [collars], [material], [bit], [rock], [damping])"
+            )));
+        }
+        let desc: RigDescription = toml::from_str(&text).map_err(|e| toml_error(&shown, e))?;
+        desc.validate().map_err(|e| with_line(&shown, &text, e))?;
+        Ok(Rig { desc })
+    }
+
+    /// A rig from a dict with the rig file's tables and keys.
+    #[staticmethod]
+    fn from_dict(d: &Bound<'_, PyDict>) -> PyResult<Rig> {
+        let v = py_to_json(d.as_any(), "")?;
+        let desc: RigDescription =
+            serde_json::from_value(v).map_err(|e| value_error(format!("rig: {e}")))?;
+        desc.validate().map_err(py_err)?;
+        Ok(Rig { desc })
+    }
+
+    /// The rig description as a dict (the rig file's tables and keys).
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_py(py, &self.desc)
+    }
+
+    /// Lumped k_T (N·m/rad), k_A (N/m), I (kg·m²), m (kg).
+    fn lumped<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_py(py, &self.desc.lumped().map_err(py_err)?)
+    }
+
+    /// Lumped physical parameters at the operating point (SI, unit-suffixed keys).
+    fn physical<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_py(py, &self.desc.physical(None).map_err(py_err)?)
+    }
+
+    /// Steady state at the operating point: weight, torque, depth of cut, ROP, frequencies.
+    fn steady_state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let phys = self.desc.physical(None).map_err(py_err)?;
+        to_py(py, &phys.steady_state().map_err(py_err)?)
+    }
+
+    /// The dimensionless groups at the operating point (ERRATA §7) as a dict.
+    fn dimensionless<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_py(py, &self.operating_params()?.0)
+    }
+
+    /// The dimensionless point at the operating point.
+    fn point(&self) -> PyResult<Point> {
+        Ok(Point::from_params(&self.operating_params()?.0))
+    }
+
+    /// The stability map in drilling units (`drillstab map`): `rpm` (RPM), `wob` (N), or
+    /// `rop` (m/h) on the vertical axis instead of the WOB.
+    #[pyo3(signature = (*, rpm=None, wob=None, cells=None, rop=None))]
+    fn map(
+        &self,
+        py: Python<'_>,
+        rpm: Option<&Bound<'_, PyAny>>,
+        wob: Option<&Bound<'_, PyAny>>,
+        cells: Option<&Bound<'_, PyAny>>,
+        rop: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Map> {
+        let rpm = rpm.map_or(Ok((20.0, 200.0)), |r| pair(r, "rpm"))?;
+        let wob = wob.map_or(Ok((0.0, 150e3)), |r| pair(r, "wob"))?;
+        let rop = rop.map(|r| pair(r, "rop")).transpose()?;
+        let cells = match cells {
+            None => (160, 120),
+            Some(c) => {
+                let (nx, ny): (i64, i64) = c.extract().map_err(|_| {
+                    PyTypeError::new_err("cells must be a pair (nx, ny) of integers")
+                })?;
+                let conv = |n: i64| {
+                    usize::try_from(n).map_err(|_| {
+                        value_error(format!("cells must be >= 2 in each direction, got {n}"))
+                    })
+                };
+                (conv(nx)?, conv(ny)?)
+            }
+        };
+        check_cells(cells.0, cells.1)?;
+        let spec = MapSpec {
+            rpm,
+            wob_n: wob,
+            rop_m_per_h: rop,
+            cells,
+        };
+        let desc = self.desc;
+        let m = py
+            .detach(|| rig_map(&desc, &spec, &ChartConfig::default()))
+            .map_err(py_err)?;
+        Ok(Map { map: m })
+    }
+
+    fn __repr__(&self) -> String {
+        let d = &self.desc;
+        format!(
+            "Rig(pipe {} m, collars {} m, bit a = {} m, N = {})",
+            d.pipe.length_m, d.collars.length_m, d.bit.radius_m, d.bit.blades
+        )
+    }
+}
+
+/// A rig's stability map in drilling units: RPM horizontally, WOB (kN) or ROP (m/h)
+/// vertically; the arrays of `Chart` plus the operating point and its margins.
+#[pyclass(frozen, module = "drillstab")]
+pub struct Map {
+    map: RigMap,
+}
+
+#[pymethods]
+impl Map {
+    /// Cell centres in RPM.
+    #[getter]
+    fn x<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let a = self.map.display.x;
+        PyArray1::from_iter(py, (0..a.cells).map(|i| a.centre(i)))
+    }
+    /// Cell centres in kN (WOB map) or m/h (ROP map).
+    #[getter]
+    fn y<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let a = self.map.display.y;
+        PyArray1::from_iter(py, (0..a.cells).map(|i| a.centre(i)))
+    }
+    /// "weight_on_bit" or "rate_of_penetration".
+    #[getter]
+    fn vertical(&self) -> &'static str {
+        match self.map.vertical {
+            Vertical::WeightOnBit => "weight_on_bit",
+            Vertical::RateOfPenetration => "rate_of_penetration",
+        }
+    }
+    /// Unstable roots per cell, shape (len(y), len(x)); −1 where undetermined.
+    #[getter]
+    fn unstable_count<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<i64>>> {
+        self.display().unstable_count(py)
+    }
+    /// "stable", "unstable" or "undetermined" per cell.
+    #[getter]
+    fn verdict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        self.display().verdict(py)
+    }
+    /// Boundary curves in drilling units (x in RPM, y in kN or m/h).
+    #[getter]
+    fn curves<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        curves_list(py, &self.map.display)
+    }
+    /// Cells where the grid count and the curves disagree.
+    #[getter]
+    fn undetermined(&self) -> usize {
+        self.map.display.disagreements
+    }
+    /// The dimensionless chart (Ω and Ψ, or Ω and ΨΩ).
+    #[getter]
+    fn chart(&self) -> Chart {
+        Chart {
+            chart: self.map.chart.clone(),
+        }
+    }
+    /// The operating point (rpm, weight_on_bit_kn, rate_of_penetration_m_per_h, verdict,
+    /// dimensionless, margin) as the CLI's JSON `operating_point`, or None.
+    #[getter]
+    fn operating_point<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_py(py, &self.map.operating)
+    }
+    /// Distances to the nearest boundary from the operating point (kN and RPM), or None.
+    #[getter]
+    fn margins<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_py(py, &self.map.operating.map(|o| o.margin))
+    }
+    /// The wear-flat weight W_f = σaNℓ (N): no cutting below it.
+    #[getter]
+    fn friction_weight_n(&self) -> f64 {
+        self.map.friction_weight_n
+    }
+    /// ROP iso-lines (m/h, WOB map) or WOB iso-lines (kN, ROP map): dicts with `value` and
+    /// arrays `x` (RPM), `y`.
+    #[getter]
+    fn iso_lines<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let items = self
+            .map
+            .iso_lines
+            .iter()
+            .map(|l| {
+                let d = PyDict::new(py);
+                d.set_item("value", l.value)?;
+                d.set_item("x", PyArray1::from_iter(py, l.points.iter().map(|p| p.0)))?;
+                d.set_item("y", PyArray1::from_iter(py, l.points.iter().map(|p| p.1)))?;
+                Ok(d)
+            })
+            .collect::<PyResult<Vec<_>>>()?;
+        PyList::new(py, items)
+    }
+    /// The CLI's `map --json` object (chart_dimensionless, operating_point, friction_weight_kn).
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let v = serde_json::json!({
+            "chart_dimensionless": self.map.chart,
+            "operating_point": self.map.operating,
+            "friction_weight_kn": self.map.friction_weight_n / 1e3,
+        });
+        json_to_py(py, &v)
+    }
+    fn __repr__(&self) -> String {
+        let c = &self.map.display;
+        format!(
+            "Map({} x {} cells, {}, {} undetermined, operating point {})",
+            c.x.cells,
+            c.y.cells,
+            self.vertical(),
+            c.disagreements,
+            self.map.operating.map_or("none", |o| o.verdict.as_str())
+        )
+    }
+}
+
+impl Map {
+    fn display(&self) -> Chart {
+        Chart {
+            chart: self.map.display.clone(),
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+
+/// Native part of the `drillstab` package.
+#[pymodule]
+#[pyo3(name = "_drillstab")]
+fn drillstab_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("NumericalError", m.py().get_type::<NumericalError>())?;
+    m.add_class::<Point>()?;
+    m.add_class::<Roots>()?;
+    m.add_class::<Chart>()?;
+    m.add_class::<Simulation>()?;
+    m.add_class::<Rig>()?;
+    m.add_class::<Map>()?;
+    m.add_function(wrap_pyfunction!(roots, m)?)?;
+    m.add_function(wrap_pyfunction!(critical, m)?)?;
+    m.add_function(wrap_pyfunction!(chart, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(roots_many, m)?)?;
+    m.add_function(wrap_pyfunction!(chart_many, m)?)?;
+    Ok(())
+}
