@@ -6,10 +6,11 @@
 //! Results that the library serialises (measures, stop reasons, rig groups) are handed over
 //! through serde, so that new fields of the library appear in Python without changes here.
 
+use drillstab::PhysicalParams;
 use drillstab::boundary::{CrossingConfig, Direction, ModeFilter, crossings_along};
 use drillstab::chart::{Axis, CellState, ChartConfig, StabilityChart, compute_chart};
 use drillstab::map::{MapSpec, RigMap, Vertical, rig_map};
-use drillstab::params::rig::RigDescription;
+use drillstab::params::rig::{Lumped, RigDescription};
 use drillstab::simulate::measures::measures;
 use drillstab::simulate::{SimulationConfig, simulate as run_simulation};
 use drillstab::spectrum::{Spectrum, SpectrumConfig, drill_string_spectrum};
@@ -87,16 +88,17 @@ fn to_py<'py, T: Serialize>(py: Python<'py>, v: &T) -> PyResult<Bound<'py, PyAny
     json_to_py(py, &v)
 }
 
-/// A Python object (dict, list, str, number, bool, None) as a serde_json value.
-fn py_to_json(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<Value> {
+/// A Python object (dict, list, str, int, float, bool) as a TOML value, the data model of rig
+/// files (floats keep NaN and infinities, so that validation names them; None is "absent").
+fn py_to_toml(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<Option<toml::Value>> {
     if obj.is_none() {
-        return Ok(Value::Null);
+        return Ok(None);
     }
     if let Ok(b) = obj.cast::<pyo3::types::PyBool>() {
-        return Ok(Value::Bool(b.is_true()));
+        return Ok(Some(toml::Value::Boolean(b.is_true())));
     }
     if let Ok(d) = obj.cast::<PyDict>() {
-        let mut m = serde_json::Map::new();
+        let mut t = toml::Table::new();
         for (k, v) in d.iter() {
             let k: String = k
                 .extract()
@@ -106,31 +108,32 @@ fn py_to_json(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<Value> {
             } else {
                 format!("{path}.{k}")
             };
-            m.insert(k, py_to_json(&v, &sub)?);
+            if let Some(v) = py_to_toml(&v, &sub)? {
+                t.insert(k, v);
+            }
         }
-        return Ok(Value::Object(m));
+        return Ok(Some(toml::Value::Table(t)));
     }
     if let Ok(s) = obj.extract::<String>() {
-        return Ok(Value::String(s));
+        return Ok(Some(toml::Value::String(s)));
     }
     if obj.cast::<pyo3::types::PyInt>().is_ok()
         && let Ok(i) = obj.extract::<i64>()
     {
-        return Ok(Value::from(i));
+        return Ok(Some(toml::Value::Integer(i)));
     }
     if let Ok(x) = obj.extract::<f64>() {
-        // NaN and infinities pass as numbers so that validation can name them
-        return Ok(serde_json::Number::from_f64(x)
-            .map(Value::Number)
-            .unwrap_or_else(|| Value::String(format!("{x}"))));
+        return Ok(Some(toml::Value::Float(x)));
     }
     if let Ok(l) = obj.cast::<PyList>() {
-        return l
+        let items = l
             .iter()
             .enumerate()
-            .map(|(i, x)| py_to_json(&x, &format!("{path}[{i}]")))
-            .collect::<PyResult<Vec<_>>>()
-            .map(Value::Array);
+            .map(|(i, x)| py_to_toml(&x, &format!("{path}[{i}]")))
+            .collect::<PyResult<Vec<_>>>()?;
+        return Ok(Some(toml::Value::Array(
+            items.into_iter().flatten().collect(),
+        )));
     }
     Err(PyTypeError::new_err(format!(
         "{path} must be a dict, str, number or list, got {}",
@@ -987,7 +990,7 @@ fn points_of(points: &Bound<'_, PyAny>) -> PyResult<Vec<DimensionlessParams>> {
         let n: usize = points.len()?;
         let mut out = vec![cli_default(); n];
         for name in &names {
-            let col = np.call_method1("asarray", (points.get_item(name)?, "float64"))?;
+            let col = np.call_method1("ascontiguousarray", (points.get_item(name)?, "float64"))?;
             let col = col.cast_into::<PyArray1<f64>>()?;
             let col = col.readonly();
             let col = col
@@ -1383,18 +1386,31 @@ fn json<T: Serialize>(v: &T) -> Value {
 // ---------------------------------------------------------------------------------------------
 // rigs and maps
 
-/// A rig described by geometry and materials (SI units in the key names), lumped into
-/// k_T = 1/Σ L/(GJ), k_A = 1/Σ L/(EA), I, m (see `drillstab convert`).
+/// A rig: described by geometry and materials (SI units in the key names), lumped into
+/// k_T = 1/Σ L/(GJ), k_A = 1/Σ L/(EA), I, m (see `drillstab convert`); or given by its lumped
+/// parameters directly (the fields of `PhysicalParams`), as `--config` of the CLI accepts.
 #[pyclass(frozen, module = "drillstab")]
 pub struct Rig {
-    desc: RigDescription,
+    kind: RigKind,
+}
+
+#[derive(Debug, Clone, Copy)]
+enum RigKind {
+    Description(RigDescription),
+    Lumped(PhysicalParams),
 }
 
 impl Rig {
+    fn physical_params(&self) -> PyResult<PhysicalParams> {
+        match &self.kind {
+            RigKind::Description(d) => d.physical(None).map_err(py_err),
+            RigKind::Lumped(p) => Ok(*p),
+        }
+    }
     /// The dimensionless point at the rig's operating point and its friction shares
     /// (W_f/W_c0, T_f/T_c0) of the steady state.
     fn operating_params(&self) -> PyResult<(DimensionlessParams, (f64, f64))> {
-        let phys = self.desc.physical(None).map_err(py_err)?;
+        let phys = self.physical_params()?;
         let ss = phys.steady_state().map_err(py_err)?;
         let p = phys.to_dimensionless().map_err(py_err)?;
         Ok((
@@ -1439,6 +1455,19 @@ fn toml_error(path: &str, e: impl std::fmt::Display) -> PyErr {
     value_error(format!("{path}: {message}"))
 }
 
+/// Deserialise a dict; the error names the key (`rig: bit.blades: invalid type: …`).
+fn from_value<T: serde::de::DeserializeOwned>(v: toml::Value) -> PyResult<T> {
+    serde_path_to_error::deserialize(v).map_err(|e| {
+        let path = e.path().to_string();
+        let inner = e.into_inner();
+        if path == "." {
+            value_error(format!("rig: {inner}"))
+        } else {
+            value_error(format!("rig: {path}: {inner}"))
+        }
+    })
+}
+
 /// A range tuple (lo, hi) of floats.
 fn pair(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<(f64, f64)> {
     obj.extract::<(f64, f64)>()
@@ -1461,43 +1490,65 @@ impl Rig {
         })?;
         let table: toml::Table = text.parse().map_err(|e| toml_error(&shown, e))?;
         if !table.contains_key("pipe") {
-            return Err(value_error(format!(
-                "{shown}: not a rig description (it needs the tables [pipe], [collars], [material], [bit], [rock], [damping])"
-            )));
+            let p: PhysicalParams = toml::from_str(&text).map_err(|e| toml_error(&shown, e))?;
+            p.validate().map_err(py_err)?;
+            return Ok(Rig {
+                kind: RigKind::Lumped(p),
+            });
         }
         let desc: RigDescription = toml::from_str(&text).map_err(|e| toml_error(&shown, e))?;
         desc.validate().map_err(|e| with_line(&shown, &text, e))?;
-        Ok(Rig { desc })
+        Ok(Rig {
+            kind: RigKind::Description(desc),
+        })
     }
 
-    /// A rig from a dict with the rig file's tables and keys.
+    /// A rig from a dict with the rig file's tables and keys (or the lumped parameters).
     #[staticmethod]
     fn from_dict(d: &Bound<'_, PyDict>) -> PyResult<Rig> {
-        let v = py_to_json(d.as_any(), "")?;
-        let desc: RigDescription =
-            serde_json::from_value(v).map_err(|e| value_error(format!("rig: {e}")))?;
-        desc.validate().map_err(py_err)?;
-        Ok(Rig { desc })
+        let v = py_to_toml(d.as_any(), "")?.unwrap_or(toml::Value::Table(toml::Table::new()));
+        let kind = if d.contains("pipe")? {
+            let desc: RigDescription = from_value(v)?;
+            desc.validate().map_err(py_err)?;
+            RigKind::Description(desc)
+        } else {
+            let p: PhysicalParams = from_value(v)?;
+            p.validate().map_err(py_err)?;
+            RigKind::Lumped(p)
+        };
+        Ok(Rig { kind })
     }
 
-    /// The rig description as a dict (the rig file's tables and keys).
+    /// The rig as a dict (the rig file's tables and keys, or the lumped parameters).
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        to_py(py, &self.desc)
+        match &self.kind {
+            RigKind::Description(d) => to_py(py, d),
+            RigKind::Lumped(p) => to_py(py, p),
+        }
     }
 
     /// Lumped k_T (N·m/rad), k_A (N/m), I (kg·m²), m (kg).
     fn lumped<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        to_py(py, &self.desc.lumped().map_err(py_err)?)
+        let l = match &self.kind {
+            RigKind::Description(d) => d.lumped().map_err(py_err)?,
+            RigKind::Lumped(p) => Lumped {
+                torsional_stiffness_n_m_per_rad: p.torsional_stiffness_n_m_per_rad,
+                axial_stiffness_n_per_m: p.axial_stiffness_n_per_m,
+                inertia_kg_m2: p.inertia_kg_m2,
+                mass_kg: p.mass_kg,
+            },
+        };
+        to_py(py, &l)
     }
 
     /// Lumped physical parameters at the operating point (SI, unit-suffixed keys).
     fn physical<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        to_py(py, &self.desc.physical(None).map_err(py_err)?)
+        to_py(py, &self.physical_params()?)
     }
 
     /// Steady state at the operating point: weight, torque, depth of cut, ROP, frequencies.
     fn steady_state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let phys = self.desc.physical(None).map_err(py_err)?;
+        let phys = self.physical_params()?;
         to_py(py, &phys.steady_state().map_err(py_err)?)
     }
 
@@ -1546,7 +1597,11 @@ impl Rig {
             rop_m_per_h: rop,
             cells,
         };
-        let desc = self.desc;
+        let RigKind::Description(desc) = self.kind else {
+            return Err(value_error(
+                "map needs a rig description ([pipe], [collars], ...)".into(),
+            ));
+        };
         let m = py
             .detach(|| rig_map(&desc, &spec, &ChartConfig::default()))
             .map_err(py_err)?;
@@ -1554,11 +1609,19 @@ impl Rig {
     }
 
     fn __repr__(&self) -> String {
-        let d = &self.desc;
-        format!(
-            "Rig(pipe {} m, collars {} m, bit a = {} m, N = {})",
-            d.pipe.length_m, d.collars.length_m, d.bit.radius_m, d.bit.blades
-        )
+        match &self.kind {
+            RigKind::Description(d) => format!(
+                "Rig(pipe {} m, collars {} m, bit a = {} m, N = {})",
+                d.pipe.length_m, d.collars.length_m, d.bit.radius_m, d.bit.blades
+            ),
+            RigKind::Lumped(p) => format!(
+                "Rig(lumped: k_T = {} N·m/rad, I = {} kg·m², k_A = {} N/m, m = {} kg)",
+                p.torsional_stiffness_n_m_per_rad,
+                p.inertia_kg_m2,
+                p.axial_stiffness_n_per_m,
+                p.mass_kg
+            ),
+        }
     }
 }
 
