@@ -625,6 +625,22 @@ fn roots(
     py.detach(|| roots_of(&p, &cfg, count)).map_err(py_err)
 }
 
+/// Seconds per call of the Rust spectrum alone (no Python in the loop), for `bench.py`.
+#[pyfunction]
+#[pyo3(signature = (point, repeat))]
+fn _bench_roots(py: Python<'_>, point: &Bound<'_, PyAny>, repeat: usize) -> PyResult<f64> {
+    let p = validated(resolve(Some(point), &Keywords::default())?.params)?;
+    let cfg = SpectrumConfig::default();
+    py.detach(|| {
+        let start = std::time::Instant::now();
+        for _ in 0..repeat.max(1) {
+            std::hint::black_box(drill_string_spectrum(std::hint::black_box(&p), &cfg)?);
+        }
+        Ok(start.elapsed().as_secs_f64() / repeat.max(1) as f64)
+    })
+    .map_err(py_err)
+}
+
 // ---------------------------------------------------------------------------------------------
 // critical
 
@@ -1764,5 +1780,6 @@ fn drillstab_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(roots_many, m)?)?;
     m.add_function(wrap_pyfunction!(chart_many, m)?)?;
+    m.add_function(wrap_pyfunction!(_bench_roots, m)?)?;
     Ok(())
 }

@@ -1,0 +1,346 @@
+"""Type stubs of drillstab (the native module drillstab._drillstab).
+
+Symbols (ERRATA.md): N blades; nu = omega_T/omega_A; kappa = k_A/(k_A + zeta s a N);
+c_A, c_T damping ratios (Q^-1 = 2c); Psi = N a (W0 - W_f)/(4 pi zeta k_T) cutting weight;
+Omega = Omega_rot/omega_T rotary speed; tau = omega_T t; delay dtau = 2 pi/(N Omega).
+"""
+
+from os import PathLike
+from typing import Any, Dict, List, Literal, Optional, Sequence, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+__all__ = [
+    "Chart",
+    "Map",
+    "NumericalError",
+    "Point",
+    "Rig",
+    "Roots",
+    "Simulation",
+    "chart",
+    "chart_many",
+    "critical",
+    "roots",
+    "roots_many",
+    "simulate",
+]
+
+Verdict = Literal["stable", "unstable", "marginal"]
+CellVerdict = Literal["stable", "unstable", "undetermined"]
+ParameterName = Literal["omega", "psi", "kappa", "nu", "ca", "ct", "c_axial", "c_torsional", "psi_omega"]
+AxisSpec = Union[Tuple[str, float, float], Tuple[str, float, float, int]]
+PointLike = Union["Point", "Rig", Dict[str, float], None]
+Points = Union[Sequence[Union["Point", Dict[str, float]]], npt.NDArray[np.void]]
+
+class NumericalError(RuntimeError):
+    """A computation did not succeed numerically (eigenvalue solver, root count, simulation)."""
+
+class Point:
+    """A dimensionless parameter point; every value is checked (ValueError with the CLI's
+    message, e.g. ``omega must be > 0, got -1``).
+
+    n_blades: N (integer >= 1); nu: omega_T/omega_A (> 0); kappa: k_A/(k_A + zeta s a N) in
+    [0, 1]; c_axial, c_torsional: damping ratios (>= 0); psi: Psi (>= 0); omega: Omega (> 0).
+    """
+
+    n_blades: int
+    nu: float
+    kappa: float
+    c_axial: float
+    c_torsional: float
+    psi: float
+    omega: float
+    def __init__(
+        self,
+        n_blades: int = 4,
+        nu: float = 0.1,
+        kappa: float = 0.5,
+        c_axial: float = 0.05,
+        c_torsional: float = 0.05,
+        psi: float = 2.0,
+        omega: float = 1.0,
+    ) -> None: ...
+    @property
+    def delay(self) -> float:
+        """Delay dtau = 2 pi/(N Omega) (eq. 22)."""
+    def to_dict(self) -> Dict[str, float]:
+        """The seven values (keys n_blades, nu, kappa, c_axial, c_torsional, psi, omega)."""
+    def replace(
+        self,
+        *,
+        n_blades: Optional[int] = None,
+        nu: Optional[float] = None,
+        kappa: Optional[float] = None,
+        c_axial: Optional[float] = None,
+        c_torsional: Optional[float] = None,
+        psi: Optional[float] = None,
+        omega: Optional[float] = None,
+    ) -> "Point": ...
+    def __eq__(self, other: object) -> bool: ...
+
+class Roots:
+    """The rightmost roots of D(lambda) = nu^2 det(lambda I - A - e^{-lambda dtau} B)
+    (ERRATA section 1), each polished by Newton to a relative residual <= 1e-12 and checked
+    against an argument-principle count."""
+
+    @property
+    def roots(self) -> npt.NDArray[np.complex128]:
+        """lambda, by decreasing real part (conjugates both listed)."""
+    @property
+    def residuals(self) -> npt.NDArray[np.float64]:
+        """|D(lambda)|/scale after Newton."""
+    @property
+    def axial_fractions(self) -> npt.NDArray[np.float64]:
+        """Share of each root's motion in the axial factor (NaN if undefined)."""
+    @property
+    def modes(self) -> List[str]:
+        """"axial", "torsional" or "coupled" per root."""
+    @property
+    def verdict(self) -> Verdict: ...
+    @property
+    def unstable_count(self) -> Optional[int]:
+        """Roots with Re lambda > 0 by the argument principle (None if the count failed)."""
+    @property
+    def spectral_abscissa(self) -> float:
+        """max Re lambda (drift root excluded); NaN if no root was found."""
+    @property
+    def floor(self) -> float: ...
+    @property
+    def complete(self) -> bool: ...
+    @property
+    def drift_root_removed(self) -> bool: ...
+    @property
+    def notes(self) -> List[str]: ...
+    @property
+    def point(self) -> Point: ...
+    def to_dict(self) -> Dict[str, Any]:
+        """Equal to ``drillstab roots --json`` at the same point."""
+    def __len__(self) -> int: ...
+
+class Chart:
+    """A stability chart: cell (j, i) is y[j], x[i]; a cell is stable/unstable only if its own
+    argument-principle count equals the count implied by the crossings of its column."""
+
+    @property
+    def x(self) -> npt.NDArray[np.float64]:
+        """Cell centres along x."""
+    @property
+    def y(self) -> npt.NDArray[np.float64]:
+        """Cell centres along y."""
+    @property
+    def axes(self) -> Tuple[str, str]: ...
+    @property
+    def unstable_count(self) -> npt.NDArray[np.int64]:
+        """Shape (len(y), len(x)); -1 where undetermined."""
+    @property
+    def counts(self) -> npt.NDArray[np.int64]:
+        """The stored count of every cell (the CLI CSV's unstable_count; -1 where empty)."""
+    @property
+    def implied_count(self) -> npt.NDArray[np.int64]:
+        """The count implied by the column crossings (-1 where empty)."""
+    @property
+    def abscissa(self) -> Optional[npt.NDArray[np.float64]]:
+        """Spectral abscissa per cell, with ``abscissa=True`` only."""
+    @property
+    def verdict(self) -> npt.NDArray[np.str_]:
+        """"stable", "unstable" or "undetermined" per cell, shape (len(y), len(x))."""
+    @property
+    def undetermined(self) -> int: ...
+    @property
+    def curves(self) -> List[Dict[str, Any]]:
+        """D-subdivision boundaries: ``mode`` (str) and arrays ``x``, ``y``, ``frequency``,
+        ``lobe`` (U = omega dtau/2 pi in [lobe - 1, lobe)), ``axial_fraction``."""
+    @property
+    def base(self) -> Point: ...
+    def to_dict(self) -> Dict[str, Any]:
+        """The ``chart`` object of ``drillstab chart --json``."""
+
+class Simulation:
+    """A run of the nonlinear model: columns t (tau = omega_T t), u, du, phi, dphi, depth
+    (d/d0, NaN off bottom), weight, torque, bit_speed (Theta'/Omega), regime, delay, as in the
+    CLI's CSV; new columns of the library appear as attributes too."""
+
+    @property
+    def t(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def column_names(self) -> List[str]: ...
+    def column(self, name: str) -> npt.NDArray[Any]: ...
+    def __getattr__(self, name: str) -> npt.NDArray[Any]: ...
+    @property
+    def measures(self) -> Dict[str, Any]:
+        """Growth rate, dominant frequency, SSI, stick/off-bottom fractions, stick-slip period,
+        means (the CLI's JSON names)."""
+    @property
+    def stop(self) -> str:
+        """Why the run ended, e.g. "finished", "stick_reached", "stalled"."""
+    @property
+    def stop_info(self) -> Union[str, Dict[str, Any]]:
+        """The CLI JSON's ``stop`` value."""
+    @property
+    def events(self) -> List[Dict[str, Any]]: ...
+    @property
+    def steps(self) -> Tuple[int, int]:
+        """(accepted, rejected) integrator steps."""
+    @property
+    def point(self) -> Point: ...
+
+class Map:
+    """A rig's stability map: RPM horizontally, WOB (kN) or ROP (m/h) vertically, by the
+    linear unit maps of ERRATA section 7 (Omega proportional to RPM, Psi to W0 - W_f, ROP to
+    Psi Omega)."""
+
+    @property
+    def x(self) -> npt.NDArray[np.float64]:
+        """Cell centres (RPM)."""
+    @property
+    def y(self) -> npt.NDArray[np.float64]:
+        """Cell centres (kN, or m/h for an ROP map)."""
+    @property
+    def vertical(self) -> Literal["weight_on_bit", "rate_of_penetration"]: ...
+    @property
+    def unstable_count(self) -> npt.NDArray[np.int64]: ...
+    @property
+    def verdict(self) -> npt.NDArray[np.str_]: ...
+    @property
+    def curves(self) -> List[Dict[str, Any]]: ...
+    @property
+    def undetermined(self) -> int: ...
+    @property
+    def chart(self) -> Chart:
+        """The dimensionless chart (Omega, Psi) or (Omega, Psi Omega)."""
+    @property
+    def operating_point(self) -> Optional[Dict[str, Any]]:
+        """rpm, weight_on_bit_kn, rate_of_penetration_m_per_h, verdict, dimensionless, margin."""
+    @property
+    def margins(self) -> Optional[Dict[str, Optional[float]]]:
+        """wob_increase_kn, wob_decrease_kn, rpm_increase, rpm_decrease (None: no boundary in
+        the searched range)."""
+    @property
+    def friction_weight_n(self) -> float:
+        """W_f = sigma a N l (N): the bit does not cut below it."""
+    @property
+    def iso_lines(self) -> List[Dict[str, Any]]:
+        """ROP (m/h) iso-lines on a WOB map, WOB (kN) iso-lines on an ROP map."""
+    def to_dict(self) -> Dict[str, Any]:
+        """Equal to the JSON of ``drillstab map --json``."""
+
+class Rig:
+    """A rig: geometry and materials (SI units in the key names) lumped into k_T, k_A, I, m
+    (pipe and collars in series; collars plus a third of the pipe), or the lumped parameters."""
+
+    @staticmethod
+    def from_toml(path: Union[str, "PathLike[str]"]) -> "Rig":
+        """A rig file as ``drillstab convert --config`` reads it (errors name file and line)."""
+    @staticmethod
+    def from_dict(d: Dict[str, Any]) -> "Rig":
+        """The same tables and keys as a dict."""
+    def to_dict(self) -> Dict[str, Any]: ...
+    def lumped(self) -> Dict[str, float]:
+        """torsional_stiffness_n_m_per_rad, axial_stiffness_n_per_m, inertia_kg_m2, mass_kg."""
+    def physical(self) -> Dict[str, float]: ...
+    def steady_state(self) -> Dict[str, float]: ...
+    def dimensionless(self) -> Dict[str, float]:
+        """The groups at the operating point (ERRATA section 7)."""
+    def point(self) -> Point: ...
+    def map(
+        self,
+        *,
+        rpm: Tuple[float, float] = (20.0, 200.0),
+        wob: Tuple[float, float] = (0.0, 150e3),
+        cells: Tuple[int, int] = (160, 120),
+        rop: Optional[Tuple[float, float]] = None,
+    ) -> Map:
+        """The map over rpm (RPM) x wob (N), or rpm x rop (m/h) when ``rop`` is given."""
+
+def roots(
+    point: PointLike = None,
+    *,
+    n_blades: Optional[int] = None,
+    nu: Optional[float] = None,
+    kappa: Optional[float] = None,
+    c_axial: Optional[float] = None,
+    c_torsional: Optional[float] = None,
+    psi: Optional[float] = None,
+    omega: Optional[float] = None,
+    count: Optional[int] = None,
+    floor: Optional[float] = None,
+) -> Roots:
+    """Rightmost roots and verdict (``drillstab roots``). ``count`` limits the list, ``floor``
+    lists every root with Re lambda > floor. Keywords override ``point``."""
+
+def critical(
+    point: PointLike = None,
+    *,
+    vary: ParameterName = "psi",
+    start: float = 0.0,
+    stop: float = 30.0,
+    mode: Literal["all", "axial", "torsional"] = "all",
+    n_blades: Optional[int] = None,
+    nu: Optional[float] = None,
+    kappa: Optional[float] = None,
+    c_axial: Optional[float] = None,
+    c_torsional: Optional[float] = None,
+    psi: Optional[float] = None,
+    omega: Optional[float] = None,
+) -> List[Dict[str, Any]]:
+    """Every crossing of the imaginary axis as ``vary`` walks from start to stop: dicts with
+    value, direction ("destabilizing"/"stabilizing"), frequency (omega of lambda = i omega),
+    mode, lobe, axial_fraction, residual (``drillstab critical --json`` transitions)."""
+
+def chart(
+    point: PointLike = None,
+    *,
+    x: AxisSpec = ("omega", 0.1, 20.0, 200),
+    y: AxisSpec = ("psi", 0.0, 15.0, 150),
+    abscissa: bool = False,
+    n_blades: Optional[int] = None,
+    nu: Optional[float] = None,
+    kappa: Optional[float] = None,
+    c_axial: Optional[float] = None,
+    c_torsional: Optional[float] = None,
+    psi: Optional[float] = None,
+    omega: Optional[float] = None,
+) -> Chart:
+    """A stability chart in the plane of two parameters (``drillstab chart``); axes are
+    (name, lo, hi) or (name, lo, hi, cells) (default cells 160 x 120)."""
+
+def simulate(
+    point: PointLike = None,
+    *,
+    duration: float = 200.0,
+    perturb: float = 1e-6,
+    wf: Optional[float] = None,
+    tf: Optional[float] = None,
+    n_blades: Optional[int] = None,
+    nu: Optional[float] = None,
+    kappa: Optional[float] = None,
+    c_axial: Optional[float] = None,
+    c_torsional: Optional[float] = None,
+    psi: Optional[float] = None,
+    omega: Optional[float] = None,
+) -> Simulation:
+    """The nonlinear model in time (``drillstab simulate``): duration in tau = omega_T t,
+    perturb = u(0) in steady depths of cut d0, wf = W_f/W_c0 and tf = T_f/T_c0 (a Rig gives
+    its own)."""
+
+def roots_many(
+    points: Points,
+    *,
+    count: Optional[int] = None,
+    floor: Optional[float] = None,
+    errors: Literal["raise", "none"] = "raise",
+) -> List[Optional[Roots]]:
+    """``roots`` at every point, in parallel (RAYON_NUM_THREADS sets the threads); a list of
+    Point/dict or a structured array with Point fields (missing: the CLI defaults)."""
+
+def chart_many(
+    points: Points,
+    *,
+    x: AxisSpec = ("omega", 0.1, 20.0, 200),
+    y: AxisSpec = ("psi", 0.0, 15.0, 150),
+    abscissa: bool = False,
+    errors: Literal["raise", "none"] = "raise",
+) -> List[Optional[Chart]]:
+    """``chart`` at every base point, in parallel."""
