@@ -952,7 +952,10 @@ fn chart_inputs(
 
 /// A stability chart in the plane of two parameters (`drillstab chart`).
 #[pyfunction]
-#[pyo3(signature = (point=None, *, x=None, y=None, abscissa=false, n_blades=None, nu=None, kappa=None, c_axial=None, c_torsional=None, psi=None, omega=None))]
+#[pyo3(
+    signature = (point=None, *, x=None, y=None, abscissa=false, n_blades=None, nu=None, kappa=None, c_axial=None, c_torsional=None, psi=None, omega=None),
+    text_signature = "(point=None, *, x=('omega', 0.1, 20.0, 200), y=('psi', 0.0, 15.0, 150), abscissa=False, n_blades=None, nu=None, kappa=None, c_axial=None, c_torsional=None, psi=None, omega=None)"
+)]
 fn chart(
     py: Python<'_>,
     point: Option<&Bound<'_, PyAny>>,
@@ -1111,7 +1114,10 @@ fn roots_many(
 
 /// `chart` at many base points, in parallel (rayon; each chart is parallel inside too).
 #[pyfunction]
-#[pyo3(signature = (points, *, x=None, y=None, abscissa=false, errors="raise"))]
+#[pyo3(
+    signature = (points, *, x=None, y=None, abscissa=false, errors="raise"),
+    text_signature = "(points, *, x=('omega', 0.1, 20.0, 200), y=('psi', 0.0, 15.0, 150), abscissa=False, errors='raise')"
+)]
 fn chart_many(
     py: Python<'_>,
     points: &Bound<'_, PyAny>,
@@ -1580,7 +1586,10 @@ impl Rig {
 
     /// The stability map in drilling units (`drillstab map`): `rpm` (RPM), `wob` (N), or
     /// `rop` (m/h) on the vertical axis instead of the WOB.
-    #[pyo3(signature = (*, rpm=None, wob=None, cells=None, rop=None))]
+    #[pyo3(
+        signature = (*, rpm=None, wob=None, cells=None, rop=None),
+        text_signature = "($self, *, rpm=(20.0, 200.0), wob=(0.0, 150000.0), cells=(160, 120), rop=None)"
+    )]
     fn map(
         &self,
         py: Python<'_>,

@@ -6,7 +6,7 @@ Omega = Omega_rot/omega_T rotary speed; tau = omega_T t; delay dtau = 2 pi/(N Om
 """
 
 from os import PathLike
-from typing import Any, Dict, List, Literal, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, List, Literal, Optional, Sequence, Tuple, Union, final
 
 import numpy as np
 import numpy.typing as npt
@@ -27,16 +27,17 @@ __all__ = [
     "simulate",
 ]
 
-Verdict = Literal["stable", "unstable", "marginal"]
-CellVerdict = Literal["stable", "unstable", "undetermined"]
-ParameterName = Literal["omega", "psi", "kappa", "nu", "ca", "ct", "c_axial", "c_torsional", "psi_omega"]
-AxisSpec = Union[Tuple[str, float, float], Tuple[str, float, float, int]]
-PointLike = Union["Point", "Rig", Dict[str, float], None]
-Points = Union[Sequence[Union["Point", Dict[str, float]]], npt.NDArray[np.void]]
+_Verdict = Literal["stable", "unstable", "marginal"]
+_CellVerdict = Literal["stable", "unstable", "undetermined"]
+_ParameterName = Literal["omega", "psi", "kappa", "nu", "ca", "ct", "c_axial", "c_torsional", "psi_omega"]
+_AxisSpec = Union[Tuple[str, float, float], Tuple[str, float, float, int]]
+_PointLike = Union["Point", "Rig", Dict[str, float], None]
+_Points = Union[Sequence[Union["Point", Dict[str, float]]], npt.NDArray[np.void]]
 
 class NumericalError(RuntimeError):
     """A computation did not succeed numerically (eigenvalue solver, root count, simulation)."""
 
+@final
 class Point:
     """A dimensionless parameter point; every value is checked (ValueError with the CLI's
     message, e.g. ``omega must be > 0, got -1``).
@@ -52,8 +53,8 @@ class Point:
     c_torsional: float
     psi: float
     omega: float
-    def __init__(
-        self,
+    def __new__(
+        cls,
         n_blades: int = 4,
         nu: float = 0.1,
         kappa: float = 0.5,
@@ -61,7 +62,7 @@ class Point:
         c_torsional: float = 0.05,
         psi: float = 2.0,
         omega: float = 1.0,
-    ) -> None: ...
+    ) -> "Point": ...
     @property
     def delay(self) -> float:
         """Delay dtau = 2 pi/(N Omega) (eq. 22)."""
@@ -78,8 +79,9 @@ class Point:
         psi: Optional[float] = None,
         omega: Optional[float] = None,
     ) -> "Point": ...
-    def __eq__(self, other: object) -> bool: ...
+    def __eq__(self, other: object, /) -> bool: ...
 
+@final
 class Roots:
     """The rightmost roots of D(lambda) = nu^2 det(lambda I - A - e^{-lambda dtau} B)
     (ERRATA section 1), each polished by Newton to a relative residual <= 1e-12 and checked
@@ -98,7 +100,7 @@ class Roots:
     def modes(self) -> List[str]:
         """"axial", "torsional" or "coupled" per root."""
     @property
-    def verdict(self) -> Verdict: ...
+    def verdict(self) -> _Verdict: ...
     @property
     def unstable_count(self) -> Optional[int]:
         """Roots with Re lambda > 0 by the argument principle (None if the count failed)."""
@@ -119,6 +121,7 @@ class Roots:
         """Equal to ``drillstab roots --json`` at the same point."""
     def __len__(self) -> int: ...
 
+@final
 class Chart:
     """A stability chart: cell (j, i) is y[j], x[i]; a cell is stable/unstable only if its own
     argument-principle count equals the count implied by the crossings of its column."""
@@ -157,6 +160,7 @@ class Chart:
     def to_dict(self) -> Dict[str, Any]:
         """The ``chart`` object of ``drillstab chart --json``."""
 
+@final
 class Simulation:
     """A run of the nonlinear model: columns t (tau = omega_T t), u, du, phi, dphi, depth
     (d/d0, NaN off bottom), weight, torque, bit_speed (Theta'/Omega), regime, delay, as in the
@@ -186,6 +190,7 @@ class Simulation:
     @property
     def point(self) -> Point: ...
 
+@final
 class Map:
     """A rig's stability map: RPM horizontally, WOB (kN) or ROP (m/h) vertically, by the
     linear unit maps of ERRATA section 7 (Omega proportional to RPM, Psi to W0 - W_f, ROP to
@@ -226,6 +231,7 @@ class Map:
     def to_dict(self) -> Dict[str, Any]:
         """Equal to the JSON of ``drillstab map --json``."""
 
+@final
 class Rig:
     """A rig: geometry and materials (SI units in the key names) lumped into k_T, k_A, I, m
     (pipe and collars in series; collars plus a third of the pipe), or the lumped parameters."""
@@ -255,7 +261,7 @@ class Rig:
         """The map over rpm (RPM) x wob (N), or rpm x rop (m/h) when ``rop`` is given."""
 
 def roots(
-    point: PointLike = None,
+    point: _PointLike = None,
     *,
     n_blades: Optional[int] = None,
     nu: Optional[float] = None,
@@ -271,9 +277,9 @@ def roots(
     lists every root with Re lambda > floor. Keywords override ``point``."""
 
 def critical(
-    point: PointLike = None,
+    point: _PointLike = None,
     *,
-    vary: ParameterName = "psi",
+    vary: _ParameterName = "psi",
     start: float = 0.0,
     stop: float = 30.0,
     mode: Literal["all", "axial", "torsional"] = "all",
@@ -290,10 +296,10 @@ def critical(
     mode, lobe, axial_fraction, residual (``drillstab critical --json`` transitions)."""
 
 def chart(
-    point: PointLike = None,
+    point: _PointLike = None,
     *,
-    x: AxisSpec = ("omega", 0.1, 20.0, 200),
-    y: AxisSpec = ("psi", 0.0, 15.0, 150),
+    x: _AxisSpec = ("omega", 0.1, 20.0, 200),
+    y: _AxisSpec = ("psi", 0.0, 15.0, 150),
     abscissa: bool = False,
     n_blades: Optional[int] = None,
     nu: Optional[float] = None,
@@ -307,7 +313,7 @@ def chart(
     (name, lo, hi) or (name, lo, hi, cells) (default cells 160 x 120)."""
 
 def simulate(
-    point: PointLike = None,
+    point: _PointLike = None,
     *,
     duration: float = 200.0,
     perturb: float = 1e-6,
@@ -326,7 +332,7 @@ def simulate(
     its own)."""
 
 def roots_many(
-    points: Points,
+    points: _Points,
     *,
     count: Optional[int] = None,
     floor: Optional[float] = None,
@@ -336,10 +342,10 @@ def roots_many(
     Point/dict or a structured array with Point fields (missing: the CLI defaults)."""
 
 def chart_many(
-    points: Points,
+    points: _Points,
     *,
-    x: AxisSpec = ("omega", 0.1, 20.0, 200),
-    y: AxisSpec = ("psi", 0.0, 15.0, 150),
+    x: _AxisSpec = ("omega", 0.1, 20.0, 200),
+    y: _AxisSpec = ("psi", 0.0, 15.0, 150),
     abscissa: bool = False,
     errors: Literal["raise", "none"] = "raise",
 ) -> List[Optional[Chart]]:
