@@ -183,13 +183,16 @@ OK = (ValueError, TypeError, OverflowError, drillstab.NumericalError)
 # (spectrum: collocation windows up to |lambda| ~ 1/nu, c, Psi; boundary: the (p, omega) grid
 # of a line from 1e300), so memory runs out: the allocator aborts or the kernel kills the
 # process, in the CLI as in Python. The fix belongs in `spectrum` / `boundary` (a cap that
-# returns an error naming the parameter). They run below in a child interpreter with a memory
+# returns an error naming the parameter), and in `simulate` for a duration whose samples do
+# not fit in memory. They run below in a child interpreter with a memory
 # limit, so that they cannot hurt the machine, and are expected to fail until then.
 EXTREME = [
     ("roots", {"nu": 1e-8}),  # also omega=1e-300, psi=1e300, c_axial=1e30
     ("roots", {"c_torsional": 1e8}),
     ("roots", {"floor": -1e300}),
     ("critical", {"start": 1e300, "stop": 1.0}),  # also nu=1e-8
+    # simulate: no bound on the samples of a long run (50 per unit of tau)
+    ("simulate", {"duration": 1e12, "kappa": 1.0, "psi": 0.05, "omega": 2.0}),
 ]
 
 
