@@ -182,7 +182,7 @@ pub struct Event {
 
 /// Why a run ended.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-#[serde(rename_all = "snake_case", tag = "kind")]
+#[serde(rename_all = "snake_case")]
 pub enum StopReason {
     /// Reached the requested duration.
     Finished,
