@@ -700,3 +700,89 @@ fn critical_finds(d: &serde_json::Value, vary: &str, omega: f64, value: f64) -> 
         .iter()
         .any(|t| (t["value"].as_f64().unwrap() / value - 1.0).abs() < 1e-8)
 }
+
+#[test]
+fn simulate_takes_the_axial_boundary_psi_zero_and_stops_when_settled() {
+    // Ψ = 0 (the axial model) grows at the rightmost root of `roots --psi 0`
+    let r = json(&["roots", "--psi", "0", "--json"]);
+    let v = json(&[
+        "simulate",
+        "--psi",
+        "0",
+        "--duration",
+        "30",
+        "--perturb",
+        "1e-12",
+        "--json",
+    ]);
+    let (g, re) = (
+        v["growth_rate"].as_f64().unwrap(),
+        r["roots"][0]["re"].as_f64().unwrap(),
+    );
+    assert!((g / re - 1.0).abs() < 0.01, "{g} vs {re}");
+    assert_eq!(v["axial_boundary"], "feed");
+    // a hook load: the run's growth rate is that of roots at κ = 0, ν/√(1−κ), c_A/√(1−κ)
+    let s = (1.0f64 - 0.5).sqrt();
+    let (nu, ca) = (format!("{}", 0.1 / s), format!("{}", 0.05 / s));
+    let r = json(&["roots", "--kappa", "0", "--nu", &nu, "--ca", &ca, "--json"]);
+    let v = json(&[
+        "simulate",
+        "--axial-boundary",
+        "hook_load",
+        "--duration",
+        "40",
+        "--perturb",
+        "1e-12",
+        "--json",
+    ]);
+    let (g, re) = (
+        v["growth_rate"].as_f64().unwrap(),
+        r["roots"][0]["re"].as_f64().unwrap(),
+    );
+    assert!((g / re - 1.0).abs() < 0.01, "{g} vs {re}");
+    assert_eq!(v["axial_boundary"], "hook_load");
+    // until settled: the classical torsional stick-slip cycle
+    let v = json(&[
+        "simulate",
+        "--kappa",
+        "1",
+        "--psi",
+        "0.5",
+        "--duration",
+        "3000",
+        "--perturb",
+        "1e-3",
+        "--until-settled",
+        "--json",
+    ]);
+    assert!(
+        v["stop"]["settled"]["time"].as_f64().unwrap() < 3000.0,
+        "{v}"
+    );
+    let period = v["cycle_period"].as_f64().unwrap();
+    assert!((v["stick_slip_period"].as_f64().unwrap() / period - 1.0).abs() < 1e-3);
+    assert!(v["energy_residual"].as_f64().unwrap() <= 1e-6);
+    // a stall is a stated regime, not a failure: Ψκ = 1.5 under the feed
+    let v = json(&[
+        "simulate",
+        "--kappa",
+        "0.5",
+        "--psi",
+        "3",
+        "--duration",
+        "300",
+        "--perturb",
+        "1e-3",
+        "--json",
+    ]);
+    assert!(v["stop"]["stalled"]["onset"].as_f64().is_some(), "{v}");
+    let out = drillstab(&["simulate", "--axial-boundary", "rope"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&out.stderr)
+            .contains("axial boundary must be feed or hook_load, got rope")
+    );
+    let out = drillstab(&["simulate", "--axial-boundary", "hook_load", "--kappa", "1"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("kappa must be < 1 under a hook load"));
+}
