@@ -6,7 +6,6 @@ use crate::roots;
 use anyhow::{Context, Result, bail};
 use drillstab::chart::{Axis, ChartConfig, StabilityChart, compute_chart};
 use drillstab::{DimensionlessParams, Parameter};
-use std::io::IsTerminal;
 use std::path::Path;
 use std::process::ExitCode;
 
@@ -100,19 +99,17 @@ pub fn run(a: &ChartArgs) -> Result<ExitCode> {
         }
         roots::point(&point)?
     };
+    let budget = crate::interrupt::cooperative();
     let config = ChartConfig {
         abscissa: a.abscissa,
+        budget: budget.clone(),
         ..ChartConfig::default()
     };
-    let progress = !a.quiet && std::io::stderr().is_terminal();
-    let started = std::time::Instant::now();
-    if progress {
-        eprint!("chart: {} x {} cells ... ", x.cells, y.cells);
-    }
-    let chart = compute_chart(&base, x, y, &config)?;
-    if progress {
-        eprintln!("{:.2} s", started.elapsed().as_secs_f64());
-    }
+    let chart = {
+        let label = format!("chart {} x {} cells", x.cells, y.cells);
+        let _progress = crate::progress::Progress::start(&label, &budget, !a.quiet);
+        compute_chart(&base, x, y, &config)?
+    };
     let what = if a.torsional_only {
         "torsional-mode boundary"
     } else {

@@ -1,7 +1,7 @@
 //! `drillstab critical`: crossings of the imaginary axis along a line.
 
 use crate::args::{CriticalArgs, ModeArg};
-use crate::{config, roots};
+use crate::roots;
 use anyhow::Result;
 use drillstab::Parameter;
 use drillstab::boundary::{CrossingConfig, LineCrossings, ModeFilter, crossings_along};
@@ -47,7 +47,7 @@ pub fn run(a: &CriticalArgs) -> Result<ExitCode> {
         }
     }
     let mut base = match &a.config {
-        Some(path) => config::physical(path)?.to_dimensionless()?,
+        Some(path) => roots::rig_point(path)?,
         None => {
             // the varied parameter's own flag is ignored: validate the rest at the start value
             let mut point = a.point.clone();
@@ -61,11 +61,16 @@ pub fn run(a: &CriticalArgs) -> Result<ExitCode> {
         ModeArg::Axial => ModeFilter::Axial,
         ModeArg::Torsional => ModeFilter::Torsional,
     };
+    let budget = crate::interrupt::cooperative();
     let config = CrossingConfig {
         mode,
+        budget: budget.clone(),
         ..CrossingConfig::default()
     };
-    let r = crossings_along(&base, vary, a.from, a.to, &config)?;
+    let r = {
+        let _progress = crate::progress::Progress::start("critical", &budget, true);
+        crossings_along(&base, vary, a.from, a.to, &config)?
+    };
     let mut out = std::io::stdout().lock();
     if a.json {
         let j = JsonOut {

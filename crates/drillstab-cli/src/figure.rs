@@ -10,8 +10,14 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 /// Charts of one figure: one, or one per family member (with its value).
-pub fn compute(spec: &FigureSpec) -> Result<Vec<(Option<f64>, StabilityChart)>> {
-    let config = ChartConfig::default();
+pub fn compute(
+    spec: &FigureSpec,
+    budget: &drillstab::Budget,
+) -> Result<Vec<(Option<f64>, StabilityChart)>> {
+    let config = ChartConfig {
+        budget: budget.clone(),
+        ..ChartConfig::default()
+    };
     match &spec.family {
         None => Ok(vec![(
             None,
@@ -74,10 +80,12 @@ pub fn run(a: &FigureArgs) -> Result<ExitCode> {
     let mut total_disagreements = 0;
     for spec in chosen {
         let started = Instant::now();
-        if progress {
-            eprint!("figure {} ... ", spec.id);
-        }
-        let charts = compute(spec)?;
+        let charts = {
+            let budget = crate::interrupt::cooperative();
+            let label = format!("figure {}", spec.id);
+            let _progress = crate::progress::Progress::start(&label, &budget, !a.quiet);
+            compute(spec, &budget)?
+        };
         let disagreements: usize = charts.iter().map(|(_, c)| c.disagreements).sum();
         total_disagreements += disagreements;
         let mut caption = spec.caption.clone();
@@ -143,7 +151,11 @@ pub fn run(a: &FigureArgs) -> Result<ExitCode> {
             serde_json::to_string(&json)?.as_bytes(),
         )?;
         if progress {
-            eprintln!("{:.2} s", started.elapsed().as_secs_f64());
+            eprintln!(
+                "figure {}: {:.2} s",
+                spec.id,
+                started.elapsed().as_secs_f64()
+            );
         }
         if !a.quiet {
             println!(

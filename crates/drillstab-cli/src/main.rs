@@ -9,7 +9,9 @@ mod config;
 mod convert;
 mod critical;
 mod figure;
+mod interrupt;
 mod map;
+mod progress;
 mod report;
 mod roots;
 mod simulate;
@@ -20,12 +22,31 @@ use std::io::Write;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
-    let cli = args::Cli::parse();
+    let cli = match args::Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) if e.use_stderr() => {
+            // One line, as every other refusal: clap's first line and where to look.
+            let text = e.render().to_string();
+            let first = text.lines().next().unwrap_or("error: invalid arguments");
+            let _ = writeln!(std::io::stderr(), "{first} (see drillstab --help)");
+            return ExitCode::from(2);
+        }
+        Err(e) => {
+            // --help, --version
+            let _ = e.print();
+            return ExitCode::SUCCESS;
+        }
+    };
+    interrupt::install();
     match run(cli) {
         Ok(code) => code,
         Err(err) => {
             if is_broken_pipe(&err) {
                 return ExitCode::SUCCESS;
+            }
+            if is_interrupt(&err) {
+                let _ = writeln!(std::io::stderr(), "error: interrupted");
+                return ExitCode::from(interrupt::EXIT_INTERRUPTED);
             }
             let mut msg = err.to_string();
             for cause in err.chain().skip(1) {
@@ -49,6 +70,16 @@ fn run(cli: args::Cli) -> anyhow::Result<ExitCode> {
         args::Command::Convert(a) => convert::run(&a),
         args::Command::Map(a) => map::run(&a),
     }
+}
+
+/// Ctrl-C reached the library (its budget was cancelled).
+fn is_interrupt(err: &anyhow::Error) -> bool {
+    err.chain().any(|c| {
+        matches!(
+            c.downcast_ref::<drillstab::Error>(),
+            Some(drillstab::Error::Cancelled)
+        )
+    })
 }
 
 fn is_broken_pipe(err: &anyhow::Error) -> bool {

@@ -171,12 +171,22 @@ pub fn with_temp(path: &Path, write: impl FnOnce(&Path) -> Result<()>) -> Result
         .extension()
         .map_or(String::new(), |e| format!(".{}", e.to_string_lossy()));
     let tmp = dir.join(format!(".{name}.{}.tmp{ext}", std::process::id()));
+    // Ctrl-C: nothing is started after it, and a write in progress is not renamed into place
+    // (the temporary file is removed here, or by the interrupt handler on a second Ctrl-C).
+    if crate::interrupt::interrupted() {
+        return Err(drillstab::Error::Cancelled.into());
+    }
+    crate::interrupt::register_temp(&tmp);
     let result = write(&tmp).and_then(|_| {
+        if crate::interrupt::interrupted() {
+            return Err(drillstab::Error::Cancelled.into());
+        }
         std::fs::rename(&tmp, path).with_context(|| format!("cannot write {}", path.display()))
     });
     if result.is_err() {
         let _ = std::fs::remove_file(&tmp);
     }
+    crate::interrupt::forget_temp(&tmp);
     result
 }
 

@@ -2,7 +2,7 @@
 
 use crate::args::{PointArgs, RootsArgs};
 use crate::config;
-use anyhow::Result;
+use anyhow::{Context, Result};
 use drillstab::spectrum::{Root, Spectrum, SpectrumConfig, drill_string_spectrum, system_spectrum};
 use drillstab::{DimensionlessParams, Parameter};
 use serde::Serialize;
@@ -40,6 +40,14 @@ pub fn point(a: &PointArgs) -> Result<DimensionlessParams> {
     Ok(p)
 }
 
+/// The dimensionless point of a rig file; an out-of-range group names the file too (the user
+/// typed physical values, the message names the group they give, e.g. omega = Ω_rot/ω_T).
+pub fn rig_point(path: &std::path::Path) -> Result<DimensionlessParams> {
+    config::physical(path)?
+        .to_dimensionless()
+        .with_context(|| format!("{}: the rig's dimensionless point", path.display()))
+}
+
 #[derive(Serialize)]
 struct JsonOut<'a> {
     verdict: &'static str,
@@ -66,6 +74,7 @@ pub fn run(a: &RootsArgs) -> Result<ExitCode> {
     }
     let cfg = SpectrumConfig {
         min_real_part: a.floor,
+        budget: crate::interrupt::cooperative(),
         ..SpectrumConfig::default()
     };
     if let Some(f) = a.floor
@@ -83,7 +92,7 @@ pub fn run(a: &RootsArgs) -> Result<ExitCode> {
         (system_spectrum(&sys, &cfg)?, None, title)
     } else {
         let p = match &a.config {
-            Some(path) => config::physical(path)?.to_dimensionless()?,
+            Some(path) => rig_point(path)?,
             None => point(&a.point)?,
         };
         let title = format!(
@@ -97,7 +106,13 @@ pub fn run(a: &RootsArgs) -> Result<ExitCode> {
             p.omega,
             p.delay()
         );
-        (drill_string_spectrum(&p, &cfg)?, Some(p), title)
+        let spectrum = drill_string_spectrum(&p, &cfg);
+        let spectrum = match &a.config {
+            Some(path) => spectrum
+                .with_context(|| format!("{}: at the rig's dimensionless point", path.display()))?,
+            None => spectrum?,
+        };
+        (spectrum, Some(p), title)
     };
     let shown = a.count.unwrap_or(usize::MAX).min(spectrum.roots.len());
     let mut out = std::io::stdout().lock();

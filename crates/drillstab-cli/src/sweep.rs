@@ -13,6 +13,9 @@ use std::io::Write;
 use std::path::Path;
 use std::process::ExitCode;
 
+/// Most values on one sweep line (checked before any simulation runs).
+pub const MAX_STEPS: usize = 10_000;
+
 #[derive(Serialize)]
 struct Out<'a> {
     parameter: &'static str,
@@ -30,6 +33,14 @@ pub fn run(a: &SweepArgs) -> Result<ExitCode> {
     })?;
     if a.steps < 2 {
         bail!("steps must be >= 2, got {}", a.steps);
+    }
+    if a.steps > MAX_STEPS {
+        bail!(
+            "steps must be <= {MAX_STEPS}, got {}: each step runs two simulations of duration {} (up and down), {:.1e} time units in all; use fewer steps or split the line",
+            a.steps,
+            a.duration,
+            2.0 * a.steps as f64 * a.duration
+        );
     }
     let (lo, hi) = (a.from.min(a.to), a.from.max(a.to));
     if !(lo.is_finite() && hi.is_finite() && lo < hi) {

@@ -53,6 +53,17 @@ impl Mode {
     }
 }
 
+/// How much the delayed term of D = P₀(λ) + P₁(λ)e^{−λτ} weighs at one point, for the step
+/// control of the count ([`crate::spectrum::count_roots_right_of`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DelayedShare {
+    /// ρ = |P₁(λ)e^{−λτ}| / |P₀(λ)|. On a vertical line |e^{−λτ}| is constant, so ρ varies
+    /// only as the polynomials do, not with the period 2π/τ of e^{−iωτ}.
+    pub ratio: f64,
+    /// A rate (per unit of ω) that bounds how fast ln ρ can grow: |P₀′/P₀| + 2|P₁′e^{−λτ}/P₀|.
+    pub rate: f64,
+}
+
 /// A scalar characteristic function of a retarded delay equation: D(λ) ~ c·λⁿ for large |λ|
 /// on any right half-plane.
 pub trait CharacteristicFunction: Sync {
@@ -83,6 +94,27 @@ pub trait CharacteristicFunction: Sync {
     /// (a screen, not a proof: the caller validates by counting). Default: all of [0, reach].
     fn candidate_frequencies(&self, _sigma: f64, reach: f64) -> Vec<(f64, f64)> {
         vec![(0.0, reach)]
+    }
+    /// A bound R ≥ 0 with Re λ < R for every root λ (a proof, used to answer a floor far to
+    /// the right at once). Default: none known (infinite).
+    fn abscissa_bound(&self) -> f64 {
+        f64::INFINITY
+    }
+    /// The split D = P₀ + P₁e^{−λτ} at λ, when known (default `None`: the count then steps
+    /// by the period of e^{−iωτ} everywhere).
+    fn delayed_share(&self, _lambda: Complex64) -> Option<DelayedShare> {
+        None
+    }
+    /// Long-delay estimate of the number of roots near or right of Re λ = σ:
+    /// (τ/π)·|{ω ≥ 0 : |P₀(σ+iω)| < margin·|P₁(σ+iω)|e^{−στ}}| (roots sit 2π/τ apart along
+    /// the frequencies where the delayed term can balance the undelayed one). With
+    /// `margin` = 1 it estimates the roots right of the line; with a larger margin, the work
+    /// of counting on it. An estimate, not a bound: it is used for limits checked before the
+    /// work starts. Default (the split unknown): degree·(τ/π)·Ω*(σ), every frequency below
+    /// the tail bound counted.
+    fn long_delay_estimate(&self, sigma: f64, _margin: f64) -> f64 {
+        let top = self.tail_frequency(sigma);
+        self.degree() as f64 * self.delay() / std::f64::consts::PI * top
     }
 }
 
@@ -241,6 +273,79 @@ impl CharacteristicFunction for DrillStringCharacteristic {
 
     fn has_drift_root(&self) -> bool {
         self.p_sum_over_lambda.is_some()
+    }
+
+    /// A root with Re λ ≥ 0 has |P₀(λ)| = |P₁(λ)||e^{−λτ}| ≤ |P₁(λ)|; with
+    /// |P₀(λ)| ≥ |p₀₄|r⁴ − Σ_{k<4}|p₀ₖ|rᵏ and |P₁(λ)| ≤ Σ|p₁ₖ|rᵏ at |λ| = r, no such root has
+    /// |λ| ≥ R where Σ_{k<4}|p₀ₖ|Rᵏ + Σ|p₁ₖ|Rᵏ < |p₀₄|R⁴ (the left side over R⁴ decreases).
+    fn abscissa_bound(&self) -> f64 {
+        let lead = self.p0.0[4].abs();
+        let lower = Poly(self.p0.0[..4].to_vec());
+        first_frequency_below(
+            |r| (lower.abs_sum(r) + self.p1.abs_sum(r)) / (lead * r.powi(4)),
+            0.5,
+        )
+    }
+
+    fn delayed_share(&self, lambda: Complex64) -> Option<DelayedShare> {
+        let g = (-lambda.re * self.tau).exp();
+        let (p0, dp0) = self.p0.eval2(lambda);
+        let (p1, dp1) = self.p1.eval2(lambda);
+        let n0 = p0.norm();
+        Some(DelayedShare {
+            ratio: g * p1.norm() / n0,
+            rate: (dp0.norm() + 2.0 * g * dp1.norm()) / n0,
+        })
+    }
+
+    /// The measure of the frequencies where |P₀| < margin·|P₁|e^{−στ}, sampled up to the tail
+    /// bound Ω*(σ) with relative steps of 1e-3 and its edges located by bisection; infinite
+    /// when Ω*(σ) or e^{−στ} is.
+    fn long_delay_estimate(&self, sigma: f64, margin: f64) -> f64 {
+        let growth = margin * (-sigma * self.tau).exp();
+        let top = self.tail_frequency(sigma);
+        if growth == 0.0 {
+            return 0.0;
+        }
+        if !(growth.is_finite() && top.is_finite()) {
+            return f64::INFINITY;
+        }
+        let inside = |w: f64| {
+            let l = Complex64::new(sigma, w);
+            self.p0.eval2(l).0.norm() < growth * self.p1.eval2(l).0.norm()
+        };
+        // Sample with relative steps of 1e-3, locate each edge of the set by bisection.
+        let edge = |mut a: f64, mut b: f64, inside_at_a: bool| {
+            for _ in 0..40 {
+                let m = 0.5 * (a + b);
+                if inside(m) == inside_at_a {
+                    a = m;
+                } else {
+                    b = m;
+                }
+            }
+            0.5 * (a + b)
+        };
+        let (mut measure, mut w) = (0.0, 0.0);
+        let mut here = inside(0.0);
+        let mut start = here.then_some(0.0);
+        while w < top {
+            let next = (w + 1e-3 * (1.0 + w)).min(top);
+            let now = inside(next);
+            if now != here {
+                let e = edge(w, next, here);
+                match start.take() {
+                    Some(s) => measure += e - s,
+                    None => start = Some(e),
+                }
+            }
+            here = now;
+            w = next;
+        }
+        if let Some(s) = start {
+            measure += top - s;
+        }
+        self.tau / std::f64::consts::PI * measure
     }
 
     /// A root λ with Re λ ≥ x needs |P₀(λ)| = |P₁(λ)|·|e^{−λτ}| ≤ |P₁(λ)|·e^{−xτ}. Screen cells of a

@@ -10,7 +10,7 @@ use thiserror::Error;
 #[non_exhaustive]
 pub enum Error {
     /// A parameter is outside its allowed range (or not finite).
-    #[error("{name} must be {expected}, got {value}")]
+    #[error("{name} must be {expected}, got {}", show(.value))]
     InvalidParameter {
         /// Parameter name as the user spells it (e.g. `omega`).
         name: String,
@@ -44,6 +44,24 @@ pub enum Error {
         /// What went wrong.
         reason: String,
     },
+    /// The computation was stopped through its [`crate::budget::Budget`].
+    #[error("interrupted")]
+    Cancelled,
+    /// A request whose estimated cost exceeds a documented limit, refused before the work
+    /// starts (see [`crate::budget`]).
+    #[error("{name} = {}: {reason}", show(.value))]
+    TooLarge {
+        /// What the caller asked for, as the user spells it (e.g. `omega`, `floor`, `cells`).
+        name: String,
+        /// Its value.
+        value: f64,
+        /// The estimated size of the work (roots, cells, bytes) that exceeds the limit.
+        estimate: f64,
+        /// The limit.
+        limit: f64,
+        /// Why, with the estimate and what to do instead (one line).
+        reason: String,
+    },
 }
 
 impl Error {
@@ -54,6 +72,17 @@ impl Error {
             value,
             expected: expected.to_string(),
         }
+    }
+}
+
+/// A number for a message: plain (`-1`, `0.5`, `NaN`), or in exponent form when it is
+/// very large or very small (`1e308`, not 309 digits).
+pub fn show(value: &f64) -> String {
+    let a = value.abs();
+    if value.is_finite() && a != 0.0 && !(1e-5..1e7).contains(&a) {
+        format!("{value:e}")
+    } else {
+        format!("{value}")
     }
 }
 

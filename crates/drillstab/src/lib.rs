@@ -39,6 +39,7 @@
 //! | roots, verdict | [`spectrum::compute_spectrum`], [`spectrum::count_roots_right_of`] |
 
 pub mod boundary;
+pub mod budget;
 pub mod characteristic;
 pub mod chart;
 pub mod error;
@@ -48,5 +49,6 @@ pub(crate) mod poly;
 pub mod simulate;
 pub mod spectrum;
 
+pub use budget::Budget;
 pub use error::{Error, Result};
 pub use params::{DimensionlessParams, Parameter, PhysicalParams, SteadyState, presets};

@@ -281,6 +281,12 @@ impl CharacteristicFunction for LinearDelaySystem {
         }
     }
 
+    /// A root with Re λ ≥ 0 is an eigenvalue of A + e^{−λτ}B with |e^{−λτ}| ≤ 1, so
+    /// |λ| ≤ ‖A‖_F + ‖B‖_F.
+    fn abscissa_bound(&self) -> f64 {
+        Self::frobenius(&self.a) + Self::frobenius(&self.b)
+    }
+
     /// For ω ≥ Ω*, |det Δ(s)/(s − σ + 1)ⁿ − 1| ≤ 1/2 on s = σ + iω, from
     /// ‖A + e^{−sτ}B‖ ≤ ‖A‖_F + e^{−στ}‖B‖_F =: m:  |det(I − M/s) − 1| ≤ (1 + m/ω)ⁿ − 1.
     fn tail_frequency(&self, sigma: f64) -> f64 {

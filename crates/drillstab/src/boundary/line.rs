@@ -1,9 +1,13 @@
 //! Every crossing of the imaginary axis along a line of one parameter.
 
+use crate::budget::{Budget, MAX_CHECK_WORK, MAX_CROSSINGS, MAX_GRID_NODES};
 use crate::characteristic::{CharacteristicFunction, DrillStringCharacteristic, Mode};
 use crate::error::{Error, Result};
 use crate::params::{DimensionlessParams, Parameter};
-use crate::spectrum::{SpectrumConfig, count_roots_right_of, drill_string_spectrum};
+use crate::spectrum::{
+    SpectrumConfig, WORK_MARGIN, check_count_work, count_roots_right_of_within,
+    drill_string_spectrum,
+};
 use num_complex::Complex64;
 use serde::Serialize;
 use std::f64::consts::PI;
@@ -82,6 +86,8 @@ pub struct CrossingConfig {
     pub max_depth: usize,
     /// Check the count between crossings with the argument principle (default true).
     pub check_counts: bool,
+    /// Cancellation and progress (default: unlimited).
+    pub budget: Budget,
 }
 
 impl Default for CrossingConfig {
@@ -92,6 +98,7 @@ impl Default for CrossingConfig {
             phase_step: 0.5,
             max_depth: 40,
             check_counts: true,
+            budget: Budget::unlimited(),
         }
     }
 }
@@ -121,6 +128,12 @@ pub struct LineCrossings {
 
 /// Find every crossing along `vary` ∈ [from, to] (either order) with the other parameters of
 /// `base`. Errors name the parameter when an end point is out of range.
+///
+/// Limits, checked before the search ([`crate::budget`]): the counts at the end points
+/// ([`check_count_work`]), at most [`MAX_GRID_NODES`] evaluations of the (p, ω) grid (more
+/// when the delay is long or ν small), at most [`MAX_CROSSINGS`] crossings when Ω varies
+/// (each lobe m crosses again down to the lower end). The count check between crossings is
+/// skipped, with a note, when its total work estimate exceeds [`MAX_CHECK_WORK`].
 pub fn crossings_along(
     base: &DimensionlessParams,
     vary: Parameter,
@@ -139,6 +152,10 @@ pub fn crossings_along(
         ));
     }
     let (lo, hi) = if from < to { (from, to) } else { (to, from) };
+    for v in [from, to] {
+        check_count_work(&vary.with(base, v))?;
+    }
+    let budget = &config.budget;
     let at = |v: f64| vary.with(base, v);
     let cf_at = |v: f64| DrillStringCharacteristic::new(&at(v)).expect("validated end points");
     // Tail bound: no crossing above ω_max (rigorous at each sample, padded between).
@@ -151,13 +168,30 @@ pub fn crossings_along(
         .fold(0.0, f64::max)
         * 1.1;
     let candidates = if vary == Parameter::Omega {
-        omega_candidates(base, lo, hi, omega_max)
+        omega_candidates(base, lo, hi, omega_max)?
     } else {
-        cell_candidates(&cf_at, vary, lo, hi, omega_max, base.delay(), config)
+        let tau = base.delay();
+        let nodes = grid_nodes(omega_max, tau, config);
+        if nodes > MAX_GRID_NODES {
+            return Err(Error::TooLarge {
+                name: vary.name().into(),
+                value: to,
+                estimate: nodes,
+                limit: MAX_GRID_NODES,
+                reason: format!(
+                    "the crossing search along {} needs about {nodes:.3e} evaluations of D(iω) (frequencies up to {omega_max:.3e} in steps of {:.1e}/delay {tau:.3e}), more than the {MAX_GRID_NODES:.0e} allowed; use a shorter delay (higher omega) or a higher nu",
+                    vary.name(),
+                    config.phase_step
+                ),
+            });
+        }
+        cell_candidates(&cf_at, vary, lo, hi, omega_max, tau, config)?
     };
+    budget.plan(candidates.len());
     let mut found: Vec<(f64, f64)> = Vec::new();
     let mut notes = Vec::new();
     for (v0, w0) in candidates {
+        budget.finish(1)?;
         match polish(&at, vary, v0, w0) {
             Some((v, w))
                 if v >= lo - 1e-12 * lo.abs().max(1.0) && v <= hi + 1e-12 * hi.abs().max(1.0) =>
@@ -192,14 +226,16 @@ pub fn crossings_along(
     // Bookkeeping: the count at the start, then ±2 per crossing.
     let start = at(from);
     let count_at_start = if config.mode == ModeFilter::All {
-        count_roots_right_of(&cf_at(from), 0.0)
-            .ok()
-            .map(|c| c.count)
+        match count_roots_right_of_within(&cf_at(from), 0.0, budget) {
+            Err(Error::Cancelled) => return Err(Error::Cancelled),
+            r => r.ok().map(|c| c.count),
+        }
     } else {
         let s = drill_string_spectrum(
             &start,
             &SpectrumConfig {
                 min_real_part: Some(0.0),
+                budget: budget.clone(),
                 ..SpectrumConfig::default()
             },
         )?;
@@ -218,6 +254,29 @@ pub fn crossings_along(
     }
     let mut counts_agree = true;
     let mut first_instability = None;
+    // The check costs one count per crossing; its long-delay work estimate grows like the
+    // delay, 1/Ω, when Ω varies. Beyond MAX_CHECK_WORK the crossings stand unchecked.
+    let mut check = config.check_counts && config.mode == ModeFilter::All;
+    if check {
+        let work_at = |v: f64| cf_at(v).long_delay_estimate(0.0, WORK_MARGIN);
+        let (w_lo, w_hi) = (work_at(lo), work_at(hi));
+        let work: f64 = transitions
+            .iter()
+            .map(|t| match vary {
+                Parameter::Omega => (w_lo * lo / t.value).max(w_hi),
+                _ => w_lo.max(w_hi),
+            })
+            .sum();
+        if work > MAX_CHECK_WORK {
+            check = false;
+            notes.push(format!(
+                "the counts between the {} crossings were not checked: about {work:.1e} roots to count in all, more than the {MAX_CHECK_WORK:.0e} allowed",
+                transitions.len()
+            ));
+        } else {
+            budget.plan(transitions.len());
+        }
+    }
     if let Some(c0) = count_at_start {
         let mut c = c0 as i64;
         for (k, t) in transitions.iter().enumerate() {
@@ -233,10 +292,15 @@ pub fn crossings_along(
             if c < 0 {
                 counts_agree = false;
             }
-            if config.check_counts && config.mode == ModeFilter::All {
+            if check {
                 let next = transitions.get(k + 1).map_or(to, |n| n.value);
                 let mid = 0.5 * (t.value + next);
-                if let Ok(actual) = count_roots_right_of(&cf_at(mid), 0.0)
+                budget.finish(1)?;
+                let actual = match count_roots_right_of_within(&cf_at(mid), 0.0, budget) {
+                    Err(Error::Cancelled) => return Err(Error::Cancelled),
+                    r => r,
+                };
+                if let Ok(actual) = actual
                     && actual.count as i64 != c
                 {
                     counts_agree = false;
@@ -272,7 +336,7 @@ fn omega_candidates(
     lo: f64,
     hi: f64,
     omega_max: f64,
-) -> Vec<(f64, f64)> {
+) -> Result<Vec<(f64, f64)>> {
     let cf = DrillStringCharacteristic::new(base).expect("validated");
     let (p0, p1) = cf.polynomials();
     let ev = |c: &[f64], w: f64| {
@@ -304,6 +368,23 @@ fn omega_candidates(
         gw = gn;
     }
     let n = f64::from(base.n_blades);
+    // Lobe m of frequency w crosses at Ω_m = 2πw/(N(θ + 2πm)): about w/(N·lo) − w/(N·hi) of
+    // them lie in [lo, hi].
+    let estimate: f64 = roots
+        .iter()
+        .map(|w| w / (n * lo) - w / (n * hi) + 1.0)
+        .sum();
+    if estimate > MAX_CROSSINGS {
+        return Err(Error::TooLarge {
+            name: "from".into(),
+            value: lo,
+            estimate,
+            limit: MAX_CROSSINGS,
+            reason: format!(
+                "omega down to {lo:e} crosses the axis about {estimate:.3e} times (one lobe per 2π of phase ωΔτ, the delay growing as 1/omega), more than the {MAX_CROSSINGS:.0e} allowed; start the line at a higher omega"
+            ),
+        });
+    }
     let mut out = Vec::new();
     for w in roots {
         let z = -ev(p0, w) / ev(p1, w);
@@ -322,7 +403,21 @@ fn omega_candidates(
             }
         }
     }
-    out
+    Ok(out)
+}
+
+/// Evaluations of D(iω; p) on the first grid of [`cell_candidates`] (its ω nodes times the
+/// parameter columns), before any splitting.
+fn grid_nodes(omega_max: f64, tau: f64, config: &CrossingConfig) -> f64 {
+    // geometric part near 0 (steps 5% of 0.05 + ω), then steps of phase_step/τ
+    let knee = (20.0 * config.phase_step / tau - 0.05).clamp(0.0, omega_max);
+    let geometric = if knee > 0.0 {
+        ((0.05 + knee) / (0.05 + 1e-7 * omega_max.min(1.0))).ln() / 0.05_f64.ln_1p()
+    } else {
+        0.0
+    };
+    let linear = (omega_max - knee) * tau / config.phase_step;
+    (geometric + linear + 2.0) * (config.parameter_cells.max(2) + 1) as f64
 }
 
 /// D and its partial derivatives in p and ω at one grid node.
@@ -353,7 +448,7 @@ fn cell_candidates(
     omega_max: f64,
     tau: f64,
     config: &CrossingConfig,
-) -> Vec<(f64, f64)> {
+) -> Result<Vec<(f64, f64)>> {
     // ω nodes: geometric near 0, then at most phase_step/τ apart.
     let mut ws = vec![1e-7 * omega_max.min(1.0)];
     while *ws.last().unwrap() < omega_max {
@@ -375,8 +470,10 @@ fn cell_candidates(
         min_size: (1e-3 * (hi - lo) / n_p as f64, 1e-4),
     };
     let mut out = Vec::new();
+    config.budget.plan(n_p);
     let mut left = eval_column(ps[0]);
     for i in 0..n_p {
+        config.budget.finish(1)?;
         let right = eval_column(ps[i + 1]);
         for j in 0..ws.len() - 1 {
             let corners = [left[j], right[j], right[j + 1], left[j + 1]];
@@ -390,7 +487,7 @@ fn cell_candidates(
         }
         left = right;
     }
-    out
+    Ok(out)
 }
 
 struct CellSearch<'a> {

@@ -13,10 +13,13 @@ pub mod curves;
 pub mod figures;
 
 use crate::boundary::{CrossingConfig, crossings_along};
+use crate::budget::{BYTES_PER_CELL, Budget, MAX_AXIS_CELLS, MAX_CHART_CELLS};
 use crate::characteristic::{DrillStringCharacteristic, Mode};
 use crate::error::{Error, Result};
 use crate::params::{DimensionlessParams, Parameter};
-use crate::spectrum::{SpectrumConfig, count_roots_right_of, drill_string_spectrum};
+use crate::spectrum::{
+    SpectrumConfig, check_count_work, count_roots_right_of_within, drill_string_spectrum,
+};
 pub use curves::{BoundaryCurve, CurvePoint};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -35,7 +38,7 @@ pub struct Axis {
 }
 
 impl Axis {
-    /// Check the range: finite, lo < hi, cells ≥ 2.
+    /// Check the range: finite, lo < hi, 2 ≤ cells ≤ [`MAX_AXIS_CELLS`].
     pub fn validate(&self) -> Result<()> {
         let name = self.parameter.name();
         if !(self.lo.is_finite() && self.hi.is_finite() && self.lo < self.hi) {
@@ -50,6 +53,13 @@ impl Axis {
                 &format!("{name} cells"),
                 self.cells as f64,
                 ">= 2",
+            ));
+        }
+        if self.cells > MAX_AXIS_CELLS {
+            return Err(Error::invalid(
+                &format!("{name} cells"),
+                self.cells as f64,
+                &format!("<= {MAX_AXIS_CELLS} per axis"),
             ));
         }
         Ok(())
@@ -86,6 +96,9 @@ pub struct ChartConfig {
     /// Compute the spectral abscissa of every cell, a colour field (default false: it costs
     /// one full spectrum per cell).
     pub abscissa: bool,
+    /// Cancellation and progress (default: unlimited); it replaces `crossing.budget`. One
+    /// progress unit per column, per cell count, per abscissa cell and per curve seed.
+    pub budget: Budget,
 }
 
 impl Default for ChartConfig {
@@ -99,6 +112,7 @@ impl Default for ChartConfig {
             curves: true,
             curve_step: 0.01,
             abscissa: false,
+            budget: Budget::unlimited(),
         }
     }
 }
@@ -146,6 +160,11 @@ pub struct StabilityChart {
 type Column = (Vec<Option<usize>>, Vec<(f64, f64, f64)>);
 
 /// Compute a chart of `x` × `y` with the other parameters of `base`.
+///
+/// Limits, checked before the work starts ([`crate::budget`]): at most [`MAX_AXIS_CELLS`] per
+/// axis and [`MAX_CHART_CELLS`] in all; the count at every corner within
+/// [`crate::budget::MAX_COUNTED_ROOTS`] ([`check_count_work`]). A column whose crossing search
+/// is refused for its size leaves its cells undetermined.
 pub fn compute_chart(
     base: &DimensionlessParams,
     x: Axis,
@@ -154,6 +173,22 @@ pub fn compute_chart(
 ) -> Result<StabilityChart> {
     x.validate()?;
     y.validate()?;
+    let cells = x.cells as f64 * y.cells as f64;
+    if cells > MAX_CHART_CELLS as f64 {
+        let side = (MAX_CHART_CELLS as f64).sqrt() as usize;
+        return Err(Error::TooLarge {
+            name: "cells".into(),
+            value: cells,
+            estimate: cells * BYTES_PER_CELL as f64,
+            limit: MAX_CHART_CELLS as f64,
+            reason: format!(
+                "a chart of {} x {} cells needs about {:.1e} bytes for its cells and outputs, more than the {MAX_CHART_CELLS} cells allowed; use fewer cells (e.g. {side} x {side})",
+                x.cells,
+                y.cells,
+                cells * BYTES_PER_CELL as f64
+            ),
+        });
+    }
     if x.parameter == Parameter::PsiOmega {
         return Err(Error::InvalidSystem(
             "psi_omega (∝ ROP) can only be the vertical axis".into(),
@@ -173,18 +208,32 @@ pub fn compute_chart(
                 .validate()?;
         }
     }
+    for xv in [x.lo, x.hi] {
+        for yv in [y.lo, y.hi] {
+            check_count_work(&y.parameter.with(&x.parameter.with(base, xv), yv))?;
+        }
+    }
+    let budget = &config.budget;
+    let inner = budget.silent();
+    let crossing = CrossingConfig {
+        budget: inner.clone(),
+        ..config.crossing.clone()
+    };
     let at = |i: usize, j: usize| {
         y.parameter
             .with(&x.parameter.with(base, x.centre(i)), y.centre(j))
     };
-    let count = |p: &DimensionlessParams| {
-        count_roots_right_of(&DrillStringCharacteristic::new(p).expect("valid"), 0.0)
-            .ok()
-            .map(|c| c.count)
+    // A cell's own count; a failed count is `None`, a cancelled one an error.
+    let count = |p: &DimensionlessParams| -> Result<Option<usize>> {
+        let cf = DrillStringCharacteristic::new(p)?;
+        match count_roots_right_of_within(&cf, 0.0, &inner) {
+            Err(Error::Cancelled) => Err(Error::Cancelled),
+            r => Ok(r.ok().map(|c| c.count)),
+        }
     };
-    let column = |i: usize, cfg: &CrossingConfig| -> Column {
+    let column = |i: usize, cfg: &CrossingConfig| -> Result<Column> {
         let bottom = at(i, 0);
-        let start = count(&bottom);
+        let start = count(&bottom)?;
         let line = crossings_along(
             &bottom,
             y.parameter,
@@ -192,8 +241,10 @@ pub fn compute_chart(
             y.centre(y.cells - 1),
             cfg,
         );
-        let Ok(line) = line else {
-            return (vec![None; y.cells], Vec::new());
+        let line = match line {
+            Ok(line) => line,
+            Err(Error::Cancelled) => return Err(Error::Cancelled),
+            Err(_) => return Ok((vec![None; y.cells], Vec::new())),
         };
         let mut implied = Vec::with_capacity(y.cells);
         let mut k = 0;
@@ -217,12 +268,24 @@ pub fn compute_chart(
             .iter()
             .map(|t| (x.centre(i), t.value, t.frequency))
             .collect();
-        (implied, pts)
+        Ok((implied, pts))
     };
+    let n_cells = x.cells * y.cells;
+    budget.plan(x.cells);
+    if config.verify_cells {
+        budget.plan(n_cells);
+    }
+    if config.abscissa {
+        budget.plan(n_cells);
+    }
     let columns: Vec<_> = (0..x.cells)
         .into_par_iter()
-        .map(|i| column(i, &config.crossing))
-        .collect();
+        .map(|i| {
+            let c = column(i, &crossing)?;
+            budget.finish(1)?;
+            Ok(c)
+        })
+        .collect::<Result<_>>()?;
     let mut implied = vec![None; x.cells * y.cells];
     let mut column_crossings = Vec::new();
     for (i, (col, pts)) in columns.into_iter().enumerate() {
@@ -232,24 +295,28 @@ pub fn compute_chart(
         column_crossings.extend(pts);
     }
     let own: Vec<Option<usize>> = if config.verify_cells {
-        (0..x.cells * y.cells)
+        (0..n_cells)
             .into_par_iter()
-            .map(|k| count(&at(k % x.cells, k / x.cells)))
-            .collect()
+            .map(|k| {
+                let c = count(&at(k % x.cells, k / x.cells))?;
+                budget.finish(1)?;
+                Ok(c)
+            })
+            .collect::<Result<_>>()?
     } else {
         implied.clone()
     };
     // Retry disagreeing columns with finer crossing settings.
     let finer = CrossingConfig {
-        parameter_cells: config.crossing.parameter_cells * 4,
-        phase_step: 0.5 * config.crossing.phase_step,
-        ..config.crossing.clone()
+        parameter_cells: crossing.parameter_cells * 4,
+        phase_step: 0.5 * crossing.phase_step,
+        ..crossing.clone()
     };
     let bad_columns: Vec<usize> = (0..x.cells)
         .filter(|&i| (0..y.cells).any(|j| own[j * x.cells + i] != implied[j * x.cells + i]))
         .collect();
     for i in bad_columns {
-        let (col, _) = column(i, &finer);
+        let (col, _) = column(i, &finer)?;
         for (j, c) in col.into_iter().enumerate() {
             implied[j * x.cells + i] = c;
         }
@@ -272,19 +339,29 @@ pub fn compute_chart(
             }
         })
         .collect();
-    let abscissa: Option<Vec<Option<f64>>> = config.abscissa.then(|| {
-        (0..x.cells * y.cells)
+    let spectrum_config = SpectrumConfig {
+        budget: inner.clone(),
+        ..SpectrumConfig::default()
+    };
+    let abscissa: Option<Vec<Option<f64>>> = if config.abscissa {
+        let cells = (0..n_cells)
             .into_par_iter()
             .map(|k| {
-                let s = drill_string_spectrum(
-                    &at(k % x.cells, k / x.cells),
-                    &SpectrumConfig::default(),
-                )
-                .ok()?;
-                (s.complete && s.spectral_abscissa.is_finite()).then_some(s.spectral_abscissa)
+                let s = match drill_string_spectrum(&at(k % x.cells, k / x.cells), &spectrum_config)
+                {
+                    Err(Error::Cancelled) => return Err(Error::Cancelled),
+                    r => r.ok(),
+                };
+                budget.finish(1)?;
+                Ok(s.and_then(|s| {
+                    (s.complete && s.spectral_abscissa.is_finite()).then_some(s.spectral_abscissa)
+                }))
             })
-            .collect()
-    });
+            .collect::<Result<_>>()?;
+        Some(cells)
+    } else {
+        None
+    };
     let abscissa_disagreements = abscissa.as_ref().map_or(0, |a| {
         a.iter()
             .zip(&states)
@@ -297,7 +374,7 @@ pub fn compute_chart(
             .count()
     });
     let curves = if config.curves {
-        trace_curves(base, &x, &y, &column_crossings, config.curve_step)
+        trace_curves(base, &x, &y, &column_crossings, config.curve_step, budget)?
     } else {
         Vec::new()
     };
@@ -323,7 +400,9 @@ fn trace_curves(
     y: &Axis,
     seeds: &[(f64, f64, f64)],
     step: f64,
-) -> Vec<BoundaryCurve> {
+    budget: &Budget,
+) -> Result<Vec<BoundaryCurve>> {
+    budget.plan(seeds.len());
     let tracer = curves::Tracer { base, x, y };
     let mut out: Vec<BoundaryCurve> = Vec::new();
     let near = |c: &BoundaryCurve, sx: f64, sy: f64, sw: f64| {
@@ -345,6 +424,7 @@ fn trace_curves(
         })
     };
     for &(sx, sy, sw) in seeds {
+        budget.finish(1)?;
         if out.iter().any(|c| near(c, sx, sy, sw)) {
             continue;
         }
@@ -364,5 +444,5 @@ fn trace_curves(
         };
         out.push(BoundaryCurve { points, mode });
     }
-    out
+    Ok(out)
 }

@@ -37,16 +37,50 @@ pub struct DimensionlessParams {
     pub omega: f64,
 }
 
+/// Smallest ν accepted by [`DimensionlessParams::validate`].
+pub const MIN_NU: f64 = 1e-6;
+/// Largest ν accepted.
+pub const MAX_NU: f64 = 1e6;
+/// Largest damping ratio c_A or c_T accepted.
+pub const MAX_DAMPING: f64 = 1e3;
+/// Largest Ψ accepted.
+pub const MAX_PSI: f64 = 1e6;
+/// Most blades accepted.
+pub const MAX_BLADES: u32 = 1000;
+/// Shortest delay 2π/(NΩ) accepted (it bounds Ω from above).
+pub const MIN_DELAY: f64 = 1e-9;
+/// Longest delay 2π/(NΩ) accepted (it bounds Ω from below; far shorter delays can already
+/// have too many roots to count, see [`crate::budget`]).
+pub const MAX_DELAY: f64 = 1e9;
+
 /// Names of the dimensionless parameters as the CLI spells them, in a fixed order.
 pub const PARAMETER_NAMES: [&str; 7] = ["blades", "nu", "kappa", "ca", "ct", "psi", "omega"];
 
 impl DimensionlessParams {
     /// Check every range; the error names the parameter, its value and the allowed range.
+    ///
+    /// The upper ends ([`MAX_NU`], [`MAX_DAMPING`], [`MAX_PSI`], [`MAX_BLADES`]) and the delay
+    /// range [[`MIN_DELAY`], [`MAX_DELAY`]] keep the coefficients of D(λ) and its roots within
+    /// what double precision resolves; beyond them the answers lose their meaning, not only
+    /// their speed. Work limits are separate ([`crate::budget`]).
     pub fn validate(&self) -> Result<()> {
         if self.n_blades == 0 {
             return Err(Error::invalid("blades", 0.0, "an integer >= 1"));
         }
+        if self.n_blades > MAX_BLADES {
+            return Err(Error::invalid(
+                "blades",
+                f64::from(self.n_blades),
+                &format!("an integer <= {MAX_BLADES}"),
+            ));
+        }
         check("nu", self.nu, |v| v > 0.0, "> 0")?;
+        check(
+            "nu",
+            self.nu,
+            |v| (MIN_NU..=MAX_NU).contains(&v),
+            &format!("in [{MIN_NU:e}, {MAX_NU:e}] (the axial roots sit near 1/nu)"),
+        )?;
         check(
             "kappa",
             self.kappa,
@@ -54,9 +88,39 @@ impl DimensionlessParams {
             "in [0, 1]",
         )?;
         check("ca", self.c_axial, |v| v >= 0.0, ">= 0")?;
+        check(
+            "ca",
+            self.c_axial,
+            |v| v <= MAX_DAMPING,
+            &format!("<= {MAX_DAMPING}"),
+        )?;
         check("ct", self.c_torsional, |v| v >= 0.0, ">= 0")?;
+        check(
+            "ct",
+            self.c_torsional,
+            |v| v <= MAX_DAMPING,
+            &format!("<= {MAX_DAMPING}"),
+        )?;
         check("psi", self.psi, |v| v >= 0.0, ">= 0")?;
+        check(
+            "psi",
+            self.psi,
+            |v| v <= MAX_PSI,
+            &format!("<= {MAX_PSI:e}"),
+        )?;
         check("omega", self.omega, |v| v > 0.0, "> 0")?;
+        // The delay 2π/(NΩ) is derived: the message names omega, which the user typed.
+        let n = f64::from(self.n_blades);
+        let (lo, hi) = (2.0 * PI / (n * MAX_DELAY), 2.0 * PI / (n * MIN_DELAY));
+        check(
+            "omega",
+            self.omega,
+            |v| (lo..=hi).contains(&v),
+            &format!(
+                "in [{lo:.4e}, {hi:.4e}] with {} blades (the delay 2π/(N·omega) must lie in [{MIN_DELAY:e}, {MAX_DELAY:e}])",
+                self.n_blades
+            ),
+        )?;
         Ok(())
     }
 
@@ -145,6 +209,47 @@ mod tests {
         assert_eq!(
             p.validate().unwrap_err().to_string(),
             "blades must be an integer >= 1, got 0"
+        );
+    }
+
+    #[test]
+    fn extreme_values_name_what_the_user_typed() {
+        // Ω = 1e308 with N = 4 makes NΩ overflow and the delay 0: the message names omega
+        // and gives its range, 2π/(4·1e9) = 1.5708e-9 to 2π/(4·1e-9) = 1.5708e9.
+        let mut p = presets::paper_typical();
+        p.n_blades = 4;
+        p.omega = 1e308;
+        assert_eq!(
+            p.validate().unwrap_err().to_string(),
+            "omega must be in [1.5708e-9, 1.5708e9] with 4 blades (the delay 2π/(N·omega) must lie in [1e-9, 1e9]), got 1e308"
+        );
+        p.omega = 1e-300;
+        assert!(
+            p.validate()
+                .unwrap_err()
+                .to_string()
+                .starts_with("omega must be in [1.5708e-9")
+        );
+        // The ends themselves are accepted.
+        p.omega = 2.0 * std::f64::consts::PI / (4.0 * 1e-9);
+        assert!(p.validate().is_ok());
+        let mut p = presets::paper_typical();
+        p.nu = 1e-300;
+        assert_eq!(
+            p.validate().unwrap_err().to_string(),
+            "nu must be in [1e-6, 1e6] (the axial roots sit near 1/nu), got 1e-300"
+        );
+        let mut p = presets::paper_typical();
+        p.c_axial = 1e300;
+        assert_eq!(
+            p.validate().unwrap_err().to_string(),
+            "ca must be <= 1000, got 1e300"
+        );
+        let mut p = presets::paper_typical();
+        p.n_blades = 4_000_000_000;
+        assert_eq!(
+            p.validate().unwrap_err().to_string(),
+            "blades must be an integer <= 1000, got 4e9"
         );
     }
 }

@@ -13,7 +13,15 @@
 //! forces small steps) and checked against the actual change of log h; beyond Ω*
 //! ([`CharacteristicFunction::tail_frequency`]) |h − 1| ≤ 1/2, so the rest of the change is
 //! −Arg h(Ω*) exactly. With a drift root (κ = 0) D(λ)/λ is counted instead.
+//!
+//! Steps are also limited by the period 2π/τ of e^{−iωτ}, except where the delayed term is
+//! small: where |P₁e^{−λτ}| ≤ |P₀|/8 ([`CharacteristicFunction::delayed_share`]) D = P₀(1 + r)
+//! with |r| ≤ 1/8 cannot wind, and the step follows the polynomials alone. So the work of
+//! one count is about 4τ per unit of frequency where the delayed term matters, and a few
+//! hundred steps elsewhere: [`CharacteristicFunction::long_delay_estimate`] with margin
+//! [`WORK_MARGIN`] estimates it before the count starts.
 
+use crate::budget::Budget;
 use crate::characteristic::CharacteristicFunction;
 use crate::error::{Error, Result};
 use num_complex::Complex64;
@@ -35,8 +43,22 @@ pub struct RootCount {
 
 const MAX_ARG_STEP: f64 = 0.35;
 
+/// Where |P₁e^{−λτ}| ≤ |P₀|/`WORK_MARGIN` the step of the count ignores the period of e^{−iωτ}.
+pub const WORK_MARGIN: f64 = 8.0;
+
 /// Count the roots with Re λ > σ (the drift root λ = 0 excluded when present).
 pub fn count_roots_right_of(cf: &dyn CharacteristicFunction, sigma: f64) -> Result<RootCount> {
+    count_roots_right_of_within(cf, sigma, &Budget::unlimited())
+}
+
+/// [`count_roots_right_of`], checking `budget` every few thousand evaluations
+/// ([`Error::Cancelled`] once it is cancelled).
+pub fn count_roots_right_of_within(
+    cf: &dyn CharacteristicFunction,
+    sigma: f64,
+    budget: &Budget,
+) -> Result<RootCount> {
+    budget.check()?;
     let fail = |reason: String| Error::CountFailed { sigma, reason };
     let deflate = cf.has_drift_root();
     let n = cf.degree() - usize::from(deflate);
@@ -68,7 +90,12 @@ pub fn count_roots_right_of(cf: &dyn CharacteristicFunction, sigma: f64) -> Resu
         let dlog = Complex64::i() * dlog_d - Complex64::i() * (n as f64) / q;
         (logh, dlog)
     };
+    let quiet = |w: f64| {
+        cf.delayed_share(Complex64::new(sigma, w))
+            .filter(|d| d.ratio * WORK_MARGIN <= 1.0 && d.rate.is_finite())
+    };
     let (mut logh, mut dlog) = eval(0.0);
+    let mut share = quiet(0.0);
     if !logh.re.is_finite() {
         return Err(fail("a root lies on the line at omega = 0".into()));
     }
@@ -85,8 +112,17 @@ pub fn count_roots_right_of(cf: &dyn CharacteristicFunction, sigma: f64) -> Resu
         let rate = dlog.norm();
         closest = closest.min(1.0 / rate.max(1e-300));
         let remaining = omega_max - w;
-        let mut step = (MAX_ARG_STEP / rate).min(max_step).min(remaining);
+        // Where the delayed term is small, the polynomials' own rate limits the step.
+        let cap = share.map_or(max_step, |d| {
+            (MAX_ARG_STEP / d.rate)
+                .min(0.05 * omega_max.max(1.0))
+                .max(max_step)
+        });
+        let mut step = (MAX_ARG_STEP / rate).min(cap).min(remaining);
         loop {
+            if evaluations % 4096 == 0 {
+                budget.check()?;
+            }
             if step < min_step && step < remaining {
                 return Err(fail(format!(
                     "a root lies within {:.1e} of the line near omega = {w:.6}",
@@ -99,7 +135,13 @@ pub fn count_roots_right_of(cf: &dyn CharacteristicFunction, sigma: f64) -> Resu
             // principal change of the argument
             let darg = (change.im + PI).rem_euclid(2.0 * PI) - PI;
             let predicted = 0.5 * (dlog + d2) * step;
+            let share2 = if step > max_step {
+                quiet(w + step)
+            } else {
+                None
+            };
             let ok = l2.re.is_finite()
+                && (step <= max_step || share2.is_some())
                 && darg.abs() <= MAX_ARG_STEP * 2.0
                 && (change.re - predicted.re).abs() <= 0.3
                 && (darg - predicted.im).abs() <= 0.3;
@@ -112,6 +154,7 @@ pub fn count_roots_right_of(cf: &dyn CharacteristicFunction, sigma: f64) -> Resu
                 };
                 logh = l2;
                 dlog = d2;
+                share = if step > max_step { share2 } else { quiet(w) };
                 break;
             }
             step *= 0.5;

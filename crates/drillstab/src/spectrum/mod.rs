@@ -15,16 +15,25 @@
 //! 4. the verdict compares the polished roots right of 0 with the argument-principle count on
 //!    the imaginary axis; a disagreement, a failed count, or a rightmost real part within
 //!    [`SpectrumConfig::marginal_tolerance`] of zero gives [`Verdict::Marginal`].
+//!
+//! Limits ([`crate::budget`]), checked before any count: the long-delay estimate of the roots
+//! near or right of each counting line ([`CharacteristicFunction::long_delay_estimate`]) must
+//! not exceed [`MAX_COUNTED_ROOTS`], or the call is refused with [`Error::TooLarge`] naming
+//! what makes them many (the floor; the delay `tau`; for the drill string `omega` or `nu`).
+//! More than [`MAX_LISTED_ROOTS`] counted roots are counted but not listed. When the count at
+//! 0 is out of reach but a floor above 0 is not, the roots right of that floor are answered
+//! and the verdict rests on them. [`SpectrumConfig::budget`] cancels the work.
 
 pub mod chebyshev;
 pub mod counting;
 pub mod newton;
 
+use crate::budget::{Budget, MAX_COUNTED_ROOTS, MAX_LISTED_ROOTS};
 use crate::characteristic::{CharacteristicFunction, DrillStringCharacteristic, Mode};
 use crate::error::{Error, Result};
 use crate::linear_model::{LinearDelaySystem, drill_string_system};
 use crate::params::DimensionlessParams;
-pub use counting::{RootCount, count_roots_right_of};
+pub use counting::{RootCount, WORK_MARGIN, count_roots_right_of, count_roots_right_of_within};
 use num_complex::Complex64;
 use serde::Serialize;
 
@@ -52,6 +61,8 @@ pub struct SpectrumConfig {
     pub marginal_tolerance: f64,
     /// Most refinement rounds (growing the collocation) before giving up (default 6).
     pub max_rounds: usize,
+    /// Cancellation and progress (default: unlimited).
+    pub budget: Budget,
 }
 
 impl Default for SpectrumConfig {
@@ -66,6 +77,7 @@ impl Default for SpectrumConfig {
             max_newton_iterations: 60,
             marginal_tolerance: 1e-9,
             max_rounds: 6,
+            budget: Budget::unlimited(),
         }
     }
 }
@@ -150,18 +162,139 @@ pub struct Spectrum {
 }
 
 /// Rightmost roots and verdict of the drill string at `params` (ERRATA §1 model).
+///
+/// A point whose roots are too many to count is refused with [`Error::TooLarge`] naming
+/// `omega` (a long delay 2π/(NΩ)) or `nu` (axial roots near 1/ν), with the value to use.
 pub fn drill_string_spectrum(
     params: &DimensionlessParams,
     config: &SpectrumConfig,
 ) -> Result<Spectrum> {
     let sys = drill_string_system(params)?;
     let cf = DrillStringCharacteristic::new(params)?;
-    compute_spectrum(&sys, &cf, config)
+    match compute_spectrum(&sys, &cf, config) {
+        Err(Error::TooLarge {
+            name,
+            estimate,
+            limit,
+            ..
+        }) if name == "tau" => Err(too_many_at_point(params, estimate, limit)),
+        other => other,
+    }
+}
+
+/// Whether the count right of 0 at the drill-string point `params` is within
+/// [`MAX_COUNTED_ROOTS`] (the refusal of [`drill_string_spectrum`] otherwise), without
+/// counting. Charts and lines check their corners and ends with it before they start.
+pub fn check_count_work(params: &DimensionlessParams) -> Result<()> {
+    let cf = DrillStringCharacteristic::new(params)?;
+    match count_within_limit(&cf, 0.0) {
+        Ok(_) => Ok(()),
+        Err(work) => Err(too_many_at_point(params, work, MAX_COUNTED_ROOTS)),
+    }
+}
+
+/// The refusal of a point with too many roots near the imaginary axis, naming the parameter
+/// that makes them many: ν when the axial band near 1/ν is to blame (the point with ν = 0.1
+/// would be countable), else Ω (the delay). The estimate grows like 1/ν, resp. 1/Ω.
+fn too_many_at_point(p: &DimensionlessParams, estimate: f64, limit: f64) -> Error {
+    let with_nu = DimensionlessParams { nu: 0.1, ..*p };
+    let nu_to_blame = p.nu < 0.1
+        && DrillStringCharacteristic::new(&with_nu)
+            .is_ok_and(|cf| cf.long_delay_estimate(0.0, WORK_MARGIN) <= limit);
+    let amount = format!(
+        "an estimated {} roots lie near or right of Re λ = 0 (long-delay estimate), more than the {limit:.0} one count can handle",
+        format_count(estimate)
+    );
+    let factor = (2.0 * estimate / limit).min(1e300);
+    if nu_to_blame {
+        Error::TooLarge {
+            name: "nu".into(),
+            value: p.nu,
+            estimate,
+            limit,
+            reason: format!(
+                "the axial roots near 1/nu = {:.3e} are too many to count: {amount}; use nu >= about {:.1e}",
+                1.0 / p.nu,
+                (p.nu * factor).min(0.1)
+            ),
+        }
+    } else {
+        Error::TooLarge {
+            name: "omega".into(),
+            value: p.omega,
+            estimate,
+            limit,
+            reason: format!(
+                "the delay 2π/(N·omega) = {:.3e} makes the roots too many to count: {amount}; use omega >= about {:.1e}",
+                p.delay(),
+                p.omega * factor
+            ),
+        }
+    }
+}
+
+/// A count for a message: `1.234e5`, or words when it is not finite.
+pub(crate) fn format_count(x: f64) -> String {
+    if x.is_finite() {
+        format!("{x:.3e}")
+    } else {
+        "more than 1e308".into()
+    }
 }
 
 /// Rightmost roots and verdict of a general linear delay system.
 pub fn system_spectrum(sys: &LinearDelaySystem, config: &SpectrumConfig) -> Result<Spectrum> {
     compute_spectrum(sys, sys, config)
+}
+
+/// The lowest floor σ ≥ `from` whose long-delay work estimate is at most `target` roots
+/// (bisection; the estimate decreases with σ). `None` when none up to 1e12 is.
+fn floor_for(cf: &dyn CharacteristicFunction, from: f64, target: f64) -> Option<f64> {
+    let work = |s: f64| cf.long_delay_estimate(s, WORK_MARGIN);
+    if work(from) <= target {
+        return Some(from);
+    }
+    let (mut lo, mut hi) = (from, from.max(0.0) + 1.0 / cf.delay().max(1e-300));
+    while work(hi) > target {
+        lo = hi;
+        hi = 2.0 * hi.abs().max(1e-300) + 1.0;
+        if hi > 1e12 {
+            return None;
+        }
+    }
+    for _ in 0..80 {
+        let mid = 0.5 * (lo + hi);
+        if work(mid) <= target {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+        if hi - lo <= 1e-4 * hi.abs().max(1.0 / cf.delay()) {
+            break;
+        }
+    }
+    Some(hi)
+}
+
+/// Whether a count on Re λ = σ is within [`MAX_COUNTED_ROOTS`]: the estimate, or the refusal.
+fn count_within_limit(
+    cf: &dyn CharacteristicFunction,
+    sigma: f64,
+) -> std::result::Result<f64, f64> {
+    let work = cf.long_delay_estimate(sigma, WORK_MARGIN);
+    if work <= MAX_COUNTED_ROOTS {
+        Ok(work)
+    } else {
+        Err(work)
+    }
+}
+
+/// The cancellation of a count is passed on; any other failure is kept for the notes.
+fn keep_unless_cancelled(r: Result<RootCount>) -> Result<Result<RootCount>> {
+    match r {
+        Err(Error::Cancelled) => Err(Error::Cancelled),
+        other => Ok(other),
+    }
 }
 
 /// The expert entry point: collocation of `sys`, polishing and counting on `cf`, which must
@@ -172,34 +305,103 @@ pub fn compute_spectrum(
     config: &SpectrumConfig,
 ) -> Result<Spectrum> {
     validate_config(config)?;
+    let budget = &config.budget;
     let mut notes = Vec::new();
-    let zero = count_roots_right_of(cf, 0.0);
+    // Limits first, before any count (crate::budget).
+    if let Some(f) = config.min_real_part
+        && let Err(work) = count_within_limit(cf, f)
+    {
+        let hint = floor_for(cf, f, MAX_LISTED_ROOTS as f64).map_or(String::new(), |s| {
+            format!(
+                "; use a floor >= {s:.3e} (about {MAX_LISTED_ROOTS} roots near or right of it) or the automatic floor"
+            )
+        });
+        return Err(Error::TooLarge {
+            name: "floor".into(),
+            value: f,
+            estimate: work,
+            limit: MAX_COUNTED_ROOTS,
+            reason: format!(
+                "an estimated {} roots lie near or right of Re λ = {} (long-delay estimate), more than the {MAX_COUNTED_ROOTS:.0} one count can handle{hint}",
+                format_count(work),
+                crate::error::show(&f)
+            ),
+        });
+    }
+    let zero = match count_within_limit(cf, 0.0) {
+        Ok(_) => keep_unless_cancelled(counting::count_roots_right_of_within(cf, 0.0, budget))?,
+        // A floor above 0 can still be answered: the verdict then rests on its roots.
+        Err(work) if config.min_real_part.is_some_and(|f| f > 0.0) => Err(Error::TooLarge {
+            name: "tau".into(),
+            value: cf.delay(),
+            estimate: work,
+            limit: MAX_COUNTED_ROOTS,
+            reason: format!(
+                "the count right of 0 was not attempted: an estimated {} roots lie near or right of Re λ = 0",
+                format_count(work)
+            ),
+        }),
+        Err(work) => {
+            return Err(Error::TooLarge {
+                name: "tau".into(),
+                value: cf.delay(),
+                estimate: work,
+                limit: MAX_COUNTED_ROOTS,
+                reason: format!(
+                    "the delay makes the roots too many to count: an estimated {} roots lie near or right of Re λ = 0 (long-delay estimate), more than the {MAX_COUNTED_ROOTS:.0} one count can handle; use a shorter delay or a floor above 0",
+                    format_count(work)
+                ),
+            });
+        }
+    };
     let floor = match config.min_real_part {
         Some(f) => f,
-        None => automatic_floor(cf, zero.as_ref().ok().map(|c| c.count), config.max_roots),
+        None => automatic_floor(
+            cf,
+            zero.as_ref().ok().map(|c| c.count),
+            config.max_roots,
+            budget,
+        )?,
     };
+    let bound = cf.abscissa_bound();
     let (c, floor) = match &zero {
         Ok(z) if floor == 0.0 => (Ok(*z), 0.0),
-        _ => count_with_nudge(cf, floor),
+        // Far right: no root there, by a bound on |λ| (no count needed).
+        _ if floor >= bound => {
+            notes.push(format!(
+                "no root lies right of Re = {floor:.3e}: every root right of 0 has |λ| < {bound:.3e} (a bound from the coefficients)"
+            ));
+            (
+                Ok(RootCount {
+                    count: 0,
+                    sigma: floor,
+                    closest_approach: f64::INFINITY,
+                    evaluations: 0,
+                }),
+                floor,
+            )
+        }
+        _ => count_with_nudge(cf, floor, budget)?,
     };
     let count_floor = c.ok().map(|c| c.count);
     let reach = cf.tail_frequency(floor);
     let found = match count_floor {
-        Some(n) if n > MAX_LOCATED => {
+        Some(n) if n > MAX_LISTED_ROOTS => {
             notes.push(format!(
-                "{n} roots lie right of Re = {floor:.3e}: raise the floor to list them"
+                "{n} roots lie right of Re = {floor:.3e}, more than the {MAX_LISTED_ROOTS} that are listed: raise the floor to list them"
             ));
-            Located {
-                roots: Vec::new(),
-                complete: false,
-                nodes: 0,
-                windows: 0,
-            }
+            Located::empty()
         }
+        // Nothing right of the floor (a proof by the argument principle): nothing to locate.
+        Some(0) => Located {
+            complete: true,
+            ..Located::empty()
+        },
         _ => locate(sys, cf, config, floor, reach, count_floor)?,
     };
     let (roots, complete, last_nodes, windows) =
         (found.roots, found.complete, found.nodes, found.windows);
+    notes.extend(found.notes);
     if !complete {
         notes.push(format!(
             "only {} roots located right of Re = {floor:.3e}, the argument principle counts {}",
@@ -211,7 +413,10 @@ pub fn compute_spectrum(
     let spectral_abscissa = roots.first().map_or(f64::NAN, |r| r.re);
     let unstable_count = zero.as_ref().ok().map(|c| c.count);
     if let Err(e) = &zero {
-        notes.push(e.to_string());
+        notes.push(match e {
+            Error::TooLarge { reason, .. } => reason.clone(),
+            e => e.to_string(),
+        });
     }
     let spectral_unstable_count = (floor <= 0.0 && complete).then(|| {
         roots
@@ -220,6 +425,7 @@ pub fn compute_spectrum(
             .map(|r| r.multiplicity)
             .sum()
     });
+    let listed: usize = roots.iter().map(|r| r.multiplicity).sum();
     let verdict = if spectral_abscissa.abs() <= config.marginal_tolerance {
         notes.push(format!(
             "rightmost root has |Re| = {:.2e} <= {:.0e}: on the stability boundary",
@@ -238,6 +444,14 @@ pub fn compute_spectrum(
             _ if n0 > 0 && spectral_abscissa > 0.0 => Verdict::Unstable,
             _ if n0 == 0 && spectral_abscissa < 0.0 => Verdict::Stable,
             _ if n0 == 0 && spectral_abscissa.is_nan() => Verdict::Stable,
+            // A floor above 0 with no root right of it: both methods agree that none lies
+            // there, and the count right of 0 decides.
+            _ if n0 > 0 && floor > 0.0 && complete && listed <= n0 => {
+                notes.push(format!(
+                    "no root lies right of the floor {floor:.3e} (argument principle); the verdict rests on the {n0} roots counted right of 0"
+                ));
+                Verdict::Unstable
+            }
             _ => {
                 notes.push(format!(
                     "methods disagree: rightmost root Re = {spectral_abscissa:.3e}, count right of 0 = {n0}"
@@ -245,6 +459,9 @@ pub fn compute_spectrum(
                 Verdict::Marginal
             }
         }
+    } else if floor > 0.0 && complete && spectral_abscissa > 0.0 {
+        // Polished roots right of a floor above 0, matching the count there.
+        Verdict::Unstable
     } else {
         Verdict::Marginal
     };
@@ -287,15 +504,35 @@ fn validate_config(c: &SpectrumConfig) -> Result<()> {
     Ok(())
 }
 
-/// Most roots that one call will locate.
-const MAX_LOCATED: usize = 4000;
-
 /// A floor σ with between `want` and 3·`want` roots right of it where possible: above 0 when
 /// there are many unstable roots, down to −1 when there are few. Monotone search on the
 /// argument-principle count.
-fn automatic_floor(cf: &dyn CharacteristicFunction, n0: Option<usize>, want: usize) -> f64 {
+fn automatic_floor(
+    cf: &dyn CharacteristicFunction,
+    n0: Option<usize>,
+    want: usize,
+    budget: &Budget,
+) -> Result<f64> {
+    let floor = automatic_floor_search(cf, n0, want, budget);
+    budget.check()?;
+    Ok(floor)
+}
+
+/// [`automatic_floor`]'s search; a cancelled count reads as a failed one (the caller checks).
+fn automatic_floor_search(
+    cf: &dyn CharacteristicFunction,
+    n0: Option<usize>,
+    want: usize,
+    budget: &Budget,
+) -> f64 {
     let tau = cf.delay();
-    let count = |s: f64| count_roots_right_of(cf, s).ok().map(|c| c.count);
+    // A line whose count would exceed the limit reads as "too many roots right of it".
+    let count = |s: f64| match count_within_limit(cf, s) {
+        Ok(_) => counting::count_roots_right_of_within(cf, s, budget)
+            .ok()
+            .map(|c| c.count),
+        Err(_) => Some(usize::MAX),
+    };
     let Some(n0) = n0 else {
         return -(0.5f64).min(2.0 / tau);
     };
@@ -365,13 +602,17 @@ fn automatic_floor(cf: &dyn CharacteristicFunction, n0: Option<usize>, want: usi
 }
 
 /// Count right of `sigma`; if a root sits on that line, move the line left a little.
-fn count_with_nudge(cf: &dyn CharacteristicFunction, sigma: f64) -> (Result<RootCount>, f64) {
+fn count_with_nudge(
+    cf: &dyn CharacteristicFunction,
+    sigma: f64,
+    budget: &Budget,
+) -> Result<(Result<RootCount>, f64)> {
     let mut s = sigma;
     let mut k = 1.0;
     loop {
-        match count_roots_right_of(cf, s) {
+        match keep_unless_cancelled(counting::count_roots_right_of_within(cf, s, budget))? {
             Err(_) if k < 4.0 => s -= 1e-3 * s.abs().max(1e-3) * k,
-            result => return (result, s),
+            result => return Ok((result, s)),
         }
         k += 1.0;
     }
@@ -382,7 +623,23 @@ struct Located {
     complete: bool,
     nodes: usize,
     windows: usize,
+    notes: Vec<String>,
 }
+
+impl Located {
+    fn empty() -> Self {
+        Self {
+            roots: Vec::new(),
+            complete: false,
+            nodes: 0,
+            windows: 0,
+            notes: Vec::new(),
+        }
+    }
+}
+
+/// Most frequency windows (eigenproblems) one round of [`locate`] may use.
+pub const MAX_WINDOWS: usize = 4096;
 
 /// Locate all roots with Re λ > floor and |Im λ| ≤ reach, growing the collocation until they
 /// match `expected` (the argument-principle count), or rounds run out.
@@ -417,11 +674,24 @@ fn locate(
             let m = config.window_collocation;
             // Half-width of the frequency window that m nodes resolve, by the same rule.
             let half = (((m as f64 - 12.0) / resolution - extent) / (0.5 * tau)).max(2.0 / tau);
+            let planned: f64 = intervals
+                .iter()
+                .map(|&(a, b)| ((b - a) / (2.0 * half)).ceil().max(1.0))
+                .sum();
+            if planned.is_nan() || planned > MAX_WINDOWS as f64 {
+                let mut out = best.unwrap_or_else(Located::empty);
+                out.notes.push(format!(
+                    "locating the roots right of Re = {floor:.3e} would take {} collocation windows, more than the {MAX_WINDOWS} allowed: raise the floor to list them",
+                    format_count(planned)
+                ));
+                return Ok(out);
+            }
             let mut seeds = Vec::new();
             let mut windows = 0;
             for &(a, b) in &intervals {
                 let mut centre = a + half;
                 loop {
+                    config.budget.check()?;
                     let eig = chebyshev::collocation_eigenvalues(sys, m, centre)?;
                     seeds.extend(
                         eig.into_iter()
@@ -444,6 +714,7 @@ fn locate(
             complete,
             nodes,
             windows,
+            notes: Vec::new(),
         };
         if complete || expected.is_none() {
             return Ok(done);
