@@ -13,8 +13,12 @@ use std::io::Write;
 use std::path::Path;
 use std::process::ExitCode;
 
-/// Most values on one sweep line (checked before any simulation runs).
-pub const MAX_STEPS: usize = 10_000;
+/// Most values on one sweep line (checked before any simulation runs): about 60 ms per
+/// step at the default duration on the project's machine, so about 2 minutes at the limit.
+pub const MAX_STEPS: usize = 2000;
+
+/// Most simulated time in one sweep, 2·steps·duration (dimensionless time units).
+pub const MAX_SWEEP_TIME: f64 = 1e7;
 
 #[derive(Serialize)]
 struct Out<'a> {
@@ -34,12 +38,20 @@ pub fn run(a: &SweepArgs) -> Result<ExitCode> {
     if a.steps < 2 {
         bail!("steps must be >= 2, got {}", a.steps);
     }
+    // Limits before any simulation: each step runs two simulations (up and down).
+    let total = 2.0 * a.steps as f64 * a.duration;
     if a.steps > MAX_STEPS {
         bail!(
-            "steps must be <= {MAX_STEPS}, got {}: each step runs two simulations of duration {} (up and down), {:.1e} time units in all; use fewer steps or split the line",
+            "steps must be <= {MAX_STEPS}, got {}: each step runs two simulations of duration {} (up and down), {total:.1e} time units in all; use fewer steps or split the line",
             a.steps,
             a.duration,
-            2.0 * a.steps as f64 * a.duration
+        );
+    }
+    if total > MAX_SWEEP_TIME {
+        bail!(
+            "duration = {}: {} steps of two simulations each make {total:.1e} time units, more than the {MAX_SWEEP_TIME:.0e} allowed; use a shorter --duration or fewer --steps",
+            a.duration,
+            a.steps
         );
     }
     let (lo, hi) = (a.from.min(a.to), a.from.max(a.to));

@@ -9,7 +9,7 @@
 //! The longest case and the total are printed (`cargo test --test bounded -- --nocapture`).
 
 use proptest::prelude::*;
-use proptest::test_runner::{Config, TestRunner};
+use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 use std::cell::RefCell;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
@@ -196,7 +196,7 @@ fn the_seven_cases_of_the_issue_answer_or_refuse() {
         (
             "sweep --vary psi --from 0.1 --to 1 --steps 1000000",
             2,
-            "steps must be <= 10000, got 1000000",
+            "steps must be <= 2000, got 1000000",
         ),
         (
             "roots --omega 1e308",
@@ -377,6 +377,24 @@ fn around(lo: f64, hi: f64) -> impl Strategy<Value = f64> {
     ]
 }
 
+/// A seeded runner (the same draws in every CI run; `BOUNDED_SEED` picks others).
+fn runner(cases: u32) -> TestRunner {
+    let seed: u64 = std::env::var("BOUNDED_SEED")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(13);
+    let mut bytes = [0u8; 32];
+    bytes[..8].copy_from_slice(&seed.to_le_bytes());
+    TestRunner::new_with_rng(
+        Config {
+            cases,
+            failure_persistence: None,
+            ..Config::default()
+        },
+        TestRng::from_seed(RngAlgorithm::ChaCha, &bytes),
+    )
+}
+
 fn cases() -> u32 {
     std::env::var("BOUNDED_CASES")
         .ok()
@@ -387,11 +405,7 @@ fn cases() -> u32 {
 #[test]
 fn proptest_over_flags() {
     let dir = temp_dir("prop-flags");
-    let mut runner = TestRunner::new(Config {
-        cases: cases(),
-        failure_persistence: None,
-        ..Config::default()
-    });
+    let mut runner = runner(cases());
     // Around the allowed ranges (ν in [1e-6, 1e6], c in [0, 1e3], Ψ in [0, 1e6], Ω from the
     // delay range), where the work limits matter, and sometimes outside.
     let point = (
@@ -438,11 +452,7 @@ fn proptest_over_flags() {
 #[test]
 fn proptest_over_small_charts_and_lines() {
     let dir = temp_dir("prop-charts");
-    let mut runner = TestRunner::new(Config {
-        cases: cases() / 4,
-        failure_persistence: None,
-        ..Config::default()
-    });
+    let mut runner = runner(cases() / 4);
     let names = prop::sample::select(vec!["omega", "psi", "kappa", "nu", "ca", "ct"]);
     let case = (
         names.clone(),
@@ -502,11 +512,7 @@ fn proptest_over_rig_files() {
     std::fs::write(dir.join("rig.toml"), rig_with(&[])).unwrap();
     let r = check(&dir, &strings(&["roots", "--config", "rig.toml"]), &[]);
     assert_eq!(r.code, Some(0), "{}", r.stderr);
-    let mut runner = TestRunner::new(Config {
-        cases: cases(),
-        failure_persistence: None,
-        ..Config::default()
-    });
+    let mut runner = runner(cases());
     // Each number kept (3 in 4) or replaced by a draw (scaled from its own value or not).
     let values = prop::collection::vec(
         prop_oneof![3 => Just(None), 1 => number().prop_map(Some)],

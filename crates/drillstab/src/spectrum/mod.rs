@@ -249,8 +249,8 @@ pub fn system_spectrum(sys: &LinearDelaySystem, config: &SpectrumConfig) -> Resu
 
 /// The lowest floor σ ≥ `from` whose long-delay work estimate is at most `target` roots
 /// (bisection; the estimate decreases with σ). `None` when none up to 1e12 is.
-fn floor_for(cf: &dyn CharacteristicFunction, from: f64, target: f64) -> Option<f64> {
-    let work = |s: f64| cf.long_delay_estimate(s, WORK_MARGIN);
+fn floor_for(cf: &dyn CharacteristicFunction, from: f64, target: f64, margin: f64) -> Option<f64> {
+    let work = |s: f64| cf.long_delay_estimate(s, margin);
     if work(from) <= target {
         return Some(from);
     }
@@ -311,7 +311,7 @@ pub fn compute_spectrum(
     if let Some(f) = config.min_real_part
         && let Err(work) = count_within_limit(cf, f)
     {
-        let hint = floor_for(cf, f, MAX_LISTED_ROOTS as f64).map_or(String::new(), |s| {
+        let hint = floor_for(cf, f, MAX_LISTED_ROOTS as f64, WORK_MARGIN).map_or(String::new(), |s| {
             format!(
                 "; use a floor >= {s:.3e} (about {MAX_LISTED_ROOTS} roots near or right of it) or the automatic floor"
             )
@@ -453,9 +453,13 @@ pub fn compute_spectrum(
                 Verdict::Unstable
             }
             _ => {
-                notes.push(format!(
-                    "methods disagree: rightmost root Re = {spectral_abscissa:.3e}, count right of 0 = {n0}"
-                ));
+                notes.push(if spectral_abscissa.is_nan() {
+                    format!("methods disagree: no root located, count right of 0 = {n0}")
+                } else {
+                    format!(
+                        "methods disagree: rightmost root Re = {spectral_abscissa:.3e}, count right of 0 = {n0}"
+                    )
+                });
                 Verdict::Marginal
             }
         }
@@ -611,7 +615,9 @@ fn count_with_nudge(
     let mut k = 1.0;
     loop {
         match keep_unless_cancelled(counting::count_roots_right_of_within(cf, s, budget))? {
-            Err(_) if k < 4.0 => s -= 1e-3 * s.abs().max(1e-3) * k,
+            // a small step left, on the scale of the roots' spacing in real part (1/τ at
+            // long delays) so that the line stays near the floor asked for
+            Err(_) if k < 4.0 => s -= k * (1e-3 * s.abs().max(1e-3)).min(0.01 / cf.delay()),
             result => return Ok((result, s)),
         }
         k += 1.0;
@@ -681,8 +687,9 @@ fn locate(
             if planned.is_nan() || planned > MAX_WINDOWS as f64 {
                 let mut out = best.unwrap_or_else(Located::empty);
                 out.notes.push(format!(
-                    "locating the roots right of Re = {floor:.3e} would take {} collocation windows, more than the {MAX_WINDOWS} allowed: raise the floor to list them",
-                    format_count(planned)
+                    "locating the roots right of Re = {floor:.3e} would take {} collocation windows (frequencies up to {top:.3e}, |floor|·delay = {:.3e}), more than the {MAX_WINDOWS} allowed; the count stands",
+                    format_count(planned),
+                    floor.abs() * tau
                 ));
                 return Ok(out);
             }
@@ -743,7 +750,10 @@ fn polish(
     floor: f64,
     reach: f64,
 ) -> Vec<Root> {
-    let slack = 0.05 * (1.0 + floor.abs());
+    // Seeds a little left of the floor may polish to roots right of it. At long delays the
+    // roots near the axis are 2π/τ apart and their real parts vary on the scale 1/τ: a
+    // slack of a few 1/τ, not thousands of seeds polished in vain.
+    let slack = (0.05 * (1.0 + floor.abs())).min(8.0 / cf.delay());
     let mut found: Vec<newton::Refined> = Vec::new();
     for &s in seeds {
         if s.im < -1e-9 * s.norm().max(1.0)
@@ -780,18 +790,26 @@ fn polish(
         if cf.has_drift_root() && r.lambda.norm() <= 1e-7 {
             continue;
         }
-        let tol = 1e-8 * r.lambda.norm().max(1.0);
-        if let Some(prev) = found
-            .iter_mut()
-            .find(|p| (p.lambda - r.lambda).norm() <= tol)
-        {
-            if r.residual < prev.residual {
-                *prev = r;
-            }
-            continue;
-        }
         found.push(r);
     }
+    // Merge duplicates (seeds that converged to the same root), keeping the smaller
+    // residual: sorted by frequency, a duplicate lies within `tol` below in the kept list.
+    found.sort_by(|a, b| a.lambda.im.total_cmp(&b.lambda.im));
+    let mut kept: Vec<newton::Refined> = Vec::with_capacity(found.len());
+    for r in found {
+        let tol = 1e-8 * r.lambda.norm().max(1.0);
+        let twin = kept
+            .iter_mut()
+            .rev()
+            .take_while(|p| p.lambda.im >= r.lambda.im - tol)
+            .find(|p| (p.lambda - r.lambda).norm() <= tol);
+        match twin {
+            Some(prev) if r.residual < prev.residual => *prev = r,
+            Some(_) => {}
+            None => kept.push(r),
+        }
+    }
+    let found = kept;
     let mut roots = Vec::new();
     for r in found.into_iter().filter(|r| r.lambda.re > floor) {
         let (mode, axial_fraction) = cf.mode(r.lambda);
