@@ -94,6 +94,18 @@ pub fn count_roots_right_of_within(
         cf.delayed_share(Complex64::new(sigma, w))
             .filter(|d| d.ratio * WORK_MARGIN <= 1.0 && d.rate.is_finite())
     };
+    // Rate of the undelayed part of log h: the polynomials' (from the split), (1 + iω)ⁿ's,
+    // and 1/λ's when the drift root is deflated.
+    let quiet_rate = |share_rate: f64, w: f64| {
+        let s = Complex64::new(sigma, w);
+        share_rate
+            + n as f64 / (1.0 + w * w).sqrt()
+            + if deflate {
+                1.0 / s.norm().max(1e-300)
+            } else {
+                0.0
+            }
+    };
     let (mut logh, mut dlog) = eval(0.0);
     let mut share = quiet(0.0);
     if !logh.re.is_finite() {
@@ -112,13 +124,15 @@ pub fn count_roots_right_of_within(
         let rate = dlog.norm();
         closest = closest.min(1.0 / rate.max(1e-300));
         let remaining = omega_max - w;
+        let normal = (MAX_ARG_STEP / rate).min(max_step);
         // Where the delayed term is small, the polynomials' own rate limits the step.
-        let cap = share.map_or(max_step, |d| {
-            (MAX_ARG_STEP / d.rate)
-                .min(0.05 * omega_max.max(1.0))
-                .max(max_step)
-        });
-        let mut step = (MAX_ARG_STEP / rate).min(cap).min(remaining);
+        let mut step = share
+            .map_or(normal, |d| {
+                (MAX_ARG_STEP / quiet_rate(d.rate, w))
+                    .min(0.05 * omega_max.max(1.0))
+                    .max(normal)
+            })
+            .min(remaining);
         loop {
             if evaluations % 4096 == 0 {
                 budget.check()?;
@@ -135,16 +149,24 @@ pub fn count_roots_right_of_within(
             // principal change of the argument
             let darg = (change.im + PI).rem_euclid(2.0 * PI) - PI;
             let predicted = 0.5 * (dlog + d2) * step;
-            let share2 = if step > max_step {
-                quiet(w + step)
-            } else {
-                None
-            };
+            let share2 = share.and_then(|_| quiet(w + step));
             let ok = l2.re.is_finite()
-                && (step <= max_step || share2.is_some())
-                && darg.abs() <= MAX_ARG_STEP * 2.0
-                && (change.re - predicted.re).abs() <= 0.3
-                && (darg - predicted.im).abs() <= 0.3;
+                && match share2 {
+                    // Quiet at both ends: D = P₀(1 + r) with |r| ≤ 1/8 there and below 1/2 in
+                    // between (the step keeps ln ρ within 0.7), so arg(1 + r) stays within
+                    // ±π/6 however fast e^{−iωτ} turns, P₀ and (1 + iω)ⁿ turn by at most 0.7:
+                    // the principal change is the true one.
+                    Some(d) => {
+                        step * quiet_rate(d.rate, w + step) <= 2.0 * MAX_ARG_STEP
+                            && darg.abs() <= 2.0 * MAX_ARG_STEP + 0.6
+                    }
+                    None => {
+                        step <= max_step
+                            && darg.abs() <= MAX_ARG_STEP * 2.0
+                            && (change.re - predicted.re).abs() <= 0.3
+                            && (darg - predicted.im).abs() <= 0.3
+                    }
+                };
             if ok {
                 arg += darg;
                 w = if step == remaining {
@@ -154,7 +176,7 @@ pub fn count_roots_right_of_within(
                 };
                 logh = l2;
                 dlog = d2;
-                share = if step > max_step { share2 } else { quiet(w) };
+                share = share2.or_else(|| quiet(w));
                 break;
             }
             step *= 0.5;

@@ -354,8 +354,8 @@ pub fn compute_spectrum(
             });
         }
     };
-    let floor = match config.min_real_part {
-        Some(f) => f,
+    let (floor, known) = match config.min_real_part {
+        Some(f) => (f, None),
         None => automatic_floor(
             cf,
             zero.as_ref().ok().map(|c| c.count),
@@ -366,6 +366,8 @@ pub fn compute_spectrum(
     let bound = cf.abscissa_bound();
     let (c, floor) = match &zero {
         Ok(z) if floor == 0.0 => (Ok(*z), 0.0),
+        // the search counted this line already
+        _ if known.is_some() => (Ok(known.expect("known")), floor),
         // Far right: no root there, by a bound on |λ| (no count needed).
         _ if floor >= bound => {
             notes.push(format!(
@@ -516,10 +518,10 @@ fn automatic_floor(
     n0: Option<usize>,
     want: usize,
     budget: &Budget,
-) -> Result<f64> {
-    let floor = automatic_floor_search(cf, n0, want, budget);
+) -> Result<(f64, Option<RootCount>)> {
+    let found = automatic_floor_search(cf, n0, want, budget);
     budget.check()?;
-    Ok(floor)
+    Ok(found)
 }
 
 /// [`automatic_floor`]'s search; a cancelled count reads as a failed one (the caller checks).
@@ -528,20 +530,58 @@ fn automatic_floor_search(
     n0: Option<usize>,
     want: usize,
     budget: &Budget,
+) -> (f64, Option<RootCount>) {
+    let counted = std::cell::RefCell::new(Vec::new());
+    let floor = floor_search(cf, n0, want, budget, &counted);
+    let known = counted
+        .into_inner()
+        .into_iter()
+        .find(|c: &RootCount| c.sigma == floor);
+    (floor, known)
+}
+
+/// [`automatic_floor_search`]'s search; every successful count is kept in `counted`.
+fn floor_search(
+    cf: &dyn CharacteristicFunction,
+    n0: Option<usize>,
+    want: usize,
+    budget: &Budget,
+    counted: &std::cell::RefCell<Vec<RootCount>>,
 ) -> f64 {
     let tau = cf.delay();
-    // A line whose count would exceed the limit reads as "too many roots right of it".
-    let count = |s: f64| match count_within_limit(cf, s) {
-        Ok(_) => counting::count_roots_right_of_within(cf, s, budget)
-            .ok()
-            .map(|c| c.count),
-        Err(_) => Some(usize::MAX),
-    };
     let Some(n0) = n0 else {
         return -(0.5f64).min(2.0 / tau);
     };
+    // Lines are counted only where the estimates allow: far more roots than wanted reads as
+    // "many" (the search moves right); a count over the limit, or once the search has spent
+    // its work allowance, as "dear" (the search stops at the best line counted so far).
+    let most = (AUTO_FLOOR_WORK * want as f64).max(1000.0);
+    let spent = std::cell::Cell::new(0.0);
+    let best = std::cell::Cell::new(None::<f64>);
+    let count = |s: f64| {
+        if cf.long_delay_estimate(s, 1.0) > most {
+            return Trial::Many;
+        }
+        let work = cf.long_delay_estimate(s, WORK_MARGIN);
+        if work > MAX_COUNTED_ROOTS || spent.get() > AUTO_FLOOR_COUNT_WORK {
+            return Trial::Dear;
+        }
+        spent.set(spent.get() + work);
+        match counting::count_roots_right_of_within(cf, s, budget) {
+            Ok(c) => {
+                if c.count >= want {
+                    best.set(Some(s));
+                }
+                counted.borrow_mut().push(c);
+                Trial::Count(c.count)
+            }
+            Err(_) => Trial::Failed,
+        }
+    };
+    // Stopped early: the rightmost line counted with at least `want` roots right of it.
+    let stop = |fallback: f64| best.get().unwrap_or(fallback);
     let good = |c: usize| c >= want && c <= 3 * want;
-    // Bracket: lo has at least `want` roots right of it, hi fewer.
+    // Bracket: lo has at least `want` roots right of it (or many), hi fewer (counted).
     let (mut lo, mut hi);
     if n0 >= want {
         if good(n0) {
@@ -551,18 +591,23 @@ fn automatic_floor_search(
         let mut s = 0.5 / tau;
         loop {
             match count(s) {
-                Some(c) if c >= want => {
+                Trial::Count(c) if c >= want => {
                     if good(c) {
                         return s;
                     }
                     lo = s;
                     s *= 2.0;
                 }
-                Some(_) => {
+                Trial::Many => {
+                    lo = s;
+                    s *= 2.0;
+                }
+                Trial::Dear => return stop(0.0),
+                Trial::Count(_) => {
                     hi = s;
                     break;
                 }
-                None => s *= 1.01,
+                Trial::Failed => s *= 1.01,
             }
             if s > 1e6 {
                 return lo;
@@ -573,15 +618,20 @@ fn automatic_floor_search(
         let mut s = -(0.5 / tau).min(0.05);
         loop {
             match count(s) {
-                Some(c) if c >= want => {
+                Trial::Count(c) if c >= want => {
                     if good(c) {
                         return s;
                     }
                     lo = s;
                     break;
                 }
-                Some(_) => hi = s,
-                None => {}
+                Trial::Many => {
+                    lo = s;
+                    break;
+                }
+                Trial::Dear => return stop(hi),
+                Trial::Count(_) => hi = s,
+                Trial::Failed => {}
             }
             if s <= -1.0 {
                 return -1.0;
@@ -592,17 +642,27 @@ fn automatic_floor_search(
     for _ in 0..40 {
         let mid = 0.5 * (lo + hi);
         match count(mid) {
-            Some(c) if c >= want => {
+            Trial::Count(c) if c >= want => {
                 lo = mid;
                 if good(c) {
                     break;
                 }
             }
-            Some(_) => hi = mid,
-            None => lo = mid - 1e-6 * (hi - lo),
+            Trial::Many => lo = mid,
+            Trial::Dear => return stop(lo),
+            Trial::Count(_) => hi = mid,
+            Trial::Failed => lo = mid - 1e-6 * (hi - lo),
         }
     }
     lo
+}
+
+/// One trial line of the automatic floor search.
+enum Trial {
+    Count(usize),
+    Many,
+    Dear,
+    Failed,
 }
 
 /// Count right of `sigma`; if a root sits on that line, move the line left a little.
@@ -644,8 +704,16 @@ impl Located {
     }
 }
 
-/// Most frequency windows (eigenproblems) one round of [`locate`] may use.
-pub const MAX_WINDOWS: usize = 4096;
+/// Most frequency windows (eigenproblems of 48 nodes, about 2 ms each) that one call of
+/// [`locate`] may use over all its rounds.
+pub const MAX_WINDOWS: usize = 2000;
+
+/// The automatic floor counts only on lines whose long-delay estimate of the roots right of
+/// them is at most this many times the number wanted (at least 1000)...
+const AUTO_FLOOR_WORK: f64 = 50.0;
+
+/// ... and it stops once its counts' work estimates add up to this.
+const AUTO_FLOOR_COUNT_WORK: f64 = 10.0 * MAX_COUNTED_ROOTS;
 
 /// Locate all roots with Re λ > floor and |Im λ| ≤ reach, growing the collocation until they
 /// match `expected` (the argument-principle count), or rounds run out.
@@ -661,6 +729,7 @@ fn locate(
     let mut resolution = 1.0;
     let mut screened = true;
     let mut best: Option<Located> = None;
+    let mut used = 0usize;
     for _ in 0..config.max_rounds {
         let intervals = if screened {
             cf.candidate_frequencies(floor, reach)
@@ -684,11 +753,11 @@ fn locate(
                 .iter()
                 .map(|&(a, b)| ((b - a) / (2.0 * half)).ceil().max(1.0))
                 .sum();
-            if planned.is_nan() || planned > MAX_WINDOWS as f64 {
+            if planned.is_nan() || used as f64 + planned > MAX_WINDOWS as f64 {
                 let mut out = best.unwrap_or_else(Located::empty);
                 out.notes.push(format!(
-                    "locating the roots right of Re = {floor:.3e} would take {} collocation windows (frequencies up to {top:.3e}, |floor|·delay = {:.3e}), more than the {MAX_WINDOWS} allowed; the count stands",
-                    format_count(planned),
+                    "locating the roots right of Re = {floor:.3e} would take {} more collocation windows (frequencies up to {top:.3e}, |floor|·delay = {:.3e}), more than the {MAX_WINDOWS} allowed in all; the count stands",
+                    format_count(used as f64 + planned),
                     floor.abs() * tau
                 ));
                 return Ok(out);
@@ -711,6 +780,7 @@ fn locate(
                     centre += 2.0 * half;
                 }
             }
+            used += windows;
             (seeds, m, windows)
         };
         let roots = polish(cf, config, &seeds, floor, reach);
