@@ -25,7 +25,7 @@ pub const MAX_LISTED_ROOTS: usize = 4000;
 /// Most evaluations of D(iω; p) on the first grid of one crossing search along a parameter
 /// other than Ω (frequencies up to the tail bound in steps of about 0.5/delay, times 49
 /// parameter columns).
-pub const MAX_GRID_NODES: f64 = 2e7;
+pub const MAX_GRID_NODES: f64 = 5e6;
 
 /// Most crossings on one line along Ω (each lobe crosses again as Ω falls).
 pub const MAX_CROSSINGS: f64 = 2e4;

@@ -162,24 +162,38 @@ pub fn crossings_along(
     let samples: Vec<f64> = (0..=8)
         .map(|k| lo + (hi - lo) * f64::from(k) / 8.0)
         .collect();
-    let omega_max = samples
+    // (the sample with the largest bound is named when the search is too large)
+    let (widest, omega_max) = samples
         .iter()
-        .map(|&v| cf_at(v).tail_frequency(0.0))
-        .fold(0.0, f64::max)
-        * 1.1;
+        .map(|&v| (v, cf_at(v).tail_frequency(0.0)))
+        .fold((lo, 0.0), |a, b| if b.1 > a.1 { b } else { a });
+    let omega_max = omega_max * 1.1;
     let candidates = if vary == Parameter::Omega {
         omega_candidates(base, lo, hi, omega_max)?
     } else {
         let tau = base.delay();
         let nodes = grid_nodes(omega_max, tau, config);
         if nodes > MAX_GRID_NODES {
+            // High frequencies (axial roots near 1/ν) or a long delay (small Ω) make it large.
+            let hint = match (omega_max > 100.0, vary) {
+                (true, Parameter::Nu) => "start the line at a higher nu",
+                (true, _) => "use a higher nu",
+                (false, _) => "use a higher omega (a shorter delay)",
+            };
+            let (name, value) = if omega_max > 100.0 && vary != Parameter::Nu {
+                ("nu".to_string(), base.nu)
+            } else if omega_max > 100.0 || (vary != Parameter::Omega && tau <= 100.0) {
+                (vary.name().to_string(), widest)
+            } else {
+                ("omega".to_string(), base.omega)
+            };
             return Err(Error::TooLarge {
-                name: vary.name().into(),
-                value: to,
+                name,
+                value,
                 estimate: nodes,
                 limit: MAX_GRID_NODES,
                 reason: format!(
-                    "the crossing search along {} needs about {nodes:.3e} evaluations of D(iω) (frequencies up to {omega_max:.3e} in steps of {:.1e}/delay {tau:.3e}), more than the {MAX_GRID_NODES:.0e} allowed; use a shorter delay (higher omega) or a higher nu",
+                    "the crossing search along {} needs about {nodes:.3e} evaluations of D(iω) (frequencies up to {omega_max:.3e} in steps of {:.1e}/delay {tau:.3e}), more than the {MAX_GRID_NODES:.0e} allowed; {hint}",
                     vary.name(),
                     config.phase_step
                 ),

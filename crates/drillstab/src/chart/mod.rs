@@ -97,7 +97,7 @@ pub struct ChartConfig {
     /// one full spectrum per cell).
     pub abscissa: bool,
     /// Cancellation and progress (default: unlimited); it replaces `crossing.budget`. One
-    /// progress unit per column, per cell count, per abscissa cell and per curve seed.
+    /// progress unit per cell count, abscissa cell and curve seed, 200 per column.
     pub budget: Budget,
 }
 
@@ -155,6 +155,10 @@ pub struct StabilityChart {
     /// Crossing points found on the column lines (x, y, ω).
     pub column_crossings: Vec<(f64, f64, f64)>,
 }
+
+/// Progress units of one column's crossing search (about 200 cell counts' work at the
+/// paper's points).
+const COLUMN_UNITS: usize = 200;
 
 /// One column's implied counts and its crossing points (x, y, ω).
 type Column = (Vec<Option<usize>>, Vec<(f64, f64, f64)>);
@@ -271,7 +275,7 @@ pub fn compute_chart(
         Ok((implied, pts))
     };
     let n_cells = x.cells * y.cells;
-    budget.plan(x.cells);
+    budget.plan(x.cells * COLUMN_UNITS);
     if config.verify_cells {
         budget.plan(n_cells);
     }
@@ -282,7 +286,7 @@ pub fn compute_chart(
         .into_par_iter()
         .map(|i| {
             let c = column(i, &crossing)?;
-            budget.finish(1)?;
+            budget.finish(COLUMN_UNITS)?;
             Ok(c)
         })
         .collect::<Result<_>>()?;
