@@ -34,6 +34,10 @@ pub const MAX_CROSSINGS: f64 = 2e4;
 /// the crossings of one line may count; beyond it the crossings are reported unchecked.
 pub const MAX_CHECK_WORK: f64 = 1e6;
 
+/// Most work of the cell counts of one chart: cells × the long-delay work estimate per count
+/// at the worst corner (about 2–4 µs per unit in a release build: about a minute at the limit on 2 cores).
+pub const MAX_CHART_WORK: f64 = 3e7;
+
 /// Most cells in one chart (memory of the cell arrays and the CSV/JSON outputs: about
 /// [`BYTES_PER_CELL`] each).
 pub const MAX_CHART_CELLS: usize = 4_000_000;

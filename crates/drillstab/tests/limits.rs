@@ -328,4 +328,34 @@ fn chart_size_is_refused_before_the_work() {
         matches!(&e, Error::TooLarge { name, value, .. } if name == "cells" && *value == 2.5e7),
         "{e}"
     );
+    // Few cells but long delays: the cell counts together are refused before any is done.
+    // The work estimate grows like the delay, 1/Ω; at Ω ∈ [3e-4, 1e-3] it is above 1e4 roots
+    // per count in every cell (checked here on the cheap end), so 1e4 cells exceed 3e7.
+    let cheap_end = DimensionlessParams { omega: 1e-3, ..p };
+    let per_cell = DrillStringCharacteristic::new(&cheap_end)
+        .unwrap()
+        .long_delay_estimate(0.0, WORK_MARGIN);
+    assert!(per_cell > 3e3, "{per_cell}");
+    let e = compute_chart(
+        &p,
+        Axis {
+            parameter: Parameter::Omega,
+            lo: 3e-4,
+            hi: 1e-3,
+            cells: 100,
+        },
+        Axis {
+            parameter: Parameter::Psi,
+            lo: 0.0,
+            hi: 10.0,
+            cells: 100,
+        },
+        &ChartConfig::default(),
+    )
+    .unwrap_err();
+    assert!(
+        matches!(&e, Error::TooLarge { name, estimate, limit, .. }
+            if name == "cells" && *estimate > *limit && *limit == drillstab::budget::MAX_CHART_WORK),
+        "{e}"
+    );
 }

@@ -13,12 +13,14 @@ pub mod curves;
 pub mod figures;
 
 use crate::boundary::{CrossingConfig, crossings_along};
-use crate::budget::{BYTES_PER_CELL, Budget, MAX_AXIS_CELLS, MAX_CHART_CELLS};
+use crate::budget::{BYTES_PER_CELL, Budget, MAX_AXIS_CELLS, MAX_CHART_CELLS, MAX_CHART_WORK};
+use crate::characteristic::CharacteristicFunction;
 use crate::characteristic::{DrillStringCharacteristic, Mode};
 use crate::error::{Error, Result};
 use crate::params::{DimensionlessParams, Parameter};
 use crate::spectrum::{
-    SpectrumConfig, check_count_work, count_roots_right_of_within, drill_string_spectrum,
+    SpectrumConfig, WORK_MARGIN, check_count_work, count_roots_right_of_within,
+    drill_string_spectrum,
 };
 pub use curves::{BoundaryCurve, CurvePoint};
 use rayon::prelude::*;
@@ -167,7 +169,8 @@ type Column = (Vec<Option<usize>>, Vec<(f64, f64, f64)>);
 ///
 /// Limits, checked before the work starts ([`crate::budget`]): at most [`MAX_AXIS_CELLS`] per
 /// axis and [`MAX_CHART_CELLS`] in all; the count at every corner within
-/// [`crate::budget::MAX_COUNTED_ROOTS`] ([`check_count_work`]). A column whose crossing search
+/// [`crate::budget::MAX_COUNTED_ROOTS`] ([`check_count_work`]), and all the cell counts
+/// together within [`MAX_CHART_WORK`]. A column whose crossing search
 /// is refused for its size leaves its cells undetermined.
 pub fn compute_chart(
     base: &DimensionlessParams,
@@ -216,6 +219,40 @@ pub fn compute_chart(
         for yv in [y.lo, y.hi] {
             check_count_work(&y.parameter.with(&x.parameter.with(base, xv), yv))?;
         }
+    }
+    // Every cell is counted: the mean long-delay work estimate over the cells, by the
+    // trapezoidal rule on up to 24 × 24 of the cell centres, the first and last included
+    // (the estimate varies smoothly, like the delay 1/Ω and the axial frequency 1/ν).
+    let picks = |axis: &Axis| -> Vec<(f64, f64)> {
+        let n = axis.cells.min(24);
+        (0..n)
+            .map(|k| {
+                let i = (k * (axis.cells - 1)) as f64 / (n - 1) as f64;
+                let w = if k == 0 || k == n - 1 { 0.5 } else { 1.0 } / (n - 1) as f64;
+                (axis.centre(i.round() as usize), w)
+            })
+            .collect()
+    };
+    let mut per_cell = 0.0;
+    for (xv, wx) in picks(&x) {
+        for &(yv, wy) in &picks(&y) {
+            let p = y.parameter.with(&x.parameter.with(base, xv), yv);
+            per_cell +=
+                wx * wy * DrillStringCharacteristic::new(&p)?.long_delay_estimate(0.0, WORK_MARGIN);
+        }
+    }
+    let work = cells * per_cell.max(1.0);
+    if config.verify_cells && work > MAX_CHART_WORK {
+        return Err(Error::TooLarge {
+            name: "cells".into(),
+            value: cells,
+            estimate: work,
+            limit: MAX_CHART_WORK,
+            reason: format!(
+                "counting every cell of a {} x {} chart takes about {work:.1e} roots' work ({per_cell:.1e} per cell on average, long-delay estimate), more than the {MAX_CHART_WORK:.0e} allowed; use fewer cells or a range with a shorter delay (higher omega) or higher nu",
+                x.cells, y.cells
+            ),
+        });
     }
     let budget = &config.budget;
     let inner = budget.silent();
