@@ -705,7 +705,7 @@ impl Located {
 }
 
 /// Most frequency windows (eigenproblems of 48 nodes, about 2 ms each) that one call of
-/// [`locate`] may use over all its rounds.
+/// [`compute_spectrum`] may use to locate roots, over all its rounds.
 pub const MAX_WINDOWS: usize = 2000;
 
 /// The automatic floor counts only on lines whose long-delay estimate of the roots right of
