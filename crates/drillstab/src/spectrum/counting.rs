@@ -13,7 +13,15 @@
 //! forces small steps) and checked against the actual change of log h; beyond Ω*
 //! ([`CharacteristicFunction::tail_frequency`]) |h − 1| ≤ 1/2, so the rest of the change is
 //! −Arg h(Ω*) exactly. With a drift root (κ = 0) D(λ)/λ is counted instead.
+//!
+//! Steps are also limited by the period 2π/τ of e^{−iωτ}, except where the delayed term is
+//! small: where |P₁e^{−λτ}| ≤ |P₀|/8 ([`CharacteristicFunction::delayed_share`]) D = P₀(1 + r)
+//! with |r| ≤ 1/8 cannot wind, and the step follows the polynomials alone. So the work of
+//! one count is about 4τ per unit of frequency where the delayed term matters, and a few
+//! hundred steps elsewhere: [`CharacteristicFunction::long_delay_estimate`] with margin
+//! [`WORK_MARGIN`] estimates it before the count starts.
 
+use crate::budget::Budget;
 use crate::characteristic::CharacteristicFunction;
 use crate::error::{Error, Result};
 use num_complex::Complex64;
@@ -35,8 +43,22 @@ pub struct RootCount {
 
 const MAX_ARG_STEP: f64 = 0.35;
 
+/// Where |P₁e^{−λτ}| ≤ |P₀|/`WORK_MARGIN` the step of the count ignores the period of e^{−iωτ}.
+pub const WORK_MARGIN: f64 = 8.0;
+
 /// Count the roots with Re λ > σ (the drift root λ = 0 excluded when present).
 pub fn count_roots_right_of(cf: &dyn CharacteristicFunction, sigma: f64) -> Result<RootCount> {
+    count_roots_right_of_within(cf, sigma, &Budget::unlimited())
+}
+
+/// [`count_roots_right_of`], checking `budget` every few thousand evaluations
+/// ([`Error::Cancelled`] once it is cancelled).
+pub fn count_roots_right_of_within(
+    cf: &dyn CharacteristicFunction,
+    sigma: f64,
+    budget: &Budget,
+) -> Result<RootCount> {
+    budget.check()?;
     let fail = |reason: String| Error::CountFailed { sigma, reason };
     let deflate = cf.has_drift_root();
     let n = cf.degree() - usize::from(deflate);
@@ -68,7 +90,24 @@ pub fn count_roots_right_of(cf: &dyn CharacteristicFunction, sigma: f64) -> Resu
         let dlog = Complex64::i() * dlog_d - Complex64::i() * (n as f64) / q;
         (logh, dlog)
     };
+    let quiet = |w: f64| {
+        cf.delayed_share(Complex64::new(sigma, w))
+            .filter(|d| d.ratio * WORK_MARGIN <= 1.0 && d.rate.is_finite())
+    };
+    // Rate of the undelayed part of log h: the polynomials' (from the split), (1 + iω)ⁿ's,
+    // and 1/λ's when the drift root is deflated.
+    let quiet_rate = |share_rate: f64, w: f64| {
+        let s = Complex64::new(sigma, w);
+        share_rate
+            + n as f64 / (1.0 + w * w).sqrt()
+            + if deflate {
+                1.0 / s.norm().max(1e-300)
+            } else {
+                0.0
+            }
+    };
     let (mut logh, mut dlog) = eval(0.0);
+    let mut share = quiet(0.0);
     if !logh.re.is_finite() {
         return Err(fail("a root lies on the line at omega = 0".into()));
     }
@@ -85,8 +124,19 @@ pub fn count_roots_right_of(cf: &dyn CharacteristicFunction, sigma: f64) -> Resu
         let rate = dlog.norm();
         closest = closest.min(1.0 / rate.max(1e-300));
         let remaining = omega_max - w;
-        let mut step = (MAX_ARG_STEP / rate).min(max_step).min(remaining);
+        let normal = (MAX_ARG_STEP / rate).min(max_step);
+        // Where the delayed term is small, the polynomials' own rate limits the step.
+        let mut step = share
+            .map_or(normal, |d| {
+                (MAX_ARG_STEP / quiet_rate(d.rate, w))
+                    .min(0.05 * omega_max.max(1.0))
+                    .max(normal)
+            })
+            .min(remaining);
         loop {
+            if evaluations % 4096 == 0 {
+                budget.check()?;
+            }
             if step < min_step && step < remaining {
                 return Err(fail(format!(
                     "a root lies within {:.1e} of the line near omega = {w:.6}",
@@ -99,10 +149,24 @@ pub fn count_roots_right_of(cf: &dyn CharacteristicFunction, sigma: f64) -> Resu
             // principal change of the argument
             let darg = (change.im + PI).rem_euclid(2.0 * PI) - PI;
             let predicted = 0.5 * (dlog + d2) * step;
+            let share2 = share.and_then(|_| quiet(w + step));
             let ok = l2.re.is_finite()
-                && darg.abs() <= MAX_ARG_STEP * 2.0
-                && (change.re - predicted.re).abs() <= 0.3
-                && (darg - predicted.im).abs() <= 0.3;
+                && match share2 {
+                    // Quiet at both ends: D = P₀(1 + r) with |r| ≤ 1/8 there and below 1/2 in
+                    // between (the step keeps ln ρ within 0.7), so arg(1 + r) stays within
+                    // ±π/6 however fast e^{−iωτ} turns, P₀ and (1 + iω)ⁿ turn by at most 0.7:
+                    // the principal change is the true one.
+                    Some(d) => {
+                        step * quiet_rate(d.rate, w + step) <= 2.0 * MAX_ARG_STEP
+                            && darg.abs() <= 2.0 * MAX_ARG_STEP + 0.6
+                    }
+                    None => {
+                        step <= max_step
+                            && darg.abs() <= MAX_ARG_STEP * 2.0
+                            && (change.re - predicted.re).abs() <= 0.3
+                            && (darg - predicted.im).abs() <= 0.3
+                    }
+                };
             if ok {
                 arg += darg;
                 w = if step == remaining {
@@ -112,6 +176,7 @@ pub fn count_roots_right_of(cf: &dyn CharacteristicFunction, sigma: f64) -> Resu
                 };
                 logh = l2;
                 dlog = d2;
+                share = share2.or_else(|| quiet(w));
                 break;
             }
             step *= 0.5;
