@@ -56,6 +56,7 @@ pub fn run(a: &SimulateArgs) -> Result<ExitCode> {
         friction_torque_ratio: tf,
         axial_boundary,
         until_settled: a.until_settled,
+        budget: crate::interrupt::cooperative(),
         ..SimulationConfig::default()
     };
     let run = simulate(&p, &cfg)?;

@@ -73,6 +73,7 @@ pub fn run(a: &SweepArgs) -> Result<ExitCode> {
         perturbation: a.perturb,
         output_interval: 0.05,
         axial_boundary: drillstab::AxialBoundary::from_name(&a.axial_boundary)?,
+        budget: crate::interrupt::cooperative(),
         ..SimulationConfig::default()
     };
     let points = sweep(&base, vary, &values, &config)?;

@@ -179,19 +179,18 @@ def test_map_bad_ranges(flags, kw):
 WEIRD = [math.nan, math.inf, -math.inf, -1.0, 0.0, 1e-300, 1e300, -1e300, 10**30, "x", None, [1.0], True]
 OK = (ValueError, TypeError, OverflowError, drillstab.NumericalError)
 
-# FIXME(library): these valid-but-extreme inputs make the library's work grow without bound
-# (spectrum: collocation windows up to |lambda| ~ 1/nu, c, Psi; boundary: the (p, omega) grid
-# of a line from 1e300), so memory runs out: the allocator aborts or the kernel kills the
-# process, in the CLI as in Python. The fix belongs in `spectrum` / `boundary` (a cap that
-# returns an error naming the parameter), and in `simulate` for a duration whose samples do
-# not fit in memory. They run below in a child interpreter with a memory
-# limit, so that they cannot hurt the machine, and are expected to fail until then.
+# Valid-but-extreme inputs that once made the library's work grow without bound (spectrum:
+# collocation windows up to |lambda| ~ 1/nu, c, Psi; boundary: the (p, omega) grid of a line
+# from 1e300; simulate: the samples of a very long run). The library now refuses them before
+# the work starts (issue 13's limits, `drillstab::budget`, and the simulation's sample limit).
+# They run in a child interpreter with a memory limit, so that a regression cannot hurt the
+# machine.
 EXTREME = [
     ("roots", {"nu": 1e-8}),  # also omega=1e-300, psi=1e300, c_axial=1e30
     ("roots", {"c_torsional": 1e8}),
     ("roots", {"floor": -1e300}),
     ("critical", {"start": 1e300, "stop": 1.0}),  # also nu=1e-8
-    # simulate: no bound on the samples of a long run (50 per unit of tau)
+    # simulate: the samples of a long run (50 per unit of tau) beyond the limit
     ("simulate", {"duration": 1e12, "kappa": 1.0, "psi": 0.05, "omega": 2.0}),
 ]
 
@@ -242,7 +241,6 @@ def test_other_arguments_never_crash(value):
         survives(lambda: drillstab.roots_many([{"omega": value}]))
 
 
-@pytest.mark.xfail(strict=True, reason="library: unbounded work for extreme parameters (FIXME above)")
 @pytest.mark.parametrize("fn,kw", EXTREME, ids=repr)
 def test_extreme_values_end_in_an_error_not_out_of_memory(fn, kw):
     code = f"""

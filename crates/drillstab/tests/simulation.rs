@@ -164,6 +164,25 @@ fn bad_input_is_named() {
         simulate(&p, &c).unwrap_err().to_string(),
         "perturb must be finite, got NaN"
     );
+    // a run whose samples would not fit is refused before it starts, with what to use
+    let c = SimulationConfig {
+        duration: 1e12,
+        ..SimulationConfig::default()
+    };
+    let e = simulate(&p, &c).unwrap_err().to_string();
+    assert!(
+        e.starts_with("duration = 1e12: 5.000e13 samples")
+            && e.contains("use a duration <= 2.000e5"),
+        "{e}"
+    );
+    // cancelled: the run stops with Error::Cancelled
+    let budget = drillstab::budget::Budget::new();
+    budget.cancel();
+    let c = SimulationConfig {
+        budget,
+        ..SimulationConfig::default()
+    };
+    assert_eq!(simulate(&p, &c).unwrap_err(), drillstab::Error::Cancelled);
 }
 
 #[test]

@@ -75,7 +75,12 @@ pub struct SimulationConfig {
     /// Continue from the end of an earlier run (a sweep) instead of the perturbed steady
     /// state; `perturbation` and `speed_perturbation` are then ignored (default `None`).
     pub resume: Option<Resume>,
+    /// Cancellation (checked every 1000 steps); unlimited by default.
+    pub budget: crate::budget::Budget,
 }
+
+/// Most samples a run stores (duration / output interval): about 1 GB of samples.
+pub const MAX_SAMPLES: f64 = 1e7;
 
 impl Default for SimulationConfig {
     fn default() -> Self {
@@ -94,6 +99,7 @@ impl Default for SimulationConfig {
             settle: SettleConfig::default(),
             max_steps: 50_000_000,
             resume: None,
+            budget: crate::budget::Budget::unlimited(),
         }
     }
 }
@@ -133,6 +139,20 @@ impl SimulationConfig {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(Error::invalid(name, v, "finite and >= 0"));
             }
+        }
+        let samples = self.duration / self.output_interval;
+        if samples > MAX_SAMPLES {
+            return Err(Error::TooLarge {
+                name: "duration".into(),
+                value: self.duration,
+                estimate: samples,
+                limit: MAX_SAMPLES,
+                reason: format!(
+                    "{samples:.3e} samples at an output interval of {} exceed {MAX_SAMPLES:e}: use a duration <= {:.3e} or a coarser output interval",
+                    self.output_interval,
+                    MAX_SAMPLES * self.output_interval
+                ),
+            });
         }
         if self.settle.cycles == 0 || self.settle.max_multiplicity == 0 {
             return Err(Error::invalid("settle cycles", 0.0, ">= 1"));
@@ -290,6 +310,8 @@ pub struct Simulator {
     /// The path of a blade re-cutting its own track below the front, written to the surface
     /// when the pass ends ([`Surface::recut`]); its last angle is where the blade reads.
     recut_path: Vec<(f64, f64, f64, u8)>,
+    /// Consecutive events located at the start of their step.
+    zero_steps: usize,
     tracker: settle::Tracker,
     settled: Option<Settled>,
     stop: Option<StopReason>,
@@ -368,6 +390,7 @@ impl Simulator {
             angle_log: VecDeque::from([(0.0, theta0)]),
             stick_onset: 0.0,
             recut_path: Vec::new(),
+            zero_steps: 0,
             settled: None,
             stop: None,
         })
@@ -411,6 +434,9 @@ impl Simulator {
         }
         if self.t >= self.config.duration {
             return Ok(self.finish(StopReason::Finished));
+        }
+        if self.steps % 1000 == 0 {
+            self.config.budget.check()?;
         }
         if self.steps >= self.config.max_steps {
             return Err(self.failure(&format!(
@@ -474,6 +500,18 @@ impl Simulator {
                 }
                 None => (h_try, y1, f1),
             };
+            // events that keep coming back without time passing (a blade on a jump of the
+            // rock surface, landing and lifting off in turn): a stated failure, not a hang
+            if found.is_some() && h_acc <= 1e-13 * self.t.abs().max(1.0) {
+                self.zero_steps += 1;
+                if self.zero_steps > 1000 {
+                    return Err(self.failure(
+                        "events alternate without time passing (the blade sits on a jump of the rock surface)",
+                    ));
+                }
+            } else {
+                self.zero_steps = 0;
+            }
             let outcome = self.accept(h_acc, y_new, f_new, found.map(|f| f.hit))?;
             if self.config.fixed_step.is_none() {
                 self.h = match outcome {
