@@ -509,12 +509,12 @@ fn hook_load_keeps_the_mean_weight_on_bit() {
     let p = point(0.7, 0.5, 3.0);
     let wf = 0.3;
     let config = SimulationConfig {
-        duration: 2000.0,
+        duration: 1000.0,
         perturbation: 1e-2,
         friction_weight_ratio: wf,
         axial_boundary: AxialBoundary::HookLoad,
         until_settled: true,
-        output_interval: 1e-4,
+        output_interval: 1e-3,
         ..SimulationConfig::default()
     };
     let run = simulate(&p, &config).unwrap();

@@ -435,7 +435,7 @@ impl Simulator {
         if self.t >= self.config.duration {
             return Ok(self.finish(StopReason::Finished));
         }
-        if self.steps % 1000 == 0 {
+        if self.steps.is_multiple_of(1000) {
             self.config.budget.check()?;
         }
         if self.steps >= self.config.max_steps {
