@@ -275,4 +275,8 @@ pub struct RootsArgs {
     /// Print one JSON object instead of a table.
     #[arg(long)]
     pub json: bool,
+    /// The rig's axial boundary: feed (default; the paper's model) or hook_load (weight on bit
+    /// held: linearised as the feed model at kappa = 0 with nu/sqrt(1-kappa), c_A/sqrt(1-kappa)).
+    #[arg(long, default_value = "feed", conflicts_with = "system")]
+    pub axial_boundary: String,
 }

@@ -95,6 +95,9 @@ pub fn run(a: &RootsArgs) -> Result<ExitCode> {
             Some(path) => rig_point(path)?,
             None => point(&a.point)?,
         };
+        // under a hook load the axial spring drops out: the same roots as the feed model at
+        // κ = 0 with ν/√(1−κ), c_A/√(1−κ) (params::AxialBoundary)
+        let p = drillstab::AxialBoundary::from_name(&a.axial_boundary)?.linearised(&p)?;
         let title = format!(
             "drill string: N = {}, nu = {}, kappa = {}, c_A = {}, c_T = {}, Psi = {}, Omega = {} (delay {:.6})",
             p.n_blades,

@@ -741,6 +741,10 @@ fn simulate_takes_the_axial_boundary_psi_zero_and_stops_when_settled() {
     );
     assert!((g / re - 1.0).abs() < 0.01, "{g} vs {re}");
     assert_eq!(v["axial_boundary"], "hook_load");
+    // and `roots --axial-boundary hook_load` is that mapped point's spectrum
+    let h = json(&["roots", "--axial-boundary", "hook_load", "--json"]);
+    assert_eq!(h["roots"][0]["re"], r["roots"][0]["re"]);
+    assert_eq!(h["roots"][0]["im"], r["roots"][0]["im"]);
     // until settled: the classical torsional stick-slip cycle
     let v = json(&[
         "simulate",
