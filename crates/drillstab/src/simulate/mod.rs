@@ -406,8 +406,9 @@ impl Simulator {
         self.regime
     }
 
-    #[doc(hidden)]
-    pub fn debug(&self) -> String {
+    /// One line on the current state: regime, bit speed over Ω, angle and front, state,
+    /// depth, torque excess, step size and surface nodes (for logs).
+    pub fn describe(&self) -> String {
         let m = &self.m;
         format!(
             "{:?} speed {:.3e} theta {:.6} front {:.6} u {:.4e} du {:.4e} phi {:.4e} dphi {:.4e} depth {:?} excess {:?} h {:.2e} nodes {}",
