@@ -259,7 +259,8 @@ except (ValueError, drillstab.NumericalError):
 
 
 def test_huge_cell_counts_are_refused_not_allocated():
-    with pytest.raises(ValueError, match="cells must be at most"):
+    # the library's limit (drillstab::budget, the CLI's message) fires before any allocation
+    with pytest.raises(ValueError, match=r"^omega cells must be <= 20000 per axis, got 1000000$"):
         drillstab.chart(x=("omega", 0.5, 1.0, 10**6), y=("psi", 0.0, 1.0, 10**6))
-    with pytest.raises(ValueError, match="cells must be at most"):
+    with pytest.raises(ValueError, match="cells must be"):
         drillstab.Rig.from_toml(RIG).map(cells=(10**6, 10**6))
