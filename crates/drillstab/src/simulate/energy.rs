@@ -11,7 +11,7 @@
 //!
 //! (kinetic energy of the bit plus the string's potential energy = rig work − damping loss −
 //! bit–rock work), with the string's force W_s, torque T_s and the contact's W_b, T_b of
-//! [`super::model`]. The works are integrated by 4-point Gauss–Legendre quadrature over each
+//! `model`. The works are integrated by 4-point Gauss–Legendre quadrature over each
 //! step's dense output with the contact forces evaluated from the state and the surface; the
 //! stored energies come from the end states. An inelastic stop of a bit landing while turning
 //! backwards loses ½Θ′² (booked as impact loss). The residual therefore checks the

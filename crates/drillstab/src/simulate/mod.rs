@@ -2,12 +2,12 @@
 //! the bit sticking, the bit leaving the rock (bit bounce) and turning backwards off bottom.
 //!
 //! The pieces, each readable on its own:
-//! - [`model`]: the string between rig and bit (the two oscillators, the rig's axial boundary
+//! - `model`: the string between rig and bit (the two oscillators, the rig's axial boundary
 //!   [`AxialBoundary`]: imposed feed or hook load);
 //! - [`contact`]: the bit–rock law — forces by regime, stick, slip, stall (with its sources);
 //! - [`surface`]: the bottom-hole surface over the bit's cumulative angle (ERRATA §6), so the
 //!   state-dependent delay never has to be solved for, backward rotation included;
-//! - [`events`]: where in a step the regime changes (located on the dense output);
+//! - `events`: where in a step the regime changes (located on the dense output);
 //! - [`integrator`]: Dormand–Prince 5(4) with error control and Hermite dense output;
 //! - [`energy`]: the lab-frame energy balance from the trajectory and the force laws;
 //! - [`settle`]: limit cycles (Poincaré returns) and the return to the steady state;
