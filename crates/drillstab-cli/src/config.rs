@@ -41,20 +41,7 @@ pub fn rig(path: &Path) -> Result<Option<RigDescription>> {
 /// A validation error (`section.key must be …`) with the file and the line of that key.
 fn with_line(path: &Path, text: &str, e: drillstab::Error) -> anyhow::Error {
     let message = e.to_string();
-    let key = message.split_whitespace().next().unwrap_or("");
-    let line = key.split_once('.').and_then(|(section, name)| {
-        let mut in_section = false;
-        text.lines().enumerate().find_map(|(k, l)| {
-            let l = l.trim();
-            if l.starts_with('[') {
-                in_section = l.trim_matches(|c| c == '[' || c == ']').trim() == section;
-                return None;
-            }
-            let found = in_section && l.split('=').next().map(str::trim) == Some(name);
-            found.then_some(k + 1)
-        })
-    });
-    match line {
+    match drillstab::params::rig::key_line(text, &message) {
         Some(n) => anyhow::anyhow!("{}, line {n}: {message}", path.display()),
         None => anyhow::anyhow!("{}: {message}", path.display()),
     }

@@ -1449,20 +1449,7 @@ impl Rig {
 /// CLI's message).
 fn with_line(path: &str, text: &str, e: drillstab::Error) -> PyErr {
     let message = e.to_string();
-    let key = message.split_whitespace().next().unwrap_or("");
-    let line = key.split_once('.').and_then(|(section, name)| {
-        let mut in_section = false;
-        text.lines().enumerate().find_map(|(k, l)| {
-            let l = l.trim();
-            if l.starts_with('[') {
-                in_section = l.trim_matches(|c| c == '[' || c == ']').trim() == section;
-                return None;
-            }
-            let found = in_section && l.split('=').next().map(str::trim) == Some(name);
-            found.then_some(k + 1)
-        })
-    });
-    match line {
+    match drillstab::params::rig::key_line(text, &message) {
         Some(n) => value_error(format!("{path}, line {n}: {message}")),
         None => value_error(format!("{path}: {message}")),
     }

@@ -352,6 +352,23 @@ impl RigDescription {
     }
 }
 
+/// The 1-based line of `section.key` in a rig file's text (the key named at the start of a
+/// validation message, e.g. `pipe.length_m must be …`), for messages that point into the file.
+pub fn key_line(text: &str, message: &str) -> Option<usize> {
+    let key = message.split_whitespace().next()?;
+    let (section, name) = key.split_once('.')?;
+    let mut in_section = false;
+    text.lines().enumerate().find_map(|(k, l)| {
+        let l = l.trim();
+        if l.starts_with('[') {
+            in_section = l.trim_matches(|c| c == '[' || c == ']').trim() == section;
+            return None;
+        }
+        let found = in_section && l.split('=').next().map(str::trim) == Some(name);
+        found.then_some(k + 1)
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
