@@ -312,6 +312,9 @@ pub struct Simulator {
     recut_path: Vec<(f64, f64, f64, u8)>,
     /// Consecutive events located at the start of their step.
     zero_steps: usize,
+    /// The lookup angle of the break the last step ended on (the next step's lookups stay on
+    /// its far side); `None` after any other step.
+    break_floor: Option<f64>,
     tracker: settle::Tracker,
     settled: Option<Settled>,
     stop: Option<StopReason>,
@@ -391,6 +394,7 @@ impl Simulator {
             stick_onset: 0.0,
             recut_path: Vec::new(),
             zero_steps: 0,
+            break_floor: None,
             settled: None,
             stop: None,
         })
@@ -448,6 +452,10 @@ impl Simulator {
         let m = self.m;
         let theta = m.angle(self.t, &self.y);
         self.surface.set_pin(Pin::None);
+        self.surface.set_floor(match self.regime {
+            Regime::OffBottom => None,
+            _ => self.break_floor,
+        });
         let pin = match self.regime {
             Regime::OffBottom => Pin::None,
             _ if self.surface.on_new_ground(theta) => Pin::NewGround,
@@ -458,6 +466,18 @@ impl Simulator {
             ),
         };
         self.surface.set_pin(pin);
+        // a bit in contact reads up to the next break ahead, the segment before it continued
+        let ceiling = match self.regime {
+            Regime::Cutting if m.psi_s > 0.0 => {
+                let l = self.surface.lookup_angle(theta);
+                self.surface.next_break(l, l + m.spacing).map(|b| b.0)
+            }
+            _ => None,
+        };
+        self.surface.set_ceiling(ceiling);
+        // after a rejection the step may not grow (Hairer–Nørsett–Wanner II.4, facmax = 1):
+        // a step that just failed at a larger size would fail again
+        let mut rejected_here = false;
         loop {
             // cap the rotation per step so that lookups stay in the stored surface
             let speed = m.bit_speed(&self.y).abs().max(1e-3 * m.p.omega);
@@ -466,6 +486,7 @@ impl Simulator {
             let (regime, surface) = (self.regime, &self.surface);
             let mut rhs = |tt: f64, yy: &State| m.rhs(tt, yy, regime, surface);
             let Some((y1, f1, err)) = dp5_step(&mut rhs, self.t, &self.y, &self.f0, h_try) else {
+                rejected_here = true;
                 self.reject(0.5 * h_try)?;
                 continue;
             };
@@ -475,7 +496,10 @@ impl Simulator {
                         / (self.config.atol + self.config.rtol * self.y[i].abs().max(y1[i].abs()))
                 })
                 .fold(0.0, f64::max);
-            if self.config.fixed_step.is_none() && err_norm > 1.0 {
+            // f64::max drops NaN: a step that produced one is rejected explicitly
+            let finite = y1.iter().chain(f1.iter()).all(|v| v.is_finite());
+            if (self.config.fixed_step.is_none() && err_norm > 1.0) || !finite {
+                rejected_here = true;
                 self.reject(h_try * (0.9 * err_norm.powf(-0.2)).max(0.2))?;
                 continue;
             }
@@ -517,7 +541,10 @@ impl Simulator {
             if self.config.fixed_step.is_none() {
                 self.h = match outcome {
                     StepOutcome::Event(_) => RESTART_STEP.min(self.h),
-                    _ => h_try * (0.9 * err_norm.max(1e-10).powf(-0.2)).clamp(0.2, 5.0),
+                    _ => {
+                        let grow = if rejected_here { 1.0 } else { 5.0 };
+                        h_try * (0.9 * err_norm.max(1e-10).powf(-0.2)).clamp(0.2, grow)
+                    }
                 };
             }
             return Ok(outcome);
@@ -544,6 +571,7 @@ impl Simulator {
         self.energy
             .add_step(&m, regime, &self.surface, t0, h, (&y0, &f0, &y1, &f1));
         self.record_samples(t0, h, (&y0, &f0, &y1, &f1));
+        self.surface.set_ceiling(None);
         let mut y1 = y1;
         // land exactly on the event or on the far side of the breaking point
         match hit {
@@ -576,6 +604,10 @@ impl Simulator {
             }
             _ => {}
         }
+        self.break_floor = match hit {
+            Some(Hit::Break { angle, .. }) if m.psi_s > 0.0 => Some(angle),
+            _ => None,
+        };
         // write the surface
         let level = match hit {
             Some(Hit::Event(_)) => 0,
@@ -638,6 +670,10 @@ impl Simulator {
         if let Some(Hit::Event(kind)) = hit {
             outcome = self.switch(kind);
         }
+        self.surface.set_floor(match self.regime {
+            Regime::OffBottom => None,
+            _ => self.break_floor,
+        });
         self.f0 = m
             .rhs(self.t, &self.y, self.regime, &self.surface)
             .ok_or_else(|| self.failure("surface lookup outside the stored blade spacing"))?;

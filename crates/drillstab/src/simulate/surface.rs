@@ -26,6 +26,7 @@
 //! breaks up to level 4, the order of the method.
 
 use std::collections::VecDeque;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// Break level of a node where G is smooth.
 pub const SMOOTH: u8 = u8::MAX;
@@ -51,6 +52,33 @@ pub struct Surface {
     spacing: f64,
     /// How lookups are held during a step of a bit in contact (it only moves forward).
     pin: Pin,
+    /// Lookups of a step are not behind this angle: the break the blade was just put on (a
+    /// step ends on the far side of a break; rounding must not read it from the near side).
+    floor: f64,
+    /// Lookups of a step beyond this angle read the segment before it, extended: the next
+    /// break ahead (a jump or kink of G), so that the right-hand side is smooth within every
+    /// trial step and the break is met as an event, never inside the error estimate.
+    ceiling: f64,
+    /// Where the last lookup landed: the next one is usually in the same or a neighbouring
+    /// segment (stages and samples of one step), so it starts there.
+    hint: Hint,
+}
+
+/// Index of the segment of the last lookup: only a starting point (checked before use, so a
+/// stale one costs a search, never a wrong answer); not part of the surface's value.
+#[derive(Debug, Default)]
+struct Hint(AtomicUsize);
+
+impl Clone for Hint {
+    fn clone(&self) -> Self {
+        Self(AtomicUsize::new(self.0.load(Ordering::Relaxed)))
+    }
+}
+
+impl PartialEq for Hint {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
 }
 
 /// How the lookups of one step are held ([`Surface::set_pin`]).
@@ -91,12 +119,28 @@ impl Surface {
             nodes,
             spacing,
             pin: Pin::None,
+            floor: f64::NEG_INFINITY,
+            ceiling: f64::INFINITY,
+            hint: Hint::default(),
         }
     }
 
     /// Hold the lookups of the next step (see [`Pin`]).
     pub fn set_pin(&mut self, pin: Pin) {
         self.pin = pin;
+    }
+
+    /// Read the surface beyond the lookup angle `ceiling` (the next break ahead) as the
+    /// segment before it continued (`None`: no ceiling). Only for a bit in contact on its way
+    /// to the break; cleared when the step is booked.
+    pub fn set_ceiling(&mut self, ceiling: Option<f64>) {
+        self.ceiling = ceiling.unwrap_or(f64::INFINITY);
+    }
+
+    /// Keep the lookups of the next step at or above the lookup angle `floor` (the break the
+    /// step starts on; `None`: no floor). Only for a bit in contact, which moves forward.
+    pub fn set_floor(&mut self, floor: Option<f64>) {
+        self.floor = floor.unwrap_or(f64::NEG_INFINITY);
     }
 
     /// Whether `theta` is at (within rounding of) or beyond the front.
@@ -131,13 +175,13 @@ impl Surface {
         // within rounding of the front the bit is on new ground (a stuck bit's angle, exact in
         // exact arithmetic, wobbles by ulps)
         if self.pin == Pin::NewGround || self.on_new_ground(theta) {
-            return theta - self.spacing;
+            return (theta - self.spacing).max(self.floor);
         }
         let k = ((front - theta) / self.spacing).ceil() - 1.0;
         let l = theta + k * self.spacing;
         match self.pin {
-            Pin::From(from) => l.max(from),
-            _ => l,
+            Pin::From(from) => l.max(from).max(self.floor),
+            _ => l.max(self.floor),
         }
     }
 
@@ -166,7 +210,31 @@ impl Surface {
 
     /// G(ℓ(Θ)) and dG/dθ there: the surface under a blade at `theta`.
     pub fn under(&self, theta: f64) -> Option<(f64, f64)> {
-        self.value_and_slope(self.lookup_angle(theta))
+        let l = self.lookup_angle(theta);
+        if l > self.ceiling {
+            return self.continued_before(self.ceiling, l);
+        }
+        self.value_and_slope(l)
+    }
+
+    /// G continued beyond `at` along its tangent there (the left limit, if G jumps at `at`):
+    /// smooth and bounded however far a trial stage reaches (a cubic continued from a short
+    /// segment would explode). Only trial stages see it: a step that reaches the break is
+    /// cut there, and the stages of the cut step stay below it.
+    fn continued_before(&self, at: f64, theta: f64) -> Option<(f64, f64)> {
+        let i = self.nodes.partition_point(|n| n.theta < at);
+        if i == 0 || i >= self.nodes.len() {
+            return self.value_and_slope(theta);
+        }
+        let (a, b) = (&self.nodes[i - 1], &self.nodes[i]);
+        let slope = if b.slope.is_finite() {
+            b.slope
+        } else if b.theta > a.theta {
+            (b.value - a.value) / (b.theta - a.theta)
+        } else {
+            0.0
+        };
+        Some((b.value + slope * (theta - b.theta), slope))
     }
 
     /// G(θ) and dG/dθ at a lookup angle (right limit at a jump); `None` outside the stored
@@ -181,39 +249,52 @@ impl Surface {
         let Some(&b) = self.nodes.get(lo + 1) else {
             return Some((a.value, a.slope));
         };
-        let h = b.theta - a.theta;
-        if h <= 0.0 {
+        if b.theta - a.theta <= 0.0 {
             return Some((b.value, b.slope));
         }
-        let secant = (b.value - a.value) / h;
-        let (d0, d1) = (
-            if a.slope.is_finite() { a.slope } else { secant },
-            if b.slope.is_finite() { b.slope } else { secant },
-        );
-        let s = (theta - a.theta) / h;
-        let (s2, s3) = (s * s, s * s * s);
-        let value = (2.0 * s3 - 3.0 * s2 + 1.0) * a.value
-            + (s3 - 2.0 * s2 + s) * h * d0
-            + (-2.0 * s3 + 3.0 * s2) * b.value
-            + (s3 - s2) * h * d1;
-        let slope = ((6.0 * s2 - 6.0 * s) * a.value + (-6.0 * s2 + 6.0 * s) * b.value) / h
-            + (3.0 * s2 - 4.0 * s + 1.0) * d0
-            + (3.0 * s2 - 2.0 * s) * d1;
-        Some((value, slope))
+        Some(segment(&a, &b, theta))
     }
 
-    /// Index of the last node with θ ≤ `theta` (0 if none).
+    /// Index of the last node with θ ≤ `theta` (0 if none): a short walk from the last
+    /// lookup's segment, a binary search if that is not near.
     fn last_at_or_below(&self, theta: f64) -> usize {
-        self.nodes
-            .partition_point(|n| n.theta <= theta)
-            .saturating_sub(1)
+        const WALK: usize = 6;
+        let n = self.nodes.len();
+        if n == 0 {
+            return 0;
+        }
+        let mut i = self.hint.0.load(Ordering::Relaxed).min(n - 1);
+        let found = if self.nodes[i].theta <= theta {
+            let mut steps = 0;
+            while i + 1 < n && self.nodes[i + 1].theta <= theta && steps < WALK {
+                i += 1;
+                steps += 1;
+            }
+            i + 1 == n || self.nodes[i + 1].theta > theta
+        } else {
+            let mut steps = 0;
+            while i > 0 && self.nodes[i].theta > theta && steps < WALK {
+                i -= 1;
+                steps += 1;
+            }
+            self.nodes[i].theta <= theta || i == 0
+        };
+        if !found {
+            i = self
+                .nodes
+                .partition_point(|n| n.theta <= theta)
+                .saturating_sub(1);
+        }
+        self.hint.0.store(i, Ordering::Relaxed);
+        i
     }
 
     /// The first break (level < [`SMOOTH`]) at a lookup angle in (`from`, `to`], with its
     /// level (one within rounding above `from` counts as passed).
     pub fn next_break(&self, from: f64, to: f64) -> Option<(f64, u8)> {
-        // a break within rounding of `from` has been passed
-        let from = from + FRONT_TOLERANCE * from.abs().max(1.0);
+        // a break within rounding of `from` has been passed (the one a step was put on is
+        // held by the floor, so a few ulps suffice: breaks closer than that are one break)
+        let from = from + 4.0 * f64::EPSILON * from.abs().max(1.0);
         let start = self.nodes.partition_point(|n| n.theta <= from);
         self.nodes
             .iter()
@@ -448,8 +529,32 @@ impl Surface {
                 .collect(),
             spacing: self.spacing,
             pin: Pin::None,
+            floor: f64::NEG_INFINITY,
+            ceiling: f64::INFINITY,
+            hint: Hint::default(),
         }
     }
+}
+
+/// The cubic Hermite of the segment (a, b) at `theta` (beyond b: the cubic continued), with its
+/// slope; a NaN slope at an end is the secant (the cusp where a bit at rest starts to turn).
+fn segment(a: &Node, b: &Node, theta: f64) -> (f64, f64) {
+    let h = b.theta - a.theta;
+    let secant = (b.value - a.value) / h;
+    let (d0, d1) = (
+        if a.slope.is_finite() { a.slope } else { secant },
+        if b.slope.is_finite() { b.slope } else { secant },
+    );
+    let s = (theta - a.theta) / h;
+    let (s2, s3) = (s * s, s * s * s);
+    let value = (2.0 * s3 - 3.0 * s2 + 1.0) * a.value
+        + (s3 - 2.0 * s2 + s) * h * d0
+        + (-2.0 * s3 + 3.0 * s2) * b.value
+        + (s3 - s2) * h * d1;
+    let slope = ((6.0 * s2 - 6.0 * s) * a.value + (-6.0 * s2 + 6.0 * s) * b.value) / h
+        + (3.0 * s2 - 4.0 * s + 1.0) * d0
+        + (3.0 * s2 - 2.0 * s) * d1;
+    (value, slope)
 }
 
 #[cfg(test)]
@@ -480,6 +585,52 @@ mod tests {
         s.forget();
         assert!(s.len() <= 20 && s.value_and_slope(9.5).is_some());
         assert!(s.value_and_slope(8.0).is_none());
+    }
+
+    #[test]
+    fn lookups_from_the_last_segment_equal_a_binary_search() {
+        // uneven nodes with jumps (two at one θ), queried in an order that jumps about
+        let mut s = Surface::steady(SP, 0.0, 0.0, 1.0);
+        let mut t = 0.0;
+        for k in 1..=400u32 {
+            t += 1e-3 * (1 + (k * 7919) % 13) as f64;
+            let level = if k % 37 == 0 { 0 } else { SMOOTH };
+            s.append_cut(t, (t * 3.0).sin(), 3.0 * (t * 3.0).cos(), level);
+        }
+        let (lo, hi) = (s.nodes[0].theta, s.front());
+        let mut x = 0.123_f64;
+        for _ in 0..5000 {
+            x = (x * 997.0 + 0.377).fract();
+            let q = lo + (hi - lo) * x;
+            let want = s.nodes.partition_point(|n| n.theta <= q).saturating_sub(1);
+            assert_eq!(s.last_at_or_below(q), want, "at {q}");
+            // and a neighbour, the usual next query
+            let q2 = (q + 1e-4).min(hi);
+            let want2 = s.nodes.partition_point(|n| n.theta <= q2).saturating_sub(1);
+            assert_eq!(s.last_at_or_below(q2), want2);
+        }
+    }
+
+    #[test]
+    fn a_step_reads_the_segment_before_the_next_break_continued() {
+        // a kink at θ = 1 (slope 1 → −2): with the ceiling there, lookups beyond it follow the
+        // tangent of the left piece; the floor holds lookups on the break's far side
+        let mut s = Surface::steady(SP, 0.0, 0.0, 1.0);
+        s.append_cut(1.0, 1.0, 1.0, 0);
+        s.append_cut(1.5, 0.0, -2.0, SMOOTH);
+        s.set_pin(Pin::NewGround);
+        let under = |s: &Surface, l: f64| s.under(l + SP).unwrap();
+        assert!((under(&s, 1.2).0 - s.value_and_slope(1.2).unwrap().0).abs() < 1e-12);
+        assert!((under(&s, 1.2).0 - 1.2).abs() > 0.1);
+        s.set_ceiling(Some(1.0));
+        let (v, d) = under(&s, 1.2);
+        assert!((v - 1.2).abs() < 1e-12 && (d - 1.0).abs() < 1e-12);
+        assert!((under(&s, 0.5).0 - 0.5).abs() < 1e-12);
+        s.set_ceiling(None);
+        s.set_floor(Some(1.0));
+        assert!((under(&s, 1.0 - 1e-13).0 - under(&s, 1.0).0).abs() < 1e-15);
+        assert_eq!(s.next_break(1.0, 1.5), None);
+        assert_eq!(s.next_break(0.9, 1.5), Some((1.0, 0)));
     }
 
     #[test]
