@@ -61,6 +61,11 @@ pub struct MapArgs {
     /// Chart, operating point and margins as JSON.
     #[arg(long)]
     pub json: Option<PathBuf>,
+    /// What the rig holds fixed axially: feed (the feed velocity, the paper's model) or
+    /// hook_load (the weight on bit). Default: the rig file's `operating.axial_boundary`, else
+    /// feed.
+    #[arg(long)]
+    pub axial_boundary: Option<String>,
     /// No summary on stdout.
     #[arg(long)]
     pub quiet: bool,

@@ -59,11 +59,19 @@ pub fn run(a: &MapArgs) -> Result<ExitCode> {
         Some(spec) => Some(range(spec, "rop", &[("m/s", 3600.0), ("m/h", 1.0)])?),
         None => None,
     };
+    let axial_boundary = match &a.axial_boundary {
+        Some(name) => drillstab::AxialBoundary::from_name(name)?,
+        None => rig
+            .operating
+            .and_then(|o| o.axial_boundary)
+            .unwrap_or_default(),
+    };
     let spec = MapSpec {
         rpm,
         wob_n: wob,
         rop_m_per_h: rop,
         cells,
+        axial_boundary,
     };
     let m = rig_map(&rig, &spec, &ChartConfig::default())?;
     let (chart, display, op, w_f) = (&m.chart, &m.display, &m.operating, m.friction_weight_n);

@@ -790,3 +790,43 @@ fn simulate_takes_the_axial_boundary_psi_zero_and_stops_when_settled() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("kappa must be < 1 under a hook load"));
 }
+
+#[test]
+fn map_under_a_hook_load_agrees_with_roots_under_a_hook_load() {
+    let rig = repo_file("examples/rgd_oil_well.toml");
+    let dir = temp_dir("maphook");
+    let js = dir.join("map.json");
+    let out = drillstab(&[
+        "map",
+        "--config",
+        &rig,
+        "--cells",
+        "20x15",
+        "--axial-boundary",
+        "hook_load",
+        "--json",
+        js.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&js).unwrap()).unwrap();
+    let roots = json(&[
+        "roots",
+        "--config",
+        &rig,
+        "--axial-boundary",
+        "hook_load",
+        "--json",
+    ]);
+    assert_eq!(v["operating_point"]["verdict"], roots["verdict"]);
+    // the chart is of the linearised point: κ = 0
+    assert_eq!(v["chart_dimensionless"]["base"]["kappa"], 0.0);
+    let bad = drillstab(&["map", "--config", &rig, "--axial-boundary", "rope"]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("axial"));
+}

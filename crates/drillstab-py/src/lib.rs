@@ -14,7 +14,7 @@ use drillstab::params::rig::{Lumped, RigDescription};
 use drillstab::simulate::measures::measures;
 use drillstab::simulate::{SimulationConfig, simulate as run_simulation};
 use drillstab::spectrum::{Spectrum, SpectrumConfig, drill_string_spectrum};
-use drillstab::{DimensionlessParams, Parameter};
+use drillstab::{AxialBoundary, DimensionlessParams, Parameter};
 use num_complex::Complex64;
 use numpy::{PyArray1, PyArray2, PyArrayMethods};
 use pyo3::IntoPyObjectExt;
@@ -1574,8 +1574,8 @@ impl Rig {
     /// The stability map in drilling units (`drillstab map`): `rpm` (RPM), `wob` (N), or
     /// `rop` (m/h) on the vertical axis instead of the WOB.
     #[pyo3(
-        signature = (*, rpm=None, wob=None, cells=None, rop=None),
-        text_signature = "($self, *, rpm=(20.0, 200.0), wob=(0.0, 150000.0), cells=(160, 120), rop=None)"
+        signature = (*, rpm=None, wob=None, cells=None, rop=None, axial_boundary=None),
+        text_signature = "($self, *, rpm=(20.0, 200.0), wob=(0.0, 150000.0), cells=(160, 120), rop=None, axial_boundary=None)"
     )]
     fn map(
         &self,
@@ -1584,6 +1584,7 @@ impl Rig {
         wob: Option<&Bound<'_, PyAny>>,
         cells: Option<&Bound<'_, PyAny>>,
         rop: Option<&Bound<'_, PyAny>>,
+        axial_boundary: Option<&str>,
     ) -> PyResult<Map> {
         let rpm = rpm.map_or(Ok((20.0, 200.0)), |r| pair(r, "rpm"))?;
         let wob = wob.map_or(Ok((0.0, 150e3)), |r| pair(r, "wob"))?;
@@ -1603,16 +1604,24 @@ impl Rig {
             }
         };
         check_cells(cells.0, cells.1)?;
+        let RigKind::Description(desc) = self.kind else {
+            return Err(value_error(
+                "map needs a rig description ([pipe], [collars], ...)".into(),
+            ));
+        };
+        let axial_boundary = match axial_boundary {
+            Some(name) => AxialBoundary::from_name(name).map_err(py_err)?,
+            None => desc
+                .operating
+                .and_then(|o| o.axial_boundary)
+                .unwrap_or_default(),
+        };
         let spec = MapSpec {
             rpm,
             wob_n: wob,
             rop_m_per_h: rop,
             cells,
-        };
-        let RigKind::Description(desc) = self.kind else {
-            return Err(value_error(
-                "map needs a rig description ([pipe], [collars], ...)".into(),
-            ));
+            axial_boundary,
         };
         let m = py
             .detach(|| rig_map(&desc, &spec, &ChartConfig::default()))

@@ -20,7 +20,8 @@
 //! ```no_run
 //! use drillstab::map::{MapSpec, rig_map};
 //! # fn rig() -> drillstab::params::rig::RigDescription { unimplemented!() }
-//! let spec = MapSpec { rpm: (20.0, 200.0), wob_n: (0.0, 150e3), rop_m_per_h: None, cells: (40, 30) };
+//! let spec = MapSpec { rpm: (20.0, 200.0), wob_n: (0.0, 150e3), rop_m_per_h: None, cells: (40, 30),
+//!     axial_boundary: drillstab::AxialBoundary::ImposedFeed };
 //! let m = rig_map(&rig(), &spec, &drillstab::chart::ChartConfig::default()).unwrap();
 //! println!("operating point: {:?}", m.operating.map(|o| o.verdict));
 //! ```
@@ -29,7 +30,7 @@ use crate::boundary::{CrossingConfig, crossings_along};
 use crate::chart::{Axis, ChartConfig, StabilityChart, compute_chart};
 use crate::error::{Error, Result};
 use crate::params::rig::{Operating, RigDescription};
-use crate::params::{DimensionlessParams, Parameter};
+use crate::params::{AxialBoundary, DimensionlessParams, Parameter};
 use crate::spectrum::{SpectrumConfig, Verdict, drill_string_spectrum};
 use serde::Serialize;
 
@@ -46,6 +47,11 @@ pub struct MapSpec {
     pub rop_m_per_h: Option<(f64, f64)>,
     /// Cells (horizontal, vertical), each ≥ 2.
     pub cells: (usize, usize),
+    /// The rig's axial boundary: the imposed feed of the paper, or a constant hook load
+    /// (weight on bit held), whose linearisation is the feed model at κ = 0 with ν/√(1−κ),
+    /// c_A/√(1−κ) ([`AxialBoundary::linearised`]); the operating point's verdict and margins
+    /// use it too.
+    pub axial_boundary: AxialBoundary,
 }
 
 /// The vertical drilling variable of a map.
@@ -181,7 +187,9 @@ pub fn rig_map(rig: &RigDescription, spec: &MapSpec, config: &ChartConfig) -> Re
         rate_of_penetration_m_per_h: None,
         axial_boundary: None,
     };
-    let base = rig.physical(Some(any_op))?.to_dimensionless()?;
+    let base = spec
+        .axial_boundary
+        .linearised(&rig.physical(Some(any_op))?.to_dimensionless()?)?;
     let x = Axis {
         parameter: Parameter::Omega,
         lo: rig.omega_of_rpm(rpm_lo)?,
@@ -205,7 +213,15 @@ pub fn rig_map(rig: &RigDescription, spec: &MapSpec, config: &ChartConfig) -> Re
     };
     let chart = compute_chart(&base, x, y, config)?;
     let operating = match rig.operating {
-        Some(op) => Some(operating_point(rig, op, &x, &y)?),
+        Some(op) => Some(operating_point(
+            rig,
+            Operating {
+                axial_boundary: Some(spec.axial_boundary),
+                ..op
+            },
+            &x,
+            &y,
+        )?),
         None => None,
     };
     let (vertical, display, iso_lines) = match spec.rop_m_per_h {
@@ -261,8 +277,10 @@ pub fn operating_point(
     y: &Axis,
 ) -> Result<OperatingPoint> {
     let phys = rig.physical(Some(op))?;
-    let p = phys.to_dimensionless()?;
+    let point = phys.to_dimensionless()?;
     let ss = phys.steady_state()?;
+    // the linear analysis of the rig's axial boundary (Ψ and Ω, the map's axes, unchanged)
+    let p = op.axial_boundary.unwrap_or_default().linearised(&point)?;
     let verdict = drill_string_spectrum(&p, &SpectrumConfig::default())?.verdict;
     let (psi_up, psi_down) = margins(
         &p,
@@ -287,7 +305,7 @@ pub fn operating_point(
         weight_on_bit_kn: w0,
         rate_of_penetration_m_per_h: phys.feed_velocity_m_per_s * 3600.0,
         verdict,
-        dimensionless: p,
+        dimensionless: point,
         margin: Margin {
             wob_increase_kn: psi_up.map(|v| wob(v).map(|w| w - w0)).transpose()?,
             wob_decrease_kn: psi_down.map(|v| wob(v).map(|w| w0 - w)).transpose()?,

@@ -2,6 +2,7 @@
 //! ERRATA §7, and its operating point is that of the spectrum.
 
 use approx::assert_relative_eq;
+use drillstab::AxialBoundary;
 use drillstab::chart::{CellState, ChartConfig};
 use drillstab::map::{MapSpec, Vertical, rig_map};
 use drillstab::params::rig::{Bit, Damping, Material, Operating, RigDescription, Rock, Section};
@@ -55,6 +56,7 @@ fn spec() -> MapSpec {
         wob_n: (0.0, 150e3),
         rop_m_per_h: None,
         cells: (12, 10),
+        axial_boundary: AxialBoundary::ImposedFeed,
     }
 }
 
@@ -105,6 +107,44 @@ fn display_is_the_chart_under_the_unit_maps() {
         rig.rop_m_per_h(60.0, 60e3),
         max_relative = 1e-12
     );
+}
+
+#[test]
+fn a_hook_load_map_is_the_feed_map_of_the_linearised_point() {
+    // under a hook load the chart is the feed chart at κ = 0, ν/√(1−κ), c_A/√(1−κ): computed
+    // here a second way, by compute_chart on that point over the same Ω–Ψ axes
+    let rig = rgd();
+    let spec = MapSpec {
+        axial_boundary: AxialBoundary::HookLoad,
+        ..spec()
+    };
+    let m = rig_map(&rig, &spec, &ChartConfig::default()).unwrap();
+    let feed = rig_map(&rig, &self::spec(), &ChartConfig::default()).unwrap();
+    let p = feed.chart.base;
+    let k = p.kappa;
+    assert!(k > 0.0 && k < 1.0);
+    let lin = drillstab::DimensionlessParams {
+        kappa: 0.0,
+        nu: p.nu / (1.0 - k).sqrt(),
+        c_axial: p.c_axial / (1.0 - k).sqrt(),
+        ..p
+    };
+    let direct =
+        drillstab::chart::compute_chart(&lin, feed.chart.x, feed.chart.y, &ChartConfig::default())
+            .unwrap();
+    assert_eq!(m.chart.states, direct.states);
+    // and it is not the feed map (the boundary is not ignored)
+    assert_ne!(m.chart.states, feed.chart.states);
+    let op = m.operating.unwrap();
+    let at_op = drillstab::DimensionlessParams {
+        psi: op.dimensionless.psi,
+        omega: op.dimensionless.omega,
+        ..lin
+    };
+    let s = drill_string_spectrum(&at_op, &SpectrumConfig::default()).unwrap();
+    assert_eq!(op.verdict, s.verdict);
+    // the rig's own point is reported, not the linearised one
+    assert_eq!(op.dimensionless.kappa, k);
 }
 
 #[test]

@@ -257,8 +257,10 @@ class Rig:
         wob: Tuple[float, float] = (0.0, 150e3),
         cells: Tuple[int, int] = (160, 120),
         rop: Optional[Tuple[float, float]] = None,
+        axial_boundary: Optional[str] = None,
     ) -> Map:
-        """The map over rpm (RPM) x wob (N), or rpm x rop (m/h) when ``rop`` is given."""
+        """The map over rpm (RPM) x wob (N), or rpm x rop (m/h) when ``rop`` is given;
+        ``axial_boundary`` "feed" or "hook_load" (default: the rig file's, else feed)."""
 
 def roots(
     point: _PointLike = None,
