@@ -49,127 +49,188 @@ impl StepView<'_> {
 
 const SAMPLES: usize = 8;
 
-/// An event predicate on the step fraction s: true from the crossing on.
-type Predicate<'a> = Box<dyn Fn(f64) -> bool + 'a>;
+/// What an event predicate reads: true from the crossing on.
+#[derive(Debug, Clone, Copy)]
+enum Cond {
+    /// The bit speed has fallen to zero.
+    Stopped,
+    /// δ ≤ 0 (lift-off).
+    Lifted,
+    /// δ > 0 (landing).
+    Touching,
+    /// In contact and the torque excess is positive (slip).
+    Slipping,
+    /// Θ ≥ the angle.
+    ThetaAtLeast(f64),
+    /// Θ < the angle.
+    ThetaBelow(f64),
+    /// The lookup ℓ_a + (Θ − Θ_a) has reached the angle.
+    LookupAtLeast { l_a: f64, theta_a: f64, angle: f64 },
+}
+
+impl Cond {
+    fn needs_depth(self) -> bool {
+        matches!(self, Cond::Lifted | Cond::Touching | Cond::Slipping)
+    }
+}
+
+/// The state at one fraction s of the step, with its depth when a predicate needs it.
+struct Probe {
+    t: f64,
+    y: State,
+    depth: Option<f64>,
+}
+
+/// The step's dense output read for the predicates. A stuck bit does not turn, so its surface
+/// height is looked up once.
+struct Reader<'a> {
+    m: &'a Model,
+    surface: &'a Surface,
+    view: &'a StepView<'a>,
+    fixed_height: Option<Option<f64>>,
+}
+
+impl Reader<'_> {
+    fn probe(&self, s: f64, depth: bool) -> Probe {
+        let (t, y) = self.view.at(s);
+        let depth = if !depth {
+            None
+        } else if let Some(g) = self.fixed_height {
+            g.map(|g| self.m.position(t, &y) - g)
+        } else {
+            self.m.depth(t, &y, self.surface)
+        };
+        Probe { t, y, depth }
+    }
+
+    fn holds(&self, c: Cond, p: &Probe) -> bool {
+        let m = self.m;
+        match c {
+            Cond::Stopped => m.bit_speed(&p.y) <= 0.0,
+            Cond::Lifted => p.depth.is_some_and(|d| d <= 0.0),
+            Cond::Touching => p.depth.is_some_and(|d| d > 0.0),
+            Cond::Slipping => p.depth.is_some_and(|d| d > 0.0 && m.excess(&p.y, d) > 0.0),
+            Cond::ThetaAtLeast(w) => m.angle(p.t, &p.y) >= w,
+            Cond::ThetaBelow(w) => m.angle(p.t, &p.y) < w,
+            Cond::LookupAtLeast {
+                l_a,
+                theta_a,
+                angle,
+            } => l_a + (m.angle(p.t, &p.y) - theta_a) >= angle,
+        }
+    }
+
+    fn holds_at(&self, c: Cond, s: f64) -> bool {
+        let p = self.probe(s, c.needs_depth());
+        self.holds(c, &p)
+    }
+}
 
 /// The earliest hit within the step, if any.
 pub(crate) fn locate(m: &Model, regime: Regime, surface: &Surface, v: &StepView) -> Option<Found> {
     let theta_a = m.angle(v.t, v.y0);
-    let depth = |s: f64| -> Option<f64> {
-        let (ts, ys) = v.at(s);
-        m.depth(ts, &ys, surface)
-    };
-    let theta = |s: f64| {
-        let (ts, ys) = v.at(s);
-        m.angle(ts, &ys)
-    };
     // Each candidate: a predicate true from the crossing on, and the hit it means.
-    let mut candidates: Vec<(Predicate, Hit)> = Vec::with_capacity(4);
+    let mut candidates: [Option<(Cond, Hit)>; 4] = [None; 4];
+    let mut n = 0;
+    let mut push = |c: Cond, h: Hit| {
+        candidates[n] = Some((c, h));
+        n += 1;
+    };
     match regime {
         Regime::Cutting => {
             if m.psi_s > 0.0 {
-                candidates.push((
-                    Box::new(move |s| m.bit_speed(&v.at(s).1) <= 0.0),
-                    Hit::Event(EventKind::StickStart),
-                ));
+                push(Cond::Stopped, Hit::Event(EventKind::StickStart));
             }
-            candidates.push((
-                Box::new(move |s| depth(s).is_some_and(|d| d <= 0.0)),
-                Hit::Event(EventKind::LiftOff),
-            ));
+            push(Cond::Lifted, Hit::Event(EventKind::LiftOff));
             let theta_b = m.angle(v.t + v.h, v.y1);
             if !surface.on_new_ground(theta_a) {
                 let w = surface.next_wrap_above(theta_a);
                 if w <= theta_b {
-                    candidates.push((
-                        Box::new(move |s| theta(s) >= w),
+                    push(
+                        Cond::ThetaAtLeast(w),
                         Hit::Wrap {
                             angle: w,
                             forward: true,
                         },
-                    ));
+                    );
                 }
             }
             let l_a = surface.lookup_angle(theta_a);
             if let Some((angle, level)) = surface.next_break(l_a, l_a + (theta_b - theta_a)) {
-                candidates.push((
-                    Box::new(move |s| l_a + (theta(s) - theta_a) >= angle),
+                push(
+                    Cond::LookupAtLeast {
+                        l_a,
+                        theta_a,
+                        angle,
+                    },
                     Hit::Break { angle, level },
-                ));
+                );
             }
         }
         Regime::Stuck => {
-            candidates.push((
-                Box::new(move |s| {
-                    let (ts, ys) = v.at(s);
-                    m.depth(ts, &ys, surface)
-                        .is_some_and(|d| d > 0.0 && m.excess(&ys, d) > 0.0)
-                }),
-                Hit::Event(EventKind::StickEnd),
-            ));
-            candidates.push((
-                Box::new(move |s| depth(s).is_some_and(|d| d <= 0.0)),
-                Hit::Event(EventKind::LiftOff),
-            ));
+            push(Cond::Slipping, Hit::Event(EventKind::StickEnd));
+            push(Cond::Lifted, Hit::Event(EventKind::LiftOff));
         }
         Regime::OffBottom => {
-            candidates.push((
-                Box::new(move |s| depth(s).is_some_and(|d| d > 0.0)),
-                Hit::Event(EventKind::Landing),
-            ));
+            push(Cond::Touching, Hit::Event(EventKind::Landing));
             if m.psi_s > 0.0 {
                 if !surface.on_new_ground(theta_a) {
                     let w = surface.next_wrap_above(theta_a);
-                    candidates.push((
-                        Box::new(move |s| theta(s) >= w),
+                    push(
+                        Cond::ThetaAtLeast(w),
                         Hit::Wrap {
                             angle: w,
                             forward: true,
                         },
-                    ));
+                    );
                 }
                 let w = surface.next_wrap_below(theta_a);
-                candidates.push((
-                    Box::new(move |s| theta(s) < w),
+                push(
+                    Cond::ThetaBelow(w),
                     Hit::Wrap {
                         angle: w,
                         forward: false,
                     },
-                ));
+                );
             }
         }
     }
+    let candidates = &candidates[..n];
+    let reader = Reader {
+        m,
+        surface,
+        view: v,
+        fixed_height: (regime == Regime::Stuck).then(|| surface.under(theta_a).map(|(g, _)| g)),
+    };
+    let depth_needed = candidates.iter().flatten().any(|(c, _)| c.needs_depth());
     // the first sample at which some predicate holds
     let mut prev = 0.0;
     for k in 1..=SAMPLES {
         let s = k as f64 / SAMPLES as f64;
-        let fired: Vec<usize> = (0..candidates.len())
-            .filter(|&i| (candidates[i].0)(s))
-            .collect();
-        if fired.is_empty() {
-            prev = s;
-            continue;
-        }
-        // locate each on (prev, s] and keep the earliest
+        let p = reader.probe(s, depth_needed);
         let mut best: Option<Found> = None;
-        for i in fired {
+        for &(c, hit) in candidates.iter().flatten() {
+            if !reader.holds(c, &p) {
+                continue;
+            }
+            // locate it on (prev, s] and keep the earliest
             let (mut lo, mut hi) = (prev, s);
             for _ in 0..52 {
                 let mid = 0.5 * (lo + hi);
-                if (candidates[i].0)(mid) {
+                if reader.holds_at(c, mid) {
                     hi = mid;
                 } else {
                     lo = mid;
                 }
             }
             if best.is_none_or(|b| hi < b.s) {
-                best = Some(Found {
-                    s: hi,
-                    hit: candidates[i].1,
-                });
+                best = Some(Found { s: hi, hit });
             }
         }
-        return best;
+        if best.is_some() {
+            return best;
+        }
+        prev = s;
     }
     None
 }
