@@ -43,6 +43,7 @@ pub mod boundary;
 pub mod budget;
 pub mod characteristic;
 pub mod chart;
+pub mod envelope;
 pub mod error;
 pub mod linear_model;
 pub mod map;

@@ -1,0 +1,442 @@
+//! The nonlinear envelope: where stick-slip *can* exist, not only where the steady state is
+//! linearly unstable, and how severe it is there.
+//!
+//! The Hopf bifurcation of the drill string is subcritical over much of the map: a stick-slip
+//! cycle coexists with a linearly stable steady state, and a disturbance (a stringer, a
+//! connection) throws the rig onto it. Each cell is therefore run twice with
+//! [`crate::simulate`], each run until it settles (Poincaré returns, [`crate::simulate::settle`])
+//! or for at most [`EnvelopeConfig::duration`]:
+//!
+//! 1. from the steady state with a small axial disturbance u(0) = `small` (what the linear
+//!    analysis describes);
+//! 2. from a developed disturbance: the bit slowed to `1 + large_speed` of its steady speed
+//!    (Θ′(0) = (1 + large_speed)·Ω) with u(0) = `large_axial` — the bit caught by a stringer.
+//!
+//! Each run's motion over its settled cycle (or the second half of the run) is *steady*
+//! (back to the steady state), *smooth* (an oscillation without stick or lift-off),
+//! *stick-slip* (the bit stops), *bounce* (it leaves the rock) or both. The cell's class:
+//!
+//! | class | rule |
+//! |---|---|
+//! | `stable` | both runs return to the steady state (never where the steady state is linearly unstable: such a cell is `undetermined`) |
+//! | `bistable` | the steady state is linearly stable, run 1 returns to it, run 2 settles on stick-slip or bounce |
+//! | `stick_slip`, `bit_bounce`, `stick_slip_and_bounce` | the stronger motion of the two runs (run 2's if they differ) |
+//! | `limit_cycle` | an oscillation without stick or lift-off |
+//! | `stalled` | a run stalled (the feed imposed and Ψκ ≥ 1: the stuck bit never turns again) |
+//! | `undetermined` | a run failed, did not settle and neither grew nor decayed clearly (near a boundary), or the runs contradict the linear verdict |
+//!
+//! Severity is that of the stronger run: SSI (max − min)/(2·mean) of the bit speed, the stick
+//! and off-bottom fractions, the stick-slip (or cycle) period and the torque swing on the bit
+//! (what a surface torque sub sees).
+
+use crate::chart::{Axis, CellState, ChartConfig, StabilityChart, compute_chart};
+use crate::error::{Error, Result};
+use crate::params::{AxialBoundary, DimensionlessParams};
+use crate::simulate::measures::{Measures, measures};
+use crate::simulate::{Resume, SettleConfig, SimulationConfig, StopReason, Trajectory, simulate};
+use rayon::prelude::*;
+use serde::Serialize;
+
+/// How each cell is run.
+#[derive(Debug, Clone)]
+pub struct EnvelopeConfig {
+    /// Longest run (τ); a run stops earlier when it has settled.
+    pub duration: f64,
+    /// u(0) of the run from the steady state (units of d₀).
+    pub small: f64,
+    /// Relative change of the bit speed at the start of the disturbed run, in (−1, ∞):
+    /// −0.9 starts the bit at a tenth of its speed.
+    pub large_speed: f64,
+    /// u(0) of the disturbed run.
+    pub large_axial: f64,
+    /// Relative tolerance of the integration.
+    pub rtol: f64,
+    /// w_f, t_f: the wear-flat shares of weight and torque.
+    pub friction_ratios: (f64, f64),
+    /// The rig's axial boundary (the linear verdict is that of its linearisation).
+    pub axial_boundary: AxialBoundary,
+    /// What "settled" means.
+    pub settle: SettleConfig,
+    /// Cancellation and progress (cells done of cells planned).
+    pub budget: crate::budget::Budget,
+}
+
+impl Default for EnvelopeConfig {
+    fn default() -> Self {
+        Self {
+            duration: 400.0,
+            small: 1e-3,
+            large_speed: -0.9,
+            large_axial: 0.0,
+            rtol: 1e-7,
+            friction_ratios: (0.0, 0.0),
+            axial_boundary: AxialBoundary::ImposedFeed,
+            settle: SettleConfig::default(),
+            budget: crate::budget::Budget::unlimited(),
+        }
+    }
+}
+
+/// The class of a cell (module doc).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Class {
+    /// Both runs return to the steady state.
+    Stable,
+    /// Linearly stable, but a stick-slip or bounce cycle exists beside the steady state.
+    Bistable,
+    /// An oscillation without stick or lift-off.
+    LimitCycle,
+    /// The bit stops and slips.
+    StickSlip,
+    /// The bit leaves the rock.
+    BitBounce,
+    /// Both.
+    StickSlipAndBounce,
+    /// The stuck bit never turns again (feed imposed, Ψκ ≥ 1).
+    Stalled,
+    /// A run failed, or the runs contradict the linear verdict.
+    Undetermined,
+}
+
+impl Class {
+    /// The name used in CSV and JSON.
+    pub fn name(self) -> &'static str {
+        match self {
+            Class::Stable => "stable",
+            Class::Bistable => "bistable",
+            Class::LimitCycle => "limit_cycle",
+            Class::StickSlip => "stick_slip",
+            Class::BitBounce => "bit_bounce",
+            Class::StickSlipAndBounce => "stick_slip_and_bounce",
+            Class::Stalled => "stalled",
+            Class::Undetermined => "undetermined",
+        }
+    }
+
+    /// Every class, in the order of the table in the module doc.
+    pub const ALL: [Class; 8] = [
+        Class::Stable,
+        Class::Bistable,
+        Class::LimitCycle,
+        Class::StickSlip,
+        Class::BitBounce,
+        Class::StickSlipAndBounce,
+        Class::Stalled,
+        Class::Undetermined,
+    ];
+}
+
+/// What one run settled into.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Motion {
+    /// Back to the steady state.
+    Steady,
+    /// Oscillating without stick or lift-off.
+    Smooth,
+    /// Stick-slip.
+    StickSlip,
+    /// Bit bounce.
+    Bounce,
+    /// Stick-slip and bounce.
+    Both,
+    /// Stalled.
+    Stalled,
+    /// An oscillation without stick or lift-off that neither settled nor clearly grew or
+    /// decayed within the duration (near a boundary, where the rates vanish).
+    Unsettled,
+}
+
+/// One run of a cell.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RunSummary {
+    /// What it settled into (`None`: the run failed; `failure` says why).
+    pub motion: Option<Motion>,
+    /// Whether it settled within the duration.
+    pub settled: bool,
+    /// Its measures (absent if it failed).
+    pub measures: Option<Measures>,
+    /// The failure, if any.
+    pub failure: Option<String>,
+}
+
+/// A classified cell.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CellOutcome {
+    /// The class (module doc).
+    pub class: Class,
+    /// Whether the steady state is linearly stable here (`None`: the linear chart's cell is
+    /// undetermined).
+    pub linearly_stable: Option<bool>,
+    /// SSI of the stronger run.
+    pub ssi: Option<f64>,
+    /// Stick fraction of the stronger run.
+    pub stick_fraction: f64,
+    /// Off-bottom fraction of the stronger run.
+    pub off_bottom_fraction: f64,
+    /// Stick-slip period (or the settled cycle's period) of the stronger run.
+    pub period: Option<f64>,
+    /// Peak-to-peak torque on bit T/T_c0 of the stronger run.
+    pub torque_peak_to_peak: Option<f64>,
+    /// Whether both runs settled within the duration.
+    pub settled: bool,
+    /// The run from the steady state, then the disturbed run.
+    pub runs: [RunSummary; 2],
+}
+
+/// The motion of a finished run: over its settled window (or second half).
+pub fn motion(m: &Measures, stop: &StopReason, steady: bool) -> Motion {
+    if matches!(stop, StopReason::Stalled { .. }) {
+        return Motion::Stalled;
+    }
+    let stick = m.stick_fraction > 0.0;
+    let bounce = m.off_bottom_fraction > 0.0;
+    match (stick, bounce) {
+        (true, true) => Motion::Both,
+        (true, false) => Motion::StickSlip,
+        (false, true) => Motion::Bounce,
+        (false, false) if steady || m.ssi.is_some_and(|s| s < 1e-6) => Motion::Steady,
+        _ => Motion::Smooth,
+    }
+}
+
+enum Trend {
+    Decaying,
+    Sustained,
+    Unclear,
+}
+
+/// Where an unsettled oscillation is going: the bit-speed swing over the last quarter of the
+/// run against the quarter before (below 0.9 of it: dying out; within 1 %: sustained).
+fn trend(tr: &Trajectory) -> Trend {
+    let s = &tr.samples;
+    if s.len() < 8 {
+        return Trend::Unclear;
+    }
+    let q = s.len() / 4;
+    let swing = |w: &[crate::simulate::Sample]| {
+        w.iter()
+            .map(|x| x.bit_speed)
+            .fold(f64::NEG_INFINITY, f64::max)
+            - w.iter().map(|x| x.bit_speed).fold(f64::INFINITY, f64::min)
+    };
+    let ratio = swing(&s[s.len() - q..]) / swing(&s[s.len() - 2 * q..s.len() - q]);
+    if ratio < 0.9 {
+        Trend::Decaying
+    } else if (ratio - 1.0).abs() <= 0.01 {
+        Trend::Sustained
+    } else {
+        Trend::Unclear
+    }
+}
+
+fn run(
+    p: &DimensionlessParams,
+    cfg: &EnvelopeConfig,
+    u0: f64,
+    speed: f64,
+    resume: Option<Resume>,
+) -> Result<(RunSummary, Option<Resume>)> {
+    let sim = SimulationConfig {
+        duration: cfg.duration,
+        perturbation: u0,
+        speed_perturbation: speed,
+        rtol: cfg.rtol,
+        atol: cfg.rtol * 1e-3,
+        friction_weight_ratio: cfg.friction_ratios.0,
+        friction_torque_ratio: cfg.friction_ratios.1,
+        output_interval: 0.05,
+        axial_boundary: cfg.axial_boundary,
+        until_settled: true,
+        settle: cfg.settle,
+        budget: cfg.budget.clone(),
+        resume,
+        ..SimulationConfig::default()
+    };
+    Ok(match simulate(p, &sim) {
+        Err(Error::Cancelled) => return Err(Error::Cancelled),
+        Ok(tr) => {
+            let advance = f64::from(p.n_blades) * p.omega / (2.0 * std::f64::consts::PI);
+            let m = measures(&tr, p.psi, advance);
+            let steady = tr.settled.is_some_and(|s| s.steady);
+            let mut motion = motion(&m, &tr.stop, steady);
+            if motion == Motion::Smooth && tr.settled.is_none() {
+                motion = match trend(&tr) {
+                    Trend::Decaying => Motion::Steady,
+                    Trend::Sustained => Motion::Smooth,
+                    Trend::Unclear => Motion::Unsettled,
+                };
+            }
+            (
+                RunSummary {
+                    motion: Some(motion),
+                    settled: tr.settled.is_some(),
+                    measures: Some(m),
+                    failure: None,
+                },
+                Some(tr.final_state),
+            )
+        }
+        Err(e) => (
+            RunSummary {
+                motion: None,
+                settled: false,
+                measures: None,
+                failure: Some(e.to_string()),
+            },
+            None,
+        ),
+    })
+}
+
+/// Classify one point (module doc); `linearly_stable` is the linear verdict at the point of
+/// the rig's axial boundary, `None` if unknown.
+pub fn classify(
+    p: &DimensionlessParams,
+    linearly_stable: Option<bool>,
+    cfg: &EnvelopeConfig,
+) -> Result<CellOutcome> {
+    Ok(classify_from(p, linearly_stable, cfg, None)?.0)
+}
+
+/// [`classify`] with the disturbed run started from `developed` (the end of a neighbouring
+/// cell's stick-slip run, as a sweep continues a branch) instead of the large disturbance;
+/// also returns the disturbed run's end, to continue from.
+pub fn classify_from(
+    p: &DimensionlessParams,
+    linearly_stable: Option<bool>,
+    cfg: &EnvelopeConfig,
+    developed: Option<Resume>,
+) -> Result<(CellOutcome, Option<Resume>)> {
+    let (a, _) = run(p, cfg, cfg.small, 0.0, None)?;
+    let (b, end) = run(p, cfg, cfg.large_axial, cfg.large_speed, developed)?;
+    let (ma, mb) = (a.motion, b.motion);
+    // the stronger definite motion decides; an unsettled run only leaves it open
+    let definite = |m: Option<Motion>| m.filter(|&m| m != Motion::Unsettled);
+    let strong = match (definite(ma), definite(mb)) {
+        (Some(x), Some(y)) if x > y => &a,
+        (Some(_), None) => &a,
+        _ => &b,
+    };
+    let top = definite(ma).max(definite(mb));
+    let unsettled = ma == Some(Motion::Unsettled) || mb == Some(Motion::Unsettled);
+    let class = match top {
+        _ if ma.is_none() || mb.is_none() => Class::Undetermined,
+        Some(Motion::Stalled) => Class::Stalled,
+        Some(top @ (Motion::StickSlip | Motion::Bounce | Motion::Both)) => {
+            if ma == Some(Motion::Steady) && linearly_stable == Some(true) {
+                Class::Bistable
+            } else {
+                match top {
+                    Motion::StickSlip => Class::StickSlip,
+                    Motion::Bounce => Class::BitBounce,
+                    _ => Class::StickSlipAndBounce,
+                }
+            }
+        }
+        _ if unsettled => Class::Undetermined,
+        Some(Motion::Smooth) => Class::LimitCycle,
+        Some(Motion::Steady) if linearly_stable == Some(false) => Class::Undetermined,
+        Some(Motion::Steady) => Class::Stable,
+        _ => Class::Undetermined,
+    };
+    let m = strong.measures.as_ref();
+    // continue from the disturbed run only while it is on a stick-slip or bounce branch
+    let end = end.filter(|_| {
+        matches!(
+            b.motion,
+            Some(Motion::StickSlip | Motion::Bounce | Motion::Both)
+        )
+    });
+    let cell = CellOutcome {
+        class,
+        linearly_stable,
+        ssi: m.and_then(|m| m.ssi),
+        stick_fraction: m.map_or(0.0, |m| m.stick_fraction),
+        off_bottom_fraction: m.map_or(0.0, |m| m.off_bottom_fraction),
+        period: m.and_then(|m| m.stick_slip_period.or(m.cycle_period)),
+        torque_peak_to_peak: m.and_then(|m| m.torque_peak_to_peak),
+        settled: a.settled && b.settled,
+        runs: [a, b],
+    };
+    Ok((cell, end))
+}
+
+/// The envelope over a plane: the linear chart and every cell classified.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct EnvelopeChart {
+    /// The linear stability chart over the same cells (of the linearised point under a hook
+    /// load), with its boundary curves.
+    pub linear: StabilityChart,
+    /// Cells, row by row from the bottom (as [`StabilityChart::states`]).
+    pub cells: Vec<CellOutcome>,
+    /// How many cells of each class.
+    pub counts: Vec<(Class, usize)>,
+}
+
+/// Most cells of a nonlinear chart (each is two simulations).
+pub const MAX_ENVELOPE_CELLS: usize = 40_000;
+
+/// Classify every cell of the (x, y) plane around `base`; cells in parallel (rayon).
+pub fn compute_envelope(
+    base: &DimensionlessParams,
+    x: Axis,
+    y: Axis,
+    chart: &ChartConfig,
+    cfg: &EnvelopeConfig,
+) -> Result<EnvelopeChart> {
+    x.validate()?;
+    y.validate()?;
+    let n = x.cells * y.cells;
+    if n > MAX_ENVELOPE_CELLS {
+        return Err(Error::TooLarge {
+            name: "cells".into(),
+            value: n as f64,
+            estimate: 2.0 * n as f64,
+            limit: MAX_ENVELOPE_CELLS as f64,
+            reason: "simulations (two per cell) for a nonlinear chart".into(),
+        });
+    }
+    let linear_base = cfg.axial_boundary.linearised(base)?;
+    let linear = compute_chart(&linear_base, x, y, chart)?;
+    cfg.budget.plan(n);
+    // columns in parallel; down each column from the top, the disturbed run continues the
+    // stick-slip branch of the cell above (where a sweep from above finds hysteresis)
+    let columns: Vec<Vec<CellOutcome>> = (0..x.cells)
+        .into_par_iter()
+        .map(|i| {
+            let mut column = Vec::with_capacity(y.cells);
+            let mut developed = None;
+            for j in (0..y.cells).rev() {
+                cfg.budget.check()?;
+                let p = y
+                    .parameter
+                    .with(&x.parameter.with(base, x.centre(i)), y.centre(j));
+                let linearly_stable = match linear.states[j * x.cells + i] {
+                    CellState::Stable => Some(true),
+                    CellState::Unstable => Some(false),
+                    CellState::Undetermined => None,
+                };
+                let (cell, end) = classify_from(&p, linearly_stable, cfg, developed.take())?;
+                developed = end;
+                column.push(cell);
+                cfg.budget.finish(1)?;
+            }
+            column.reverse();
+            Ok(column)
+        })
+        .collect::<Result<_>>()?;
+    let cells: Vec<CellOutcome> = (0..n)
+        .map(|k| columns[k % x.cells][k / x.cells].clone())
+        .collect();
+    let counts = Class::ALL
+        .iter()
+        .map(|&c| (c, cells.iter().filter(|o| o.class == c).count()))
+        .collect();
+    Ok(EnvelopeChart {
+        linear,
+        cells,
+        counts,
+    })
+}
