@@ -197,6 +197,18 @@ pub struct ChartArgs {
     /// No summary on stdout.
     #[arg(long)]
     pub quiet: bool,
+    /// The nonlinear envelope instead of the linear chart: two simulations per cell (from the
+    /// steady state, and from a developed stick-slip state), classified as stable, bistable,
+    /// limit_cycle, stick_slip, bit_bounce, stick_slip_and_bounce, stalled or undetermined,
+    /// with the linear boundaries overlaid.
+    #[arg(long)]
+    pub nonlinear: bool,
+    /// Longest simulation per run with --nonlinear (runs stop when settled).
+    #[arg(long, default_value_t = 400.0, allow_negative_numbers = true)]
+    pub duration: f64,
+    /// The axial boundary of the runs with --nonlinear: feed or hook_load.
+    #[arg(long, default_value = "feed")]
+    pub axial_boundary: String,
 }
 
 /// Which crossings count.

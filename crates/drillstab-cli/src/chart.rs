@@ -61,6 +61,7 @@ pub fn write_outputs(
             shade: (curves == CurveSet::All).then_some(c),
             guides: Vec::new(),
             markers: Vec::new(),
+            tiles: Vec::new(),
             layers: vec![report::Layer {
                 chart: c,
                 curves,
@@ -89,6 +90,9 @@ pub fn write_outputs(
 }
 
 pub fn run(a: &ChartArgs) -> Result<ExitCode> {
+    if a.nonlinear {
+        return crate::envelope::run(a);
+    }
     let x = parse_axis(&a.x, 160)?;
     let y = parse_axis(&a.y, 120)?;
     let base: DimensionlessParams = {

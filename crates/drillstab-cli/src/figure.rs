@@ -108,6 +108,7 @@ pub fn run(a: &FigureArgs) -> Result<ExitCode> {
             shade: (spec.view == View::WholeSystem).then(|| &charts[0].1),
             guides: Vec::new(),
             markers: Vec::new(),
+            tiles: Vec::new(),
             layers: charts
                 .iter()
                 .enumerate()

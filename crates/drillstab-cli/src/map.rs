@@ -144,6 +144,7 @@ pub fn run(a: &MapArgs) -> Result<ExitCode> {
             })
             .into_iter()
             .collect(),
+        tiles: Vec::new(),
         layers: vec![Layer {
             chart: display,
             curves: CurveSet::All,

@@ -110,6 +110,9 @@ pub struct Picture<'a> {
     pub guides: Vec<(String, Vec<(f64, f64)>)>,
     /// Labelled points (the operating point).
     pub markers: Vec<(String, (f64, f64))>,
+    /// Coloured cells ([x0, x1] × [y0, y1], colour) drawn under the curves (the classes of a
+    /// nonlinear chart).
+    pub tiles: Vec<((f64, f64, f64, f64), RGBColor)>,
 }
 
 /// Distinct colours for family members.
@@ -234,6 +237,11 @@ where
             .y_desc(y_label)
             .light_line_style(WHITE.mix(0.0))
             .draw()
+            .map_err(plot_err)?;
+        chart
+            .draw_series(pic.tiles.iter().map(|&((x0, x1, y0, y1), color)| {
+                Rectangle::new([(x0, y0), (x1, y1)], color.filled())
+            }))
             .map_err(plot_err)?;
         let stable = RGBColor(214, 239, 214);
         let unstable = RGBColor(246, 208, 200);

@@ -830,3 +830,83 @@ fn map_under_a_hook_load_agrees_with_roots_under_a_hook_load() {
     assert_eq!(bad.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("axial"));
 }
+
+#[test]
+fn nonlinear_chart_writes_classes_consistent_with_the_linear_chart() {
+    let dir = temp_dir("envelope");
+    let (csv, js) = (dir.join("env.csv"), dir.join("env.json"));
+    let out = drillstab(&[
+        "chart",
+        "--nonlinear",
+        "--kappa",
+        "1",
+        "--x",
+        "omega:1:3:3",
+        "--y",
+        "psi:0.05:0.3:3",
+        "--csv",
+        csv.to_str().unwrap(),
+        "--json",
+        js.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "omega,psi,class,ssi,stick_fraction,off_bottom_fraction,period,torque_peak_to_peak,settled,linear"
+    );
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 9);
+    // the linear column is the linear chart's verdict (`drillstab chart` on the same cells)
+    let lin_csv = dir.join("lin.csv");
+    let lin = drillstab(&[
+        "chart",
+        "--kappa",
+        "1",
+        "--x",
+        "omega:1:3:3",
+        "--y",
+        "psi:0.05:0.3:3",
+        "--csv",
+        lin_csv.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(lin.status.success());
+    let lin_text = std::fs::read_to_string(&lin_csv).unwrap();
+    for (row, l) in rows.iter().zip(lin_text.lines().skip(1)) {
+        assert_eq!(row[9], l.split(',').nth(2).unwrap());
+        if row[9] == "unstable" {
+            assert_ne!(row[2], "stable");
+        }
+        if row[2] == "bistable" {
+            assert_eq!(row[9], "stable");
+        }
+    }
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&js).unwrap()).unwrap();
+    let total: u64 = v["counts"]
+        .as_object()
+        .unwrap()
+        .values()
+        .map(|n| n.as_u64().unwrap())
+        .sum();
+    assert_eq!(total, 9);
+    let bad = drillstab(&[
+        "chart",
+        "--nonlinear",
+        "--x",
+        "omega:1:3:3",
+        "--y",
+        "psi:0:1:3",
+        "--duration",
+        "-1",
+    ]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("duration must be finite and > 0"));
+}

@@ -1,0 +1,199 @@
+//! `drillstab chart --nonlinear`: the nonlinear envelope of a plane (classes by simulation,
+//! the linear boundaries overlaid).
+
+use crate::args::ChartArgs;
+use crate::chart::parse_axis;
+use crate::report::{self, CurveSet, Layer, Picture};
+use crate::roots;
+use anyhow::{Result, bail};
+use drillstab::chart::ChartConfig;
+use drillstab::envelope::{Class, EnvelopeChart, EnvelopeConfig, compute_envelope};
+use drillstab::{AxialBoundary, DimensionlessParams};
+use plotters::style::RGBColor;
+use std::io::Write;
+use std::process::ExitCode;
+
+/// Colour of a class: light for the steady state, red for stick-slip (darker with the SSI),
+/// blue for bounce, purple for both, amber for bistable (stick-slip beside a stable steady
+/// state), grey when undetermined.
+fn colour(class: Class, ssi: Option<f64>) -> RGBColor {
+    let shade = |(r, g, b): (f64, f64, f64)| {
+        // intensity from the SSI: 0 → light, ≥ 2 → full
+        let k = 0.35 + 0.65 * (ssi.unwrap_or(1.0) / 2.0).clamp(0.0, 1.0);
+        let mix = |c: f64| (255.0 - k * (255.0 - c)).round() as u8;
+        RGBColor(mix(r), mix(g), mix(b))
+    };
+    match class {
+        Class::Stable => RGBColor(214, 239, 214),
+        Class::Bistable => shade((230.0, 150.0, 0.0)),
+        Class::LimitCycle => shade((200.0, 170.0, 120.0)),
+        Class::StickSlip => shade((200.0, 30.0, 30.0)),
+        Class::BitBounce => shade((40.0, 80.0, 200.0)),
+        Class::StickSlipAndBounce => shade((140.0, 40.0, 160.0)),
+        Class::Stalled => RGBColor(60, 60, 60),
+        Class::Undetermined => RGBColor(170, 170, 170),
+    }
+}
+
+fn csv(e: &EnvelopeChart) -> String {
+    let c = &e.linear;
+    let mut s = format!(
+        "{},{},class,ssi,stick_fraction,off_bottom_fraction,period,torque_peak_to_peak,settled,linear\n",
+        c.x.parameter.name(),
+        c.y.parameter.name()
+    );
+    let opt = |v: Option<f64>| v.map_or(String::new(), |v| v.to_string());
+    for j in 0..c.y.cells {
+        for i in 0..c.x.cells {
+            let cell = &e.cells[j * c.x.cells + i];
+            let linear = match cell.linearly_stable {
+                Some(true) => "stable",
+                Some(false) => "unstable",
+                None => "undetermined",
+            };
+            s.push_str(&format!(
+                "{},{},{},{},{},{},{},{},{},{linear}\n",
+                c.x.centre(i),
+                c.y.centre(j),
+                cell.class.name(),
+                opt(cell.ssi),
+                cell.stick_fraction,
+                cell.off_bottom_fraction,
+                opt(cell.period),
+                opt(cell.torque_peak_to_peak),
+                cell.settled,
+            ));
+        }
+    }
+    s
+}
+
+/// Run `chart --nonlinear`.
+pub fn run(a: &ChartArgs) -> Result<ExitCode> {
+    let x = parse_axis(&a.x, 40)?;
+    let y = parse_axis(&a.y, 30)?;
+    let base: DimensionlessParams = {
+        let mut point = a.point.clone();
+        for ax in [x, y] {
+            roots::set_flag(&mut point, ax.parameter, ax.lo);
+        }
+        roots::point(&point)?
+    };
+    if !(a.duration.is_finite() && a.duration > 0.0) {
+        bail!("duration must be finite and > 0, got {}", a.duration);
+    }
+    let budget = crate::interrupt::cooperative();
+    let cfg = EnvelopeConfig {
+        duration: a.duration,
+        axial_boundary: AxialBoundary::from_name(&a.axial_boundary)?,
+        budget: budget.clone(),
+        ..EnvelopeConfig::default()
+    };
+    let chart_config = ChartConfig {
+        budget: budget.clone(),
+        ..ChartConfig::default()
+    };
+    let e = {
+        let label = format!("nonlinear chart {} x {} cells", x.cells, y.cells);
+        let _progress = crate::progress::Progress::start(&label, &budget, !a.quiet);
+        compute_envelope(&base, x, y, &chart_config, &cfg)?
+    };
+    let c = &e.linear;
+    if let Some(path) = &a.out {
+        let (dx, dy) = (
+            (x.hi - x.lo) / x.cells as f64,
+            (y.hi - y.lo) / y.cells as f64,
+        );
+        let tiles = e
+            .cells
+            .iter()
+            .enumerate()
+            .map(|(k, cell)| {
+                let (i, j) = ((k % x.cells) as f64, (k / x.cells) as f64);
+                (
+                    (
+                        x.lo + i * dx,
+                        x.lo + (i + 1.0) * dx,
+                        y.lo + j * dy,
+                        y.lo + (j + 1.0) * dy,
+                    ),
+                    colour(cell.class, cell.ssi),
+                )
+            })
+            .collect();
+        let counts: Vec<String> = e
+            .counts
+            .iter()
+            .filter(|(_, n)| *n > 0)
+            .map(|(class, n)| format!("{} {n}", class.name()))
+            .collect();
+        let pic = Picture {
+            title: format!(
+                "nonlinear envelope in the {}–{} plane ({} boundary)",
+                x.parameter.symbol(),
+                y.parameter.symbol(),
+                cfg.axial_boundary.name()
+            ),
+            caption: vec![
+                "cells: green stable, amber bistable (stick-slip beside a stable steady state), red stick-slip,".into(),
+                "blue bit bounce, purple both (darker: larger SSI), grey undetermined, black stalled".into(),
+                format!("curves: linear boundaries; counts: {}", counts.join(", ")),
+            ],
+            x_label: None,
+            y_label: None,
+            shade: None,
+            guides: Vec::new(),
+            markers: Vec::new(),
+            tiles,
+            layers: vec![Layer {
+                chart: c,
+                curves: CurveSet::All,
+                family: None,
+            }],
+        };
+        match path.extension().and_then(|e| e.to_str()) {
+            Some("svg") => report::write_atomic(path, report::picture_svg(&pic)?.as_bytes())?,
+            Some("png") => report::picture_png(&pic, path)?,
+            _ => bail!("out must end in .svg or .png, got {}", path.display()),
+        }
+    }
+    if let Some(path) = &a.csv {
+        report::write_atomic(path, csv(&e).as_bytes())?;
+    }
+    if let Some(path) = &a.json {
+        let v = serde_json::json!({
+            "x": c.x,
+            "y": c.y,
+            "base": c.base,
+            "axial_boundary": cfg.axial_boundary.name(),
+            "duration": cfg.duration,
+            "counts": e.counts.iter().map(|(k, n)| (k.name(), *n)).collect::<std::collections::BTreeMap<_, _>>(),
+            "cells": e.cells.iter().map(|cell| serde_json::json!({
+                "class": cell.class,
+                "ssi": cell.ssi,
+                "stick_fraction": cell.stick_fraction,
+                "off_bottom_fraction": cell.off_bottom_fraction,
+                "period": cell.period,
+                "torque_peak_to_peak": cell.torque_peak_to_peak,
+                "settled": cell.settled,
+                "linearly_stable": cell.linearly_stable,
+            })).collect::<Vec<_>>(),
+            "linear": c,
+        });
+        report::write_atomic(path, serde_json::to_string_pretty(&v)?.as_bytes())?;
+    }
+    if !a.quiet {
+        let mut out = std::io::stdout().lock();
+        writeln!(
+            out,
+            "nonlinear envelope, {} x {} cells, runs up to tau = {}:",
+            x.cells, y.cells, cfg.duration
+        )?;
+        for (class, n) in &e.counts {
+            if *n > 0 {
+                writeln!(out, "  {:<22} {n}", class.name())?;
+            }
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}
