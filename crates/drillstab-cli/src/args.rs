@@ -32,6 +32,22 @@ pub enum Command {
     /// The stability chart of a rig in drilling units: RPM x WOB, with ROP iso-lines and the
     /// operating point's margins.
     Map(MapArgs),
+    /// A local web explorer: drag the operating point on the RPM x WOB map, simulate it.
+    Serve(ServeArgs),
+}
+
+#[derive(Debug, Clone, Args)]
+pub struct ServeArgs {
+    /// The rig the page starts with (TOML); the example RGD oil-well rig without it.
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Port (0: any free port, printed on stderr).
+    #[arg(long, default_value_t = 8050)]
+    pub port: u16,
+    /// Address to bind; anything but a loopback address exposes the explorer to the network
+    /// (a warning is printed).
+    #[arg(long, default_value = "127.0.0.1")]
+    pub bind: std::net::IpAddr,
 }
 
 #[derive(Debug, Clone, Args)]

@@ -26,25 +26,12 @@ pub fn physical(path: &Path) -> Result<PhysicalParams> {
     }
 }
 
-/// The rig description in `path`, or `None` if the file holds lumped parameters.
+/// The rig description in `path`, or `None` if the file holds lumped parameters (parsed and
+/// validated by `drillstab::params::rig::parse_rig_toml`, the web server's parser too).
 pub fn rig(path: &Path) -> Result<Option<RigDescription>> {
     let text = read(path)?;
-    let table: toml::Table = text.parse().map_err(|e| toml_error(path, e))?;
-    if !table.contains_key("pipe") {
-        return Ok(None);
-    }
-    let r: RigDescription = toml::from_str(&text).map_err(|e| toml_error(path, e))?;
-    r.validate().map_err(|e| with_line(path, &text, e))?;
-    Ok(Some(r))
-}
-
-/// A validation error (`section.key must be …`) with the file and the line of that key.
-fn with_line(path: &Path, text: &str, e: drillstab::Error) -> anyhow::Error {
-    let message = e.to_string();
-    match drillstab::params::rig::key_line(text, &message) {
-        Some(n) => anyhow::anyhow!("{}, line {n}: {message}", path.display()),
-        None => anyhow::anyhow!("{}: {message}", path.display()),
-    }
+    drillstab::params::rig::parse_rig_toml(&text)
+        .map_err(|e| anyhow::anyhow!(e.in_file(&path.display().to_string())))
 }
 
 /// One line: the file, the line and column, and toml's message (which names the key).

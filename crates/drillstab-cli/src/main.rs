@@ -14,6 +14,7 @@ mod map;
 mod progress;
 mod report;
 mod roots;
+mod serve;
 mod simulate;
 mod sweep;
 
@@ -69,6 +70,7 @@ fn run(cli: args::Cli) -> anyhow::Result<ExitCode> {
         args::Command::Sweep(a) => sweep::run(&a),
         args::Command::Convert(a) => convert::run(&a),
         args::Command::Map(a) => map::run(&a),
+        args::Command::Serve(a) => serve::run(&a),
     }
 }
 

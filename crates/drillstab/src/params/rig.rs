@@ -369,6 +369,58 @@ pub fn key_line(text: &str, message: &str) -> Option<usize> {
     })
 }
 
+/// Why a rig file's text was refused: the message of the TOML parser or of
+/// [`RigDescription::validate`], and the 1-based line of the offending key when known.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct RigFileError {
+    /// The line of the key named by a validation message (`None` for a TOML syntax error,
+    /// whose message carries its own line and column).
+    pub line: Option<usize>,
+    /// One line: the parser's message (whitespace collapsed) or the validation message.
+    pub message: String,
+}
+
+impl RigFileError {
+    /// The message as the CLI prints it for a file shown as `file`:
+    /// `file, line N: message` or `file: message`.
+    pub fn in_file(&self, file: &str) -> String {
+        match self.line {
+            Some(n) => format!("{file}, line {n}: {}", self.message),
+            None => format!("{file}: {}", self.message),
+        }
+    }
+}
+
+/// A rig file's text (tables `[pipe]`, `[collars]`, `[material]`, `[bit]`, `[rock]`,
+/// `[damping]`, `[operating]`), parsed and validated; `Ok(None)` when the text is valid TOML
+/// without a `[pipe]` table (a file of lumped parameters, not a rig description).
+///
+/// The library reads no files: the caller reads the text (the CLI from a path, the web server
+/// from an upload's body) and names the file in the message with [`RigFileError::in_file`].
+pub fn parse_rig_toml(text: &str) -> std::result::Result<Option<RigDescription>, RigFileError> {
+    let syntax = |e: toml::de::Error| RigFileError {
+        line: None,
+        message: e
+            .to_string()
+            .split_whitespace()
+            .collect::<Vec<_>>()
+            .join(" "),
+    };
+    let table: toml::Table = text.parse().map_err(syntax)?;
+    if !table.contains_key("pipe") {
+        return Ok(None);
+    }
+    let rig: RigDescription = toml::from_str(text).map_err(syntax)?;
+    rig.validate().map_err(|e| {
+        let message = e.to_string();
+        RigFileError {
+            line: key_line(text, &message),
+            message,
+        }
+    })?;
+    Ok(Some(rig))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
