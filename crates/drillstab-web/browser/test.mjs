@@ -1,0 +1,137 @@
+// Browser tests of `drillstab serve` in headless Debian chromium (playwright-core, no browser
+// download). Run by ../ci.sh; usage: node test.mjs DRILLSTAB_BINARY [--screenshot PATH]
+//
+// 1. The WOB control is moved across the example rig's stick-slip boundary: the page's
+//    stick-slip verdict flips between the two slider steps (0.1 kN) around the WOB where
+//    `drillstab critical --config examples/rgd_oil_well.toml --vary psi --mode torsional`
+//    puts the first torsional crossing (converted to WOB by `drillstab convert --json`:
+//    W = W_f + (W0 - W_f) Psi/Psi0, the linear map of ERRATA §7).
+// 2. Fifty rapid slider moves: the panel ends showing the verdict of the last position only.
+// 3. A rig file with an error shows the CLI's message (`drillstab map --config FILE`).
+// 4. The map draws its torsional boundary; the simulation panel draws both series and the
+//    stick intervals of a stick-slip point.
+import { chromium } from "playwright-core";
+import { spawn, execFileSync } from "node:child_process";
+import { mkdtempSync, writeFileSync, readFileSync, rmSync } from "node:fs";
+import { tmpdir } from "node:os";
+import { join, dirname, resolve } from "node:path";
+import { fileURLToPath } from "node:url";
+
+const bin = resolve(process.argv[2]);
+const shotArg = process.argv.indexOf("--screenshot");
+const screenshot = shotArg > 0 ? resolve(process.argv[shotArg + 1]) : null;
+const root = resolve(dirname(fileURLToPath(import.meta.url)), "../../..");
+const example = join(root, "examples/rgd_oil_well.toml");
+let failures = 0;
+function check(ok, what) {
+  console.log(`${ok ? "ok  " : "FAIL"} ${what}`);
+  if (!ok) failures++;
+}
+
+// the independent number: the CLI's first torsional crossing, in kN
+const crit = JSON.parse(execFileSync(bin, ["critical", "--config", example, "--vary", "psi", "--from", "0", "--to", "20", "--mode", "torsional", "--json"]));
+const conv = JSON.parse(execFileSync(bin, ["convert", "--config", example, "--json"]));
+const crossings = crit.crossings || crit.transitions;
+const first = crossings.find((c) => c.direction === "destabilizing");
+const psiC = first.value;
+const psi0 = conv.dimensionless.psi;
+const w0 = conv.steady_state.weight_on_bit_n / 1e3, wf = conv.steady_state.friction_weight_n / 1e3;
+const wobC = wf + (w0 - wf) * psiC / psi0;
+console.log(`critical (CLI): Psi = ${psiC}, WOB = ${wobC.toFixed(4)} kN`);
+
+const server = spawn(bin, ["serve", "--port", "0"], { stdio: ["ignore", "ignore", "pipe"] });
+const url = await new Promise((ok, fail) => {
+  let text = "";
+  server.stderr.on("data", (d) => { text += d; const m = text.match(/http:\/\/[^ ]+\//); if (m) ok(m[0]); });
+  server.on("exit", (c) => fail(new Error(`server exited ${c}: ${text}`)));
+  setTimeout(() => fail(new Error("server did not start: " + text)), 20000);
+});
+const profile = mkdtempSync(join(tmpdir(), "drillstab-chromium-"));
+const browser = await chromium.launchPersistentContext(profile, {
+  executablePath: process.env.CHROMIUM || "/usr/bin/chromium",
+  headless: true,
+  args: ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking", "--disable-component-update", "--disable-sync"],
+  viewport: { width: 1150, height: 1000 },
+});
+try {
+  const page = browser.pages()[0] || await browser.newPage();
+  page.setDefaultTimeout(60000);
+  await page.goto(url);
+  const ready = async (wob) => {
+    await page.waitForFunction((w) => {
+      const p = document.getElementById("point-panel");
+      return p.dataset.state === "ready" && Number(p.dataset.wob) === w;
+    }, wob);
+    return page.textContent("#stickslip");
+  };
+  // move the slider as a user does: value + input event
+  const slide = (wob) => page.evaluate((w) => {
+    const s = document.getElementById("wob-slider");
+    s.value = String(w);
+    s.dispatchEvent(new Event("input", { bubbles: true }));
+  }, wob);
+
+  await ready(60);
+  check((await page.textContent("#stickslip")) === "stable", "stick-slip stable at the file's 60 kN");
+  const below = Math.floor(wobC * 10) / 10, above = Math.round((below + 0.1) * 10) / 10;
+  const verdicts = [];
+  for (const w of [below - 5, below, above, above + 5]) {
+    await slide(w);
+    verdicts.push([w, await ready(w)]);
+  }
+  console.log("  slider → verdict:", verdicts.map(([w, v]) => `${w.toFixed(1)} kN ${v}`).join(", "));
+  check(verdicts[0][1] === "stable" && verdicts[1][1] === "stable", `stable below ${below} kN`);
+  check(verdicts[2][1] === "unstable" && verdicts[3][1] === "unstable", `unstable from ${above} kN (CLI: ${wobC.toFixed(3)} kN)`);
+
+  // rapid moves: only the last position's verdict ends on screen
+  for (let k = 0; k < 50; k++) await slide(60 + k);
+  const last = await ready(109);
+  check(last === (109 < wobC ? "stable" : "unstable") && Number(await page.getAttribute("#point-panel", "data-wob")) === 109, "after 50 rapid moves the panel shows 109 kN");
+  const fresh = Number(await page.inputValue("#wob"));
+  check(fresh === 109, "the WOB field agrees with the shown answer");
+
+  // the map: torsional boundary curve drawn
+  await page.waitForFunction(() => document.getElementById("map").dataset.state === "ready");
+  const curves = await page.$$eval("polyline.curve[data-mode=torsional]", (l) => l.map((p) => p.getAttribute("points").split(" ").length));
+  check(curves.length > 0 && Math.max(...curves) > 10, `map: ${curves.length} torsional curve(s) drawn`);
+
+  // the simulation panel at a stick-slip point
+  await slide(120);
+  await ready(120);
+  await page.click("#simulate");
+  await page.waitForFunction(() => document.getElementById("sim-panel").dataset.state === "ready"
+    && /120 kN/.test(document.getElementById("sim-status").textContent));
+  const series = await page.$$eval("#sim-panel polyline.series", (l) => l.map((p) => p.getAttribute("points").split(" ").length));
+  const sticks = await page.$$eval("#plot-speed rect.stick", (l) => l.length);
+  check(series.length === 2 && Math.min(...series) > 100, `simulation: two series of ${series.join(", ")} points`);
+  check(sticks > 0, `simulation at 120 kN: ${sticks} stick intervals shaded`);
+  if (screenshot) {
+    await slide(100);
+    await ready(100);
+    await page.click("#simulate");
+    await page.waitForFunction(() => /100 kN/.test(document.getElementById("sim-status").textContent));
+    await page.screenshot({ path: screenshot, fullPage: false });
+    console.log("screenshot:", screenshot);
+  }
+
+  // a rig file with an error: the CLI's message
+  const dir = mkdtempSync(join(tmpdir(), "drillstab-rig-"));
+  const bad = readFileSync(example, "utf8").replace("inner_diameter_m = 0.1086", "inner_diameter_m = 0.13");
+  writeFileSync(join(dir, "bad_rig.toml"), bad);
+  let cli = "";
+  try { execFileSync(bin, ["map", "--config", "bad_rig.toml"], { cwd: dir, stdio: ["ignore", "ignore", "pipe"] }); }
+  catch (e) { cli = e.stderr.toString().trim().replace(/^error: /, ""); }
+  await page.setInputFiles("#file", join(dir, "bad_rig.toml"));
+  await page.waitForFunction(() => document.getElementById("file-error").textContent.length > 0);
+  const shown = await page.textContent("#file-error");
+  check(cli.length > 0 && shown === cli, `rig file error: page "${shown}" vs CLI "${cli}"`);
+  const marked = await page.$$eval("input.bad", (l) => l.map((i) => i.dataset.key));
+  check(marked.includes("pipe.inner_diameter_m"), "the offending field is marked");
+  rmSync(dir, { recursive: true, force: true });
+} finally {
+  await browser.close();
+  server.kill();
+  rmSync(profile, { recursive: true, force: true });
+}
+console.log(failures ? `${failures} browser check(s) failed` : "all browser checks passed");
+process.exit(failures ? 1 : 0);
