@@ -1,0 +1,15 @@
+#!/usr/bin/env bash
+# Browser tests of `drillstab serve` (crates/drillstab-web/browser/test.mjs): Debian's chromium
+# and chromium-driver (installed here if missing), playwright-core from npm (pinned in
+# package-lock.json, no browser download), the debug `drillstab` binary.
+# Usage: bash crates/drillstab-web/ci.sh [--screenshot docs/img/web_explorer.png]
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+if ! command -v chromium >/dev/null || ! command -v chromedriver >/dev/null; then
+  SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+  $SUDO env DEBIAN_FRONTEND=noninteractive apt-get update -qq
+  $SUDO env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium chromium-driver >/dev/null
+fi
+cargo build -p drillstab-cli
+(cd crates/drillstab-web/browser && npm ci --no-audit --no-fund --silent)
+node crates/drillstab-web/browser/test.mjs target/debug/drillstab "$@"
