@@ -1,0 +1,38 @@
+//! Where the time of the explorer's 100 × 80 map goes: the example rig's map with the curves
+//! and the per-cell counts switched on and off (`cargo run --release -p drillstab-web
+//! --example map_timing`).
+
+use drillstab::chart::ChartConfig;
+use drillstab::map::{MapSpec, rig_map};
+use std::time::Instant;
+
+fn main() {
+    let mut rig = drillstab_web::example_rig();
+    rig.operating = None;
+    let spec = MapSpec {
+        rpm: (20.0, 200.0),
+        wob_n: (0.0, 150e3),
+        rop_m_per_h: None,
+        cells: (100, 80),
+    };
+    for (curves, verify) in [(true, true), (false, true), (true, false), (false, false)] {
+        let config = ChartConfig {
+            curves,
+            verify_cells: verify,
+            ..ChartConfig::default()
+        };
+        let t = Instant::now();
+        let runs = 3;
+        let mut m = None;
+        for _ in 0..runs {
+            m = Some(rig_map(&rig, &spec, &config).unwrap());
+        }
+        let m = m.unwrap();
+        println!(
+            "curves {curves:5} per-cell counts {verify:5}: {:7.1} ms ({} curves, {} disagreements)",
+            t.elapsed().as_secs_f64() * 1e3 / runs as f64,
+            m.chart.curves.len(),
+            m.chart.disagreements
+        );
+    }
+}
