@@ -37,10 +37,13 @@ struct Slot {
     touched: u64,
 }
 
+/// The slots by (client, channel), and a clock for least-recently-used eviction.
+type SlotMap = (HashMap<(String, Channel), Slot>, u64);
+
 /// The slots of all clients (shared by the handlers).
 #[derive(Debug, Default)]
 pub struct Slots {
-    inner: Mutex<(HashMap<(String, Channel), Slot>, u64)>,
+    inner: Mutex<SlotMap>,
 }
 
 /// A request refused because a newer one of the same client and channel exists.
