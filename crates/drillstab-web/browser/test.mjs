@@ -39,13 +39,25 @@ const w0 = conv.steady_state.weight_on_bit_n / 1e3, wf = conv.steady_state.frict
 const wobC = wf + (w0 - wf) * psiC / psi0;
 console.log(`critical (CLI): Psi = ${psiC}, WOB = ${wobC.toFixed(4)} kN`);
 
-const server = spawn(bin, ["serve", "--port", "0"], { stdio: ["ignore", "ignore", "pipe"] });
-const url = await new Promise((ok, fail) => {
-  let text = "";
-  server.stderr.on("data", (d) => { text += d; const m = text.match(/http:\/\/[^ ]+\//); if (m) ok(m[0]); });
-  server.on("exit", (c) => fail(new Error(`server exited ${c}: ${text}`)));
-  setTimeout(() => fail(new Error("server did not start: " + text)), 20000);
-});
+// start `drillstab serve ARGS`; resolves to [url, everything printed on stderr up to it]
+function start(args) {
+  const proc = spawn(bin, ["serve", "--port", "0", ...args], { stdio: ["ignore", "ignore", "pipe"] });
+  return [proc, new Promise((ok, fail) => {
+    let text = "";
+    proc.stderr.on("data", (d) => { text += d; const m = text.match(/http:\/\/[^ ]+\//); if (m) ok([m[0], text]); });
+    proc.on("exit", (c) => fail(new Error(`server exited ${c}: ${text}`)));
+    setTimeout(() => fail(new Error("server did not start: " + text)), 20000);
+  })];
+}
+{
+  const [open, started] = start(["--bind", "0.0.0.0"]);
+  const [, text] = await started;
+  open.kill();
+  check(/^warning: listening on 0\.0\.0\.0:\d+, reachable from the network/.test(text), "--bind 0.0.0.0 warns on stderr");
+}
+const [server, started] = start([]);
+const [url, banner] = await started;
+check(!banner.includes("warning") && url.startsWith("http://127.0.0.1:"), `default bind is loopback (${url})`);
 const profile = mkdtempSync(join(tmpdir(), "drillstab-chromium-"));
 const browser = await chromium.launchPersistentContext(profile, {
   executablePath: process.env.CHROMIUM || "/usr/bin/chromium",

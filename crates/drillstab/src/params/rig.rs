@@ -518,6 +518,34 @@ mod tests {
     }
 
     #[test]
+    fn rig_files_parse_to_the_rig_and_refusals_name_the_line() {
+        let text = include_str!("../../../../examples/rgd_oil_well.toml");
+        assert_eq!(parse_rig_toml(text).unwrap(), Some(rgd()));
+        // line 11 of the file is the pipe's inner diameter
+        let bad = text.replace("inner_diameter_m = 0.1086", "inner_diameter_m = 0.13");
+        assert_eq!(
+            text.lines().nth(10).unwrap().trim(),
+            "inner_diameter_m = 0.1086"
+        );
+        let e = parse_rig_toml(&bad).unwrap_err();
+        assert_eq!(
+            e.in_file("rig.toml"),
+            "rig.toml, line 11: pipe.inner_diameter_m must be < pipe.outer_diameter_m (0.127), got 0.13"
+        );
+        // a syntax error carries toml's own line and column, on one line
+        let e = parse_rig_toml("[pipe\n").unwrap_err();
+        assert_eq!(e.line, None);
+        assert!(
+            e.in_file("x.toml")
+                .starts_with("x.toml: TOML parse error at line 1, column 6"),
+            "{e:?}"
+        );
+        assert!(!e.message.contains('\n'));
+        // lumped parameters (no [pipe]) are not a rig description
+        assert_eq!(parse_rig_toml("mass_kg = 1.0").unwrap(), None);
+    }
+
+    #[test]
     fn bad_rigs_are_named() {
         let mut r = rgd();
         r.pipe.inner_diameter_m = 0.13;
