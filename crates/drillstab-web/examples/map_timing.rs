@@ -6,6 +6,18 @@ use drillstab::chart::ChartConfig;
 use drillstab::map::{MapSpec, rig_map};
 use std::time::Instant;
 
+/// CPU time of this process (user + system, s) from /proc/self/stat (Linux; 0 elsewhere): on
+/// a machine shared with other work the wall time overstates the map's cost, the CPU time
+/// does not.
+fn cpu_seconds() -> f64 {
+    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
+    // after the command name (in parentheses) come fields 3, 4, …: utime is field 14, stime 15
+    let rest = stat.rsplit_once(')').map_or("", |(_, r)| r);
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let tick = |k: usize| f.get(k).and_then(|x| x.parse::<f64>().ok()).unwrap_or(0.0);
+    (tick(11) + tick(12)) / 100.0
+}
+
 fn main() {
     let mut rig = drillstab_web::example_rig();
     rig.operating = None;
@@ -22,6 +34,7 @@ fn main() {
             ..ChartConfig::default()
         };
         let t = Instant::now();
+        let cpu = cpu_seconds();
         let runs = 3;
         let mut m = None;
         for _ in 0..runs {
@@ -29,8 +42,9 @@ fn main() {
         }
         let m = m.unwrap();
         println!(
-            "curves {curves:5} per-cell counts {verify:5}: {:7.1} ms ({} curves, {} disagreements)",
+            "curves {curves:5} per-cell counts {verify:5}: {:7.1} ms wall, {:7.1} ms CPU ({} curves, {} disagreements)",
             t.elapsed().as_secs_f64() * 1e3 / runs as f64,
+            (cpu_seconds() - cpu) * 1e3 / runs as f64,
             m.chart.curves.len(),
             m.chart.disagreements
         );
