@@ -15,6 +15,7 @@ mod map;
 mod progress;
 mod report;
 mod roots;
+mod serve;
 mod simulate;
 mod sweep;
 
@@ -70,6 +71,7 @@ fn run(cli: args::Cli) -> anyhow::Result<ExitCode> {
         args::Command::Sweep(a) => sweep::run(&a),
         args::Command::Convert(a) => convert::run(&a),
         args::Command::Map(a) => map::run(&a),
+        args::Command::Serve(a) => serve::run(&a),
     }
 }
 
