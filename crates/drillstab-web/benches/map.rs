@@ -22,6 +22,7 @@ fn map(c: &mut Criterion) {
         wob_n: (0.0, 150e3),
         rop_m_per_h: None,
         cells: (100, 80),
+        axial_boundary: drillstab::AxialBoundary::ImposedFeed,
     };
     let mut group = c.benchmark_group("explorer");
     group.sample_size(20);

@@ -26,6 +26,7 @@ fn main() {
         wob_n: (0.0, 150e3),
         rop_m_per_h: None,
         cells: (100, 80),
+        axial_boundary: drillstab::AxialBoundary::ImposedFeed,
     };
     for (curves, verify) in [(true, true), (false, true), (true, false), (false, false)] {
         let config = ChartConfig {

@@ -172,7 +172,8 @@ pub struct MapRange {
 }
 
 impl MapRange {
-    fn spec(&self) -> Result<MapSpec, ApiError> {
+    /// The library's spec; the axial boundary is the rig's (`operating.axial_boundary`).
+    fn spec(&self, rig: &RigDescription) -> Result<MapSpec, ApiError> {
         let [nx, ny] = self.cells;
         if nx > MAX_MAP_AXIS || ny > MAX_MAP_AXIS || nx * ny > MAX_MAP_CELLS {
             return Err(ApiError::bad(format!(
@@ -184,6 +185,10 @@ impl MapRange {
             wob_n: (self.wob_kn[0] * 1e3, self.wob_kn[1] * 1e3),
             rop_m_per_h: None,
             cells: (nx, ny),
+            axial_boundary: rig
+                .operating
+                .and_then(|o| o.axial_boundary)
+                .unwrap_or_default(),
         })
     }
 }
@@ -259,7 +264,7 @@ where
 /// `POST /api/map`: the RPM × WOB map of the rig ([`rig_map`]), cancelled by a newer request.
 pub async fn map(State(app): State<Arc<App>>, body: Bytes) -> Response {
     run(app, Channel::Map, body, |p: MapParams, budget| {
-        let spec = p.map.spec()?;
+        let spec = p.map.spec(&p.rig)?;
         let config = ChartConfig {
             budget,
             ..ChartConfig::default()
@@ -287,7 +292,7 @@ fn unstable_of(roots: &[drillstab::spectrum::Root], modes: &[Mode]) -> usize {
 /// modes at the rig's operating point, the margins in WOB and RPM to the nearest crossing
 /// (searched over the map's range, [`operating_point`]), and the rightmost roots.
 pub fn point_answer(p: &MapParams, budget: Budget) -> Result<Value, ApiError> {
-    let spec = p.map.spec()?;
+    let spec = p.map.spec(&p.rig)?;
     p.rig.validate()?;
     spec.validate(&p.rig)?;
     let Some(op) = p.rig.operating else {
