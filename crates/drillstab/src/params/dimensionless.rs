@@ -75,11 +75,11 @@ impl DimensionlessParams {
             ));
         }
         check("nu", self.nu, |v| v > 0.0, "> 0")?;
-        check(
+        check_lazy(
             "nu",
             self.nu,
             |v| (MIN_NU..=MAX_NU).contains(&v),
-            &format!("in [{MIN_NU:e}, {MAX_NU:e}] (the axial roots sit near 1/nu)"),
+            || format!("in [{MIN_NU:e}, {MAX_NU:e}] (the axial roots sit near 1/nu)"),
         )?;
         check(
             "kappa",
@@ -88,38 +88,40 @@ impl DimensionlessParams {
             "in [0, 1]",
         )?;
         check("ca", self.c_axial, |v| v >= 0.0, ">= 0")?;
-        check(
+        check_lazy(
             "ca",
             self.c_axial,
             |v| v <= MAX_DAMPING,
-            &format!("<= {MAX_DAMPING}"),
+            || format!("<= {MAX_DAMPING}"),
         )?;
         check("ct", self.c_torsional, |v| v >= 0.0, ">= 0")?;
-        check(
+        check_lazy(
             "ct",
             self.c_torsional,
             |v| v <= MAX_DAMPING,
-            &format!("<= {MAX_DAMPING}"),
+            || format!("<= {MAX_DAMPING}"),
         )?;
         check("psi", self.psi, |v| v >= 0.0, ">= 0")?;
-        check(
+        check_lazy(
             "psi",
             self.psi,
             |v| v <= MAX_PSI,
-            &format!("<= {MAX_PSI:e}"),
+            || format!("<= {MAX_PSI:e}"),
         )?;
         check("omega", self.omega, |v| v > 0.0, "> 0")?;
         // The delay 2π/(NΩ) is derived: the message names omega, which the user typed.
         let n = f64::from(self.n_blades);
         let (lo, hi) = (2.0 * PI / (n * MAX_DELAY), 2.0 * PI / (n * MIN_DELAY));
-        check(
+        check_lazy(
             "omega",
             self.omega,
             |v| (lo..=hi).contains(&v),
-            &format!(
-                "in [{lo:.4e}, {hi:.4e}] with {} blades (the delay 2π/(N·omega) must lie in [{MIN_DELAY:e}, {MAX_DELAY:e}])",
-                self.n_blades
-            ),
+            || {
+                format!(
+                    "in [{lo:.4e}, {hi:.4e}] with {} blades (the delay 2π/(N·omega) must lie in [{MIN_DELAY:e}, {MAX_DELAY:e}])",
+                    self.n_blades
+                )
+            },
         )?;
         Ok(())
     }
@@ -161,6 +163,21 @@ impl DimensionlessParams {
 }
 
 /// Check a finite value against a range predicate.
+/// [`check`] with the message built only when the check fails (validation runs in the
+/// inner loops of charts and crossing searches).
+pub(crate) fn check_lazy(
+    name: &str,
+    value: f64,
+    ok: impl Fn(f64) -> bool,
+    expected: impl FnOnce() -> String,
+) -> Result<()> {
+    if value.is_finite() && ok(value) {
+        Ok(())
+    } else {
+        check(name, value, ok, &expected())
+    }
+}
+
 pub(crate) fn check(
     name: &str,
     value: f64,
