@@ -82,6 +82,14 @@ pub struct MapArgs {
     /// feed.
     #[arg(long)]
     pub axial_boundary: Option<String>,
+    /// The nonlinear envelope instead of the linear map: two simulations per cell, classes
+    /// (stable, bistable, stick_slip, bit_bounce, ...) shaded with SSI as intensity, the
+    /// linear boundaries overlaid (set --cells small: each cell is two runs).
+    #[arg(long)]
+    pub nonlinear: bool,
+    /// Longest simulation per run with --nonlinear (τ; runs stop when settled).
+    #[arg(long, default_value_t = 400.0, allow_negative_numbers = true)]
+    pub duration: f64,
     /// No summary on stdout.
     #[arg(long)]
     pub quiet: bool,

@@ -1,13 +1,14 @@
 //! `drillstab chart --nonlinear`: the nonlinear envelope of a plane (classes by simulation,
 //! the linear boundaries overlaid).
 
-use crate::args::ChartArgs;
+use crate::args::{ChartArgs, MapArgs};
 use crate::chart::parse_axis;
 use crate::report::{self, CurveSet, Layer, Picture};
 use crate::roots;
 use anyhow::{Result, bail};
 use drillstab::chart::ChartConfig;
 use drillstab::envelope::{Class, EnvelopeChart, EnvelopeConfig, compute_envelope};
+use drillstab::map::{Vertical, rig_envelope};
 use drillstab::{AxialBoundary, DimensionlessParams};
 use plotters::style::RGBColor;
 use std::io::Write;
@@ -37,10 +38,21 @@ fn colour(class: Class, ssi: Option<f64>) -> RGBColor {
 
 fn csv(e: &EnvelopeChart) -> String {
     let c = &e.linear;
-    let mut s = format!(
-        "{},{},class,ssi,stick_fraction,off_bottom_fraction,period,torque_peak_to_peak,settled,linear\n",
+    format!(
+        "{},{}{}",
         c.x.parameter.name(),
-        c.y.parameter.name()
+        c.y.parameter.name(),
+        csv_in(e, (c.x.lo, c.x.hi), (c.y.lo, c.y.hi))
+    )
+}
+
+/// The CSV after its first two column names, with the cell centres on axes `x`, `y`.
+fn csv_in(e: &EnvelopeChart, x: (f64, f64), y: (f64, f64)) -> String {
+    let c = &e.linear;
+    let centre =
+        |(lo, hi): (f64, f64), i: usize, n: usize| lo + (i as f64 + 0.5) * (hi - lo) / n as f64;
+    let mut s = String::from(
+        ",class,ssi,stick_fraction,off_bottom_fraction,period,torque_peak_to_peak,settled,linear\n",
     );
     let opt = |v: Option<f64>| v.map_or(String::new(), |v| v.to_string());
     for j in 0..c.y.cells {
@@ -53,8 +65,8 @@ fn csv(e: &EnvelopeChart) -> String {
             };
             s.push_str(&format!(
                 "{},{},{},{},{},{},{},{},{},{linear}\n",
-                c.x.centre(i),
-                c.y.centre(j),
+                centre(x, i, c.x.cells),
+                centre(y, j, c.y.cells),
                 cell.class.name(),
                 opt(cell.ssi),
                 cell.stick_fraction,
@@ -66,6 +78,186 @@ fn csv(e: &EnvelopeChart) -> String {
         }
     }
     s
+}
+
+/// Cells as coloured tiles over axes (lo, hi, cells) in display units.
+fn tiles(
+    e: &EnvelopeChart,
+    (xlo, xhi, nx): (f64, f64, usize),
+    (ylo, yhi, ny): (f64, f64, usize),
+) -> Vec<((f64, f64, f64, f64), RGBColor)> {
+    let (dx, dy) = ((xhi - xlo) / nx as f64, (yhi - ylo) / ny as f64);
+    e.cells
+        .iter()
+        .enumerate()
+        .map(|(k, cell)| {
+            let (i, j) = ((k % nx) as f64, (k / nx) as f64);
+            (
+                (
+                    xlo + i * dx,
+                    xlo + (i + 1.0) * dx,
+                    ylo + j * dy,
+                    ylo + (j + 1.0) * dy,
+                ),
+                colour(cell.class, cell.ssi),
+            )
+        })
+        .collect()
+}
+
+fn caption(e: &EnvelopeChart) -> Vec<String> {
+    let counts: Vec<String> = e
+        .counts
+        .iter()
+        .filter(|(_, n)| *n > 0)
+        .map(|(class, n)| format!("{} {n}", class.name()))
+        .collect();
+    vec![
+        "cells: green stable, amber bistable (stick-slip beside a stable steady state), red stick-slip,".into(),
+        "blue bit bounce, purple both (darker: larger SSI), grey undetermined, black stalled".into(),
+        format!("curves: linear boundaries; counts: {}", counts.join(", ")),
+    ]
+}
+
+fn json(e: &EnvelopeChart, extra: serde_json::Value) -> serde_json::Value {
+    let c = &e.linear;
+    let mut v = serde_json::json!({
+        "x": c.x,
+        "y": c.y,
+        "base": c.base,
+        "counts": e.counts.iter().map(|(k, n)| (k.name(), *n)).collect::<std::collections::BTreeMap<_, _>>(),
+        "cells": e.cells.iter().map(|cell| serde_json::json!({
+            "class": cell.class,
+            "ssi": cell.ssi,
+            "stick_fraction": cell.stick_fraction,
+            "off_bottom_fraction": cell.off_bottom_fraction,
+            "period": cell.period,
+            "torque_peak_to_peak": cell.torque_peak_to_peak,
+            "settled": cell.settled,
+            "linearly_stable": cell.linearly_stable,
+        })).collect::<Vec<_>>(),
+        "linear": c,
+    });
+    if let (Some(o), serde_json::Value::Object(x)) = (v.as_object_mut(), extra) {
+        o.extend(x);
+    }
+    v
+}
+
+fn write_picture(pic: &Picture, path: &std::path::Path) -> Result<()> {
+    match path.extension().and_then(|e| e.to_str()) {
+        Some("svg") => report::write_atomic(path, report::picture_svg(pic)?.as_bytes()),
+        Some("png") => report::picture_png(pic, path),
+        _ => bail!("out must end in .svg or .png, got {}", path.display()),
+    }
+}
+
+fn summary(e: &EnvelopeChart, what: &str, duration: f64) -> Result<()> {
+    let mut out = std::io::stdout().lock();
+    writeln!(
+        out,
+        "nonlinear envelope, {what}, runs up to tau = {duration}:"
+    )?;
+    for (class, n) in &e.counts {
+        if *n > 0 {
+            writeln!(out, "  {:<22} {n}", class.name())?;
+        }
+    }
+    Ok(())
+}
+
+/// Run `map --nonlinear`: the envelope of a rig in drilling units.
+pub fn run_map(a: &MapArgs) -> Result<ExitCode> {
+    let (rig, spec) = crate::map::spec(a)?;
+    if !(a.duration.is_finite() && a.duration > 0.0) {
+        bail!("duration must be finite and > 0, got {}", a.duration);
+    }
+    let budget = crate::interrupt::cooperative();
+    let cfg = EnvelopeConfig {
+        duration: a.duration,
+        budget: budget.clone(),
+        ..EnvelopeConfig::default()
+    };
+    let chart_config = ChartConfig {
+        budget: budget.clone(),
+        ..ChartConfig::default()
+    };
+    let (m, e) = {
+        let label = format!("nonlinear map {} x {} cells", spec.cells.0, spec.cells.1);
+        let _progress = crate::progress::Progress::start(&label, &budget, !a.quiet);
+        rig_envelope(&rig, &spec, &chart_config, &cfg)?
+    };
+    let d = &m.display;
+    let rop_map = m.vertical == Vertical::RateOfPenetration;
+    if let Some(path) = &a.out {
+        let pic = Picture {
+            title: format!(
+                "nonlinear stick-slip envelope of {} ({} boundary)",
+                a.config.display(),
+                spec.axial_boundary.name()
+            ),
+            caption: caption(&e),
+            x_label: Some("rotary speed (RPM)".into()),
+            y_label: Some(
+                if rop_map {
+                    "rate of penetration (m/h)"
+                } else {
+                    "weight on bit (kN)"
+                }
+                .into(),
+            ),
+            shade: None,
+            guides: Vec::new(),
+            markers: m
+                .operating
+                .iter()
+                .map(|o| {
+                    let y = if rop_map {
+                        o.rate_of_penetration_m_per_h
+                    } else {
+                        o.weight_on_bit_kn
+                    };
+                    ("operating point".to_string(), (o.rpm, y))
+                })
+                .collect(),
+            tiles: tiles(&e, (d.x.lo, d.x.hi, d.x.cells), (d.y.lo, d.y.hi, d.y.cells)),
+            layers: vec![Layer {
+                chart: d,
+                curves: CurveSet::All,
+                family: None,
+            }],
+        };
+        write_picture(&pic, path)?;
+    }
+    if let Some(path) = &a.csv {
+        let header = if rop_map {
+            "rpm,rop_m_per_h"
+        } else {
+            "rpm,wob_kn"
+        };
+        let body = csv_in(&e, (d.x.lo, d.x.hi), (d.y.lo, d.y.hi));
+        report::write_atomic(path, format!("{header}{body}").as_bytes())?;
+    }
+    if let Some(path) = &a.json {
+        let v = json(
+            &e,
+            serde_json::json!({
+                "axial_boundary": spec.axial_boundary.name(),
+                "duration": cfg.duration,
+                "operating_point": m.operating,
+                "display": { "x": d.x, "y": d.y },
+            }),
+        );
+        report::write_atomic(path, serde_json::to_string_pretty(&v)?.as_bytes())?;
+    }
+    if !a.quiet {
+        summary(
+            &e,
+            &format!("{} x {} cells", spec.cells.0, spec.cells.1),
+            cfg.duration,
+        )?;
+    }
+    Ok(ExitCode::SUCCESS)
 }
 
 /// Run `chart --nonlinear`.
@@ -100,33 +292,6 @@ pub fn run(a: &ChartArgs) -> Result<ExitCode> {
     };
     let c = &e.linear;
     if let Some(path) = &a.out {
-        let (dx, dy) = (
-            (x.hi - x.lo) / x.cells as f64,
-            (y.hi - y.lo) / y.cells as f64,
-        );
-        let tiles = e
-            .cells
-            .iter()
-            .enumerate()
-            .map(|(k, cell)| {
-                let (i, j) = ((k % x.cells) as f64, (k / x.cells) as f64);
-                (
-                    (
-                        x.lo + i * dx,
-                        x.lo + (i + 1.0) * dx,
-                        y.lo + j * dy,
-                        y.lo + (j + 1.0) * dy,
-                    ),
-                    colour(cell.class, cell.ssi),
-                )
-            })
-            .collect();
-        let counts: Vec<String> = e
-            .counts
-            .iter()
-            .filter(|(_, n)| *n > 0)
-            .map(|(class, n)| format!("{} {n}", class.name()))
-            .collect();
         let pic = Picture {
             title: format!(
                 "nonlinear envelope in the {}–{} plane ({} boundary)",
@@ -134,66 +299,40 @@ pub fn run(a: &ChartArgs) -> Result<ExitCode> {
                 y.parameter.symbol(),
                 cfg.axial_boundary.name()
             ),
-            caption: vec![
-                "cells: green stable, amber bistable (stick-slip beside a stable steady state), red stick-slip,".into(),
-                "blue bit bounce, purple both (darker: larger SSI), grey undetermined, black stalled".into(),
-                format!("curves: linear boundaries; counts: {}", counts.join(", ")),
-            ],
+            caption: caption(&e),
             x_label: None,
             y_label: None,
             shade: None,
             guides: Vec::new(),
             markers: Vec::new(),
-            tiles,
+            tiles: tiles(&e, (x.lo, x.hi, x.cells), (y.lo, y.hi, y.cells)),
             layers: vec![Layer {
                 chart: c,
                 curves: CurveSet::All,
                 family: None,
             }],
         };
-        match path.extension().and_then(|e| e.to_str()) {
-            Some("svg") => report::write_atomic(path, report::picture_svg(&pic)?.as_bytes())?,
-            Some("png") => report::picture_png(&pic, path)?,
-            _ => bail!("out must end in .svg or .png, got {}", path.display()),
-        }
+        write_picture(&pic, path)?;
     }
     if let Some(path) = &a.csv {
         report::write_atomic(path, csv(&e).as_bytes())?;
     }
     if let Some(path) = &a.json {
-        let v = serde_json::json!({
-            "x": c.x,
-            "y": c.y,
-            "base": c.base,
-            "axial_boundary": cfg.axial_boundary.name(),
-            "duration": cfg.duration,
-            "counts": e.counts.iter().map(|(k, n)| (k.name(), *n)).collect::<std::collections::BTreeMap<_, _>>(),
-            "cells": e.cells.iter().map(|cell| serde_json::json!({
-                "class": cell.class,
-                "ssi": cell.ssi,
-                "stick_fraction": cell.stick_fraction,
-                "off_bottom_fraction": cell.off_bottom_fraction,
-                "period": cell.period,
-                "torque_peak_to_peak": cell.torque_peak_to_peak,
-                "settled": cell.settled,
-                "linearly_stable": cell.linearly_stable,
-            })).collect::<Vec<_>>(),
-            "linear": c,
-        });
+        let v = json(
+            &e,
+            serde_json::json!({
+                "axial_boundary": cfg.axial_boundary.name(),
+                "duration": cfg.duration,
+            }),
+        );
         report::write_atomic(path, serde_json::to_string_pretty(&v)?.as_bytes())?;
     }
     if !a.quiet {
-        let mut out = std::io::stdout().lock();
-        writeln!(
-            out,
-            "nonlinear envelope, {} x {} cells, runs up to tau = {}:",
-            x.cells, y.cells, cfg.duration
+        summary(
+            &e,
+            &format!("{} x {} cells", x.cells, y.cells),
+            cfg.duration,
         )?;
-        for (class, n) in &e.counts {
-            if *n > 0 {
-                writeln!(out, "  {:<22} {n}", class.name())?;
-            }
-        }
     }
     Ok(ExitCode::SUCCESS)
 }

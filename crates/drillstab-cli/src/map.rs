@@ -37,7 +37,8 @@ fn range(spec: &str, name: &str, units: &[(&str, f64)]) -> Result<(f64, f64)> {
 /// A labelled polyline drawn dashed.
 type Guide = (String, Vec<(f64, f64)>);
 
-pub fn run(a: &MapArgs) -> Result<ExitCode> {
+/// The rig and the map's spec from the flags.
+pub fn spec(a: &MapArgs) -> Result<(drillstab::params::rig::RigDescription, MapSpec)> {
     let Some(rig) = config::rig(&a.config)? else {
         bail!(
             "{}: map needs a rig description ([pipe], [collars], ...)",
@@ -73,6 +74,15 @@ pub fn run(a: &MapArgs) -> Result<ExitCode> {
         cells,
         axial_boundary,
     };
+    Ok((rig, spec))
+}
+
+pub fn run(a: &MapArgs) -> Result<ExitCode> {
+    if a.nonlinear {
+        return crate::envelope::run_map(a);
+    }
+    let (rig, spec) = spec(a)?;
+    let cells = spec.cells;
     let m = rig_map(&rig, &spec, &ChartConfig::default())?;
     let (chart, display, op, w_f) = (&m.chart, &m.display, &m.operating, m.friction_weight_n);
     let (nx, ny) = cells;

@@ -51,8 +51,12 @@ pub struct EnvelopeConfig {
     pub large_axial: f64,
     /// Relative tolerance of the integration.
     pub rtol: f64,
-    /// w_f, t_f: the wear-flat shares of weight and torque.
+    /// w_f, t_f: the wear-flat shares of weight and torque at Ψ = `friction_psi`. The
+    /// wear-flat forces W_f, T_f belong to the rig while the cutting forces grow with Ψ
+    /// (W_c0 ∝ Ψ, ERRATA §7), so a cell at Ψ runs with the shares × `friction_psi`/Ψ.
     pub friction_ratios: (f64, f64),
+    /// Ψ at which `friction_ratios` hold.
+    pub friction_psi: f64,
     /// The rig's axial boundary (the linear verdict is that of its linearisation).
     pub axial_boundary: AxialBoundary,
     /// What "settled" means.
@@ -70,6 +74,7 @@ impl Default for EnvelopeConfig {
             large_axial: 0.0,
             rtol: 1e-7,
             friction_ratios: (0.0, 0.0),
+            friction_psi: 1.0,
             axial_boundary: AxialBoundary::ImposedFeed,
             settle: SettleConfig::default(),
             budget: crate::budget::Budget::unlimited(),
@@ -231,6 +236,15 @@ fn trend(tr: &Trajectory) -> Trend {
     }
 }
 
+/// friction_psi/Ψ (1 where there is no wear flat).
+fn friction_scale(p: &DimensionlessParams, cfg: &EnvelopeConfig) -> f64 {
+    if cfg.friction_ratios == (0.0, 0.0) {
+        1.0
+    } else {
+        cfg.friction_psi / p.psi
+    }
+}
+
 fn run(
     p: &DimensionlessParams,
     cfg: &EnvelopeConfig,
@@ -244,8 +258,8 @@ fn run(
         speed_perturbation: speed,
         rtol: cfg.rtol,
         atol: cfg.rtol * 1e-3,
-        friction_weight_ratio: cfg.friction_ratios.0,
-        friction_torque_ratio: cfg.friction_ratios.1,
+        friction_weight_ratio: cfg.friction_ratios.0 * friction_scale(p, cfg),
+        friction_torque_ratio: cfg.friction_ratios.1 * friction_scale(p, cfg),
         output_interval: 0.05,
         axial_boundary: cfg.axial_boundary,
         until_settled: true,

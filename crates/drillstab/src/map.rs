@@ -409,3 +409,37 @@ fn wob_lines(
         .filter(|l| l.points.len() >= 2)
         .collect()
 }
+
+/// The nonlinear envelope of a rig over the map's cells ([`crate::envelope`]): the runs use
+/// the rig's point (not its linearisation), with its wear-flat forces W_f, T_f, and the linear
+/// chart of the rig's axial boundary for the verdicts. `cfg.axial_boundary` and
+/// `cfg.friction_*` are taken from the rig and `spec`; the cells are in the order of
+/// [`RigMap::chart`].
+pub fn rig_envelope(
+    rig: &RigDescription,
+    spec: &MapSpec,
+    chart: &ChartConfig,
+    cfg: &crate::envelope::EnvelopeConfig,
+) -> Result<(RigMap, crate::envelope::EnvelopeChart)> {
+    let m = rig_map(rig, spec, chart)?;
+    let any_op = Operating {
+        rpm: spec.rpm.0,
+        weight_on_bit_n: Some(spec.wob_n.1),
+        rate_of_penetration_m_per_h: None,
+        axial_boundary: None,
+    };
+    let phys = rig.physical(Some(any_op))?;
+    let base = phys.to_dimensionless()?;
+    let ss = phys.steady_state()?;
+    let cfg = crate::envelope::EnvelopeConfig {
+        axial_boundary: spec.axial_boundary,
+        friction_ratios: (
+            ss.friction_weight_n / ss.cutting_weight_n,
+            ss.friction_torque_n_m / ss.cutting_torque_n_m,
+        ),
+        friction_psi: base.psi,
+        ..cfg.clone()
+    };
+    let e = crate::envelope::compute_envelope(&base, m.chart.x, m.chart.y, chart, &cfg)?;
+    Ok((m, e))
+}
