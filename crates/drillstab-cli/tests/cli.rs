@@ -910,3 +910,45 @@ fn nonlinear_chart_writes_classes_consistent_with_the_linear_chart() {
     assert_eq!(bad.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("duration must be finite and > 0"));
 }
+
+#[test]
+fn nonlinear_map_cells_follow_the_linear_map() {
+    let rig = repo_file("examples/rgd_oil_well.toml");
+    let dir = temp_dir("envmap");
+    let (csv, lin) = (dir.join("env.csv"), dir.join("lin.csv"));
+    for (extra, path) in [(Some("--nonlinear"), &csv), (None, &lin)] {
+        let mut args = vec![
+            "map",
+            "--config",
+            &rig,
+            "--cells",
+            "4x3",
+            "--csv",
+            path.to_str().unwrap(),
+            "--quiet",
+        ];
+        args.extend(extra);
+        let out = drillstab(&args);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    let env = std::fs::read_to_string(&csv).unwrap();
+    let lin = std::fs::read_to_string(&lin).unwrap();
+    assert!(env.starts_with(
+        "rpm,wob_kn,class,ssi,stick_fraction,off_bottom_fraction,period,torque_peak_to_peak,settled,linear\n"
+    ));
+    let (env, lin): (Vec<&str>, Vec<&str>) =
+        (env.lines().skip(1).collect(), lin.lines().skip(1).collect());
+    assert_eq!(env.len(), 12);
+    for (e, l) in env.iter().zip(&lin) {
+        let (e, l): (Vec<&str>, Vec<&str>) = (e.split(',').collect(), l.split(',').collect());
+        // same cell centres in RPM and kN, same linear verdict as `drillstab map`
+        assert_eq!((e[0], e[1], e[9]), (l[0], l[1], l[2]));
+        if e[9] == "unstable" {
+            assert_ne!(e[2], "stable");
+        }
+    }
+}
