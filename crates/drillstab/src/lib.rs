@@ -38,6 +38,8 @@
 //! | eq. (25) — wrong as printed (ERRATA §2); D(λ) of ERRATA §1 instead | [`characteristic::DrillStringCharacteristic`] |
 //! | ERRATA §7 drilling units (RPM, WOB, ROP) | [`map::rig_map`] |
 //! | roots, verdict | [`spectrum::compute_spectrum`], [`spectrum::count_roots_right_of`] |
+//! | any quasi-polynomial Σ pₖ(λ)e^{−λτₖ} (several delays, neutral; issue 11) | [`quasi::roots::quasi_spectrum`], [`quasi::count::count_right_of`], [`quasi::neutral`] |
+//! | distributed torsional string, nondimensional (issue 11 part 3) | [`quasi::presets`] |
 
 pub mod boundary;
 pub mod budget;
@@ -48,6 +50,7 @@ pub mod linear_model;
 pub mod map;
 pub mod params;
 pub(crate) mod poly;
+pub mod quasi;
 pub mod simulate;
 pub mod spectrum;
 

@@ -1,0 +1,354 @@
+//! Any characteristic quasi-polynomial D(λ) = Σₖ pₖ(λ)·e^{−λτₖ}: several delays, retarded
+//! or neutral; its roots right of a floor, their count right of a vertical line, the
+//! essential spectrum of a neutral one, and the stability verdict.
+//!
+//! ## Method, and why
+//!
+//! The lumped drill string's pipeline ([`crate::spectrum`]) locates roots by a Chebyshev
+//! discretisation of a state-space system x′ = Ax + Bx(t − τ). A general quasi-polynomial —
+//! several delays, or neutral (the highest power of λ carries delayed terms too) — has no
+//! such system at hand, and a neutral one has infinitely many roots in every strip
+//! c_D − ε < Re λ, so no finite discretisation can hold them. This module works on D itself:
+//!
+//! 1. **Count** ([`count`]): the argument principle on the vertical line Re λ = σ, with
+//!    h(λ) = D(λ)/((λ − σ + 1)ⁿ·A(λ)), where A(λ) = Σₖ aₖe^{−λτₖ} collects the coefficients
+//!    aₖ of the top power λⁿ (the difference operator). Right of the essential abscissa,
+//!    A has no zeros and |A| is bounded below, so h → 1 as |Im λ| → ∞ on the line and on the
+//!    half-plane right of it; the winding of h on [0, Ω*] counts the roots right of the line
+//!    (the same continuous Stépán formula as [`crate::spectrum::counting`], extended by the
+//!    factor A, the standard treatment of neutral equations; Hale & Verduyn Lunel 1993,
+//!    ch. 9).
+//! 2. **Locate** ([`roots`]): the argument principle on rectangles of the right half-plane
+//!    part Re λ > floor, |λ| ≤ ρ* (a proven bound on the roots there), bisected until each
+//!    holds one root, which Newton polishes from the rectangle's centre (the argument-
+//!    principle subdivision of Delves & Lyness 1967; QPmR of Vyhlídal & Zítek uses the
+//!    zero-level contours of Re D and Im D on a grid instead — the rectangle counts here
+//!    give the number of roots to find in each region, so no grid resolution must be guessed).
+//! 3. **Essential spectrum** ([`neutral`]): c_D = sup{Re z : A(z) = 0}, exact for one
+//!    neutral delay and for commensurate delays (roots of a polynomial in e^{−λh}), else the
+//!    Hale bound (exact for rationally independent delays, an upper bound otherwise).
+//! 4. **Verdict**: stable or unstable only when the polished roots right of 0 agree with the
+//!    count there; a neutral spectrum with c_D ≥ 0 (within tolerance) is never stable.
+//!
+//! Deflation: when λ = 0 is a root for every parameter value (the drift root of the lumped
+//! drill string at κ = 0, or s = 0 of the distributed torsional model [`presets`]),
+//! [`QuasiPolynomial::new`] with `deflate_zero` counts and verdicts D(λ)/λ instead, evaluated
+//! without cancellation as Σₖ qₖ(λ)e^{−λτₖ} − Σₖ pₖ(0)τₖφ₁(−λτₖ), qₖ = (pₖ − pₖ(0))/λ.
+//!
+//! Named parameters ([`template`]) let coefficients and delays be expressions (`"K*eta"`,
+//! `"1/omega_bar"`), for the charts and critical values ([`chart`]) over two of them.
+
+pub mod chart;
+pub mod count;
+pub mod neutral;
+pub mod presets;
+pub mod roots;
+pub mod template;
+
+use crate::error::{Error, Result};
+use crate::poly::{Poly, phi1};
+use num_complex::Complex64;
+pub use neutral::{EssentialMethod, EssentialSpectrum};
+
+/// One term pₖ(λ)·e^{−λτₖ} of a quasi-polynomial.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Term {
+    /// Coefficients of pₖ in ascending powers of λ.
+    pub poly: Vec<f64>,
+    /// The delay τₖ ≥ 0.
+    pub delay: f64,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+struct Inner {
+    p: Poly,
+    /// (pₖ(λ) − pₖ(0))/λ.
+    q: Poly,
+    p0: f64,
+    tau: f64,
+}
+
+/// D(λ) = Σₖ pₖ(λ)e^{−λτₖ}, validated and normalised: terms of equal delay merged, the
+/// smallest delay shifted to 0 (D·e^{λτ_min}, the same roots), zero terms dropped.
+///
+/// It must not be of advanced type: the term of the smallest delay carries the top power
+/// λⁿ (otherwise roots with Re λ → +∞ exist and no verdict is possible).
+#[derive(Debug, Clone, PartialEq)]
+pub struct QuasiPolynomial {
+    terms: Vec<Inner>,
+    degree: usize,
+    shift: f64,
+    deflate_zero: bool,
+}
+
+/// The value, derivative and rounding scale of D at one point (as for the lumped model).
+pub use crate::characteristic::CharValue;
+
+impl QuasiPolynomial {
+    /// Validate and normalise `terms`. With `deflate_zero`, λ = 0 must be a root
+    /// (|D(0)| ≤ 1e-12·Σₖ|pₖ(0)|) and is set aside by counting D(λ)/λ.
+    ///
+    /// Errors name the term (1-based, in the order given) and the field.
+    pub fn new(terms: &[Term], deflate_zero: bool) -> Result<Self> {
+        if terms.is_empty() {
+            return Err(Error::InvalidSystem(
+                "a quasi-polynomial needs at least one term".into(),
+            ));
+        }
+        let mut merged: Vec<(f64, Vec<f64>)> = Vec::new();
+        for (k, t) in terms.iter().enumerate() {
+            if !t.delay.is_finite() || t.delay < 0.0 {
+                return Err(Error::invalid(
+                    &format!("term {}: delay", k + 1),
+                    t.delay,
+                    "finite and >= 0",
+                ));
+            }
+            if t.poly.is_empty() {
+                return Err(Error::InvalidSystem(format!(
+                    "term {}: poly must list at least one coefficient",
+                    k + 1
+                )));
+            }
+            for (j, c) in t.poly.iter().enumerate() {
+                if !c.is_finite() {
+                    return Err(Error::invalid(
+                        &format!("term {}: poly[{j}]", k + 1),
+                        *c,
+                        "finite",
+                    ));
+                }
+            }
+            match merged.iter_mut().find(|(d, _)| *d == t.delay) {
+                Some((_, p)) => {
+                    if p.len() < t.poly.len() {
+                        p.resize(t.poly.len(), 0.0);
+                    }
+                    for (a, b) in p.iter_mut().zip(&t.poly) {
+                        *a += b;
+                    }
+                }
+                None => merged.push((t.delay, t.poly.clone())),
+            }
+        }
+        for (_, p) in &mut merged {
+            while p.last() == Some(&0.0) {
+                p.pop();
+            }
+        }
+        merged.retain(|(_, p)| !p.is_empty());
+        if merged.is_empty() {
+            return Err(Error::InvalidSystem(
+                "every coefficient of the quasi-polynomial is zero".into(),
+            ));
+        }
+        merged.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let degree = merged.iter().map(|(_, p)| p.len() - 1).max().unwrap_or(0);
+        let shift = merged[0].0;
+        if merged[0].1.len() - 1 != degree {
+            let top = merged
+                .iter()
+                .find(|(_, p)| p.len() - 1 == degree)
+                .map_or(0.0, |(d, _)| *d);
+            return Err(Error::InvalidSystem(format!(
+                "advanced type: the top power lambda^{degree} first appears at delay {top}, \
+                 but the smallest delay is {shift}; the term of the smallest delay must carry \
+                 the highest power of lambda (retarded or neutral equations only)"
+            )));
+        }
+        let inner: Vec<Inner> = merged
+            .into_iter()
+            .map(|(d, p)| Inner {
+                q: Poly(p[1..].to_vec()),
+                p0: p[0],
+                p: Poly(p),
+                tau: d - shift,
+            })
+            .collect();
+        if deflate_zero {
+            let d0: f64 = inner.iter().map(|t| t.p0).sum();
+            let size: f64 = inner.iter().map(|t| t.p0.abs()).sum();
+            if d0.abs() > 1e-12 * size {
+                return Err(Error::invalid(
+                    "deflate_zero: D(0)",
+                    d0,
+                    "0 (lambda = 0 must be a root to be deflated)",
+                ));
+            }
+            if degree == 0 {
+                return Err(Error::InvalidSystem(
+                    "deflate_zero needs a polynomial part of degree >= 1".into(),
+                ));
+            }
+        }
+        Ok(Self {
+            terms: inner,
+            degree,
+            shift,
+            deflate_zero,
+        })
+    }
+
+    /// D = P₀(λ) + P₁(λ)e^{−λτ} (one delay), e.g. the lumped drill string's split.
+    pub fn single_delay(p0: &[f64], p1: &[f64], tau: f64, deflate_zero: bool) -> Result<Self> {
+        Self::new(
+            &[
+                Term {
+                    poly: p0.to_vec(),
+                    delay: 0.0,
+                },
+                Term {
+                    poly: p1.to_vec(),
+                    delay: tau,
+                },
+            ],
+            deflate_zero,
+        )
+    }
+
+    /// The lumped drill string's D(λ) (ERRATA §1) as a quasi-polynomial, its drift root
+    /// λ = 0 (κ = 0) deflated.
+    pub fn drill_string(p: &crate::DimensionlessParams) -> Result<Self> {
+        let cf = crate::characteristic::DrillStringCharacteristic::new(p)?;
+        let (p0, p1) = cf.polynomials();
+        Self::single_delay(p0, p1, p.delay(), p.kappa == 0.0)
+    }
+
+    /// The normalised terms (delays after the shift).
+    pub fn terms(&self) -> Vec<Term> {
+        self.terms
+            .iter()
+            .map(|t| Term {
+                poly: t.p.0.clone(),
+                delay: t.tau,
+            })
+            .collect()
+    }
+
+    /// n, the highest power of λ.
+    pub fn degree(&self) -> usize {
+        self.degree
+    }
+
+    /// The smallest delay given, removed from every term (D·e^{λ·shift} has the same roots).
+    pub fn shift(&self) -> f64 {
+        self.shift
+    }
+
+    /// The largest delay (after the shift).
+    pub fn max_delay(&self) -> f64 {
+        self.terms.last().map_or(0.0, |t| t.tau)
+    }
+
+    /// Whether λ = 0 is set aside (counted and verdicted as D(λ)/λ).
+    pub fn deflates_zero(&self) -> bool {
+        self.deflate_zero
+    }
+
+    /// The difference operator A(λ) = Σₖ aₖe^{−λτₖ}: (aₖ, τₖ) for every term that carries
+    /// λⁿ, the first at τ = 0.
+    pub fn neutral_part(&self) -> Vec<(f64, f64)> {
+        self.terms
+            .iter()
+            .filter(|t| t.p.0.len() == self.degree + 1)
+            .map(|t| (t.p.0[self.degree], t.tau))
+            .collect()
+    }
+
+    /// Whether a delayed term carries λⁿ (a neutral equation).
+    pub fn is_neutral(&self) -> bool {
+        self.neutral_part().len() > 1
+    }
+
+    /// D, dD/dλ and the rounding scale Σₖ|e^{−λτₖ}|·Σⱼ|p_kj||λ|ʲ at λ.
+    pub fn eval(&self, lambda: Complex64) -> CharValue {
+        let r = lambda.norm();
+        let mut value = Complex64::new(0.0, 0.0);
+        let mut derivative = Complex64::new(0.0, 0.0);
+        let mut scale = 0.0;
+        for t in &self.terms {
+            let e = if t.tau == 0.0 {
+                Complex64::new(1.0, 0.0)
+            } else {
+                (-lambda * t.tau).exp()
+            };
+            let (p, dp) = t.p.eval2(lambda);
+            value += p * e;
+            derivative += (dp - t.tau * p) * e;
+            scale += e.norm() * t.p.abs_sum(r);
+        }
+        CharValue {
+            value,
+            derivative,
+            scale: scale.max(f64::MIN_POSITIVE),
+        }
+    }
+
+    /// The function whose roots are counted: D(λ)/λ when zero is deflated (without
+    /// cancellation near 0, see the module doc), else D; with its derivative and the
+    /// rounding scale (divided by |λ| when deflated, away from 0).
+    pub fn eval_reduced(&self, lambda: Complex64) -> CharValue {
+        if !self.deflate_zero {
+            return self.eval(lambda);
+        }
+        let r = lambda.norm();
+        let mut value = Complex64::new(0.0, 0.0);
+        let mut derivative = Complex64::new(0.0, 0.0);
+        let mut scale = 0.0;
+        for t in &self.terms {
+            let e = (-lambda * t.tau).exp();
+            let (q, dq) = t.q.eval2(lambda);
+            let (f, df) = phi1(-lambda * t.tau);
+            value += q * e - t.p0 * t.tau * f;
+            derivative += (dq - t.tau * q) * e + t.p0 * t.tau * t.tau * df;
+            scale += e.norm() * t.q.abs_sum(r) + (t.p0 * t.tau).abs() * f.norm();
+        }
+        CharValue {
+            value,
+            derivative,
+            scale: scale.max(f64::MIN_POSITIVE),
+        }
+    }
+
+    /// Σₖ e^{−στₖ}·(coefficients below the top power of the reduced function), as a
+    /// polynomial bound in r = |λ| (used by the tail and radius bounds), and the bound
+    /// Σₖ |pₖ(0)|(1 + e^{−στₖ}) of the deflation's φ₁ part times |λ| (0 without deflation).
+    pub(crate) fn lower_bound_parts(&self, sigma: f64) -> (Poly, f64) {
+        let m = self.reduced_degree();
+        let mut lower = vec![0.0; m.max(1)];
+        let mut phi = 0.0;
+        for t in &self.terms {
+            let g = (-sigma * t.tau).exp();
+            let coeffs = if self.deflate_zero { &t.q.0 } else { &t.p.0 };
+            for (j, c) in coeffs.iter().enumerate().take(m) {
+                lower[j] += g * c.abs();
+            }
+            if self.deflate_zero && t.tau > 0.0 {
+                phi += t.p0.abs() * (1.0 + g);
+            }
+        }
+        (Poly(lower), phi)
+    }
+
+    /// Degree of the reduced function's top power (n, or n − 1 when zero is deflated).
+    pub fn reduced_degree(&self) -> usize {
+        self.degree - usize::from(self.deflate_zero)
+    }
+
+    /// A(λ) = Σₖ aₖe^{−λτₖ} and its derivative.
+    pub fn difference_operator(&self, lambda: Complex64) -> (Complex64, Complex64) {
+        let mut a = Complex64::new(0.0, 0.0);
+        let mut da = Complex64::new(0.0, 0.0);
+        for (c, tau) in self.neutral_part() {
+            let e = (-lambda * tau).exp() * c;
+            a += e;
+            da -= tau * e;
+        }
+        (a, da)
+    }
+
+    /// The essential spectrum of a neutral quasi-polynomial (see [`neutral`]).
+    pub fn essential_spectrum(&self) -> EssentialSpectrum {
+        neutral::essential_spectrum(&self.neutral_part())
+    }
+}
