@@ -133,7 +133,9 @@ pub fn quasi_chart(
         .into_par_iter()
         .map(|c| {
             let (i, j) = (c % x.cells, c / x.cells);
-            let t = template.with(&x.name, x.value(i))?.with(&y.name, y.value(j))?;
+            let t = template
+                .with(&x.name, x.value(i))?
+                .with(&y.name, y.value(j))?;
             let r = quasi_stability(&t.instantiate()?, tolerance, &silent)?;
             budget.finish(1)?;
             Ok(r)
@@ -186,8 +188,9 @@ pub struct Critical {
 }
 
 /// Every change of the count right of 0 (or of the verdict) along `name` from `from` to
-/// `to`, found on a scan of [`CriticalConfig::scan`] points and bisected. Changes between
-/// two scan points that cancel (a pair of crossings) are not seen: refine the scan.
+/// `to`, found on a scan of [`CriticalConfig::scan`] points and bisected, the first change
+/// after each scan point first (then the next from there). Changes between two scan points
+/// that cancel (a pair of crossings) are not seen: refine the scan.
 pub fn critical_values(
     template: &QuasiTemplate,
     name: &str,
@@ -224,31 +227,48 @@ pub fn critical_values(
         if states[k] == states[k - 1] {
             continue;
         }
-        let (mut a, mut b) = (values[k - 1], values[k]);
-        let (sa, sb) = (states[k - 1], states[k]);
-        while (b - a).abs() > config.tolerance * a.abs().max(1.0) {
-            config.budget.check()?;
-            let m = 0.5 * (a + b);
-            let sm = state(m)?;
-            if sm == sa {
-                a = m;
-            } else if sm == sb {
-                b = m;
-            } else {
-                // a third state (marginal at the crossing itself): close in on it from a
-                if sm.0 == Verdict::Marginal {
-                    b = m;
-                } else {
+        // every change between the two scan points, the first one first
+        let (mut a, mut sa) = (values[k - 1], states[k - 1]);
+        let end = (values[k], states[k]);
+        for _ in 0..64 {
+            if sa == end.1 {
+                break;
+            }
+            let (mut b, mut sb) = end;
+            while (b - a).abs() > config.tolerance * a.abs().max(1.0) {
+                config.budget.check()?;
+                let m = 0.5 * (a + b);
+                let sm = state(m)?;
+                if sm == sa {
                     a = m;
+                } else {
+                    (b, sb) = (m, sm);
                 }
             }
+            out.push(Critical {
+                value: 0.5 * (a + b),
+                bracket: (b - a).abs(),
+                before: sa,
+                after: sb,
+            });
+            (a, sa) = (b, sb);
         }
-        out.push(Critical {
-            value: 0.5 * (a + b),
-            bracket: (b - a).abs(),
-            before: sa,
-            after: sb,
-        });
     }
-    Ok(out)
+    // a root on the axis makes the crossing itself marginal: X → marginal → Y within a
+    // bracket or two is one crossing X → Y
+    let mut merged: Vec<Critical> = Vec::with_capacity(out.len());
+    for c in out {
+        if let Some(last) = merged.last_mut()
+            && last.after.0 == Verdict::Marginal
+            && c.before.0 == Verdict::Marginal
+            && (c.value - last.value).abs() <= 1e-6 * c.value.abs().max(1.0)
+        {
+            last.bracket = (c.value - last.value).abs() + 0.5 * (c.bracket + last.bracket);
+            last.value = 0.5 * (c.value + last.value);
+            last.after = c.after;
+            continue;
+        }
+        merged.push(c);
+    }
+    Ok(merged)
 }

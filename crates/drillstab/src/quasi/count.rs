@@ -46,7 +46,10 @@ const MAX_ARG_STEP: f64 = 0.35;
 /// Σ|aⱼ|τⱼe^{−στⱼ} times half the sample spacing.
 pub fn line_lower_bound(qp: &QuasiPolynomial, sigma: f64) -> Option<f64> {
     let part = qp.neutral_part();
-    let b: Vec<f64> = part.iter().map(|(a, t)| a.abs() * (-sigma * t).exp()).collect();
+    let b: Vec<f64> = part
+        .iter()
+        .map(|(a, t)| a.abs() * (-sigma * t).exp())
+        .collect();
     let sum: f64 = b.iter().sum();
     let max = b.iter().cloned().fold(0.0, f64::max);
     let tri = 2.0 * max - sum;
@@ -148,29 +151,33 @@ pub fn count_right_of(qp: &QuasiPolynomial, sigma: f64, budget: &Budget) -> Resu
         });
     }
     let m = qp.reduced_degree() as f64;
-    let eval = |w: f64| -> (Complex64, Complex64) {
+    // The pieces of log h tracked apart: g (roots right of the line wind it) and A (zeros
+    // left of the line, as close as the essential abscissa): near the essential line a root
+    // of g and a zero of A can sit within 1e-5 of each other, their swings of arg cancel in
+    // h and a step over both would lose one of them. (1 + iω)ᵐ turns by less than π/2.
+    let eval = |w: f64| -> [(Complex64, Complex64); 2] {
         let s = Complex64::new(sigma, w);
-        let q = Complex64::new(1.0, w);
         let g = qp.eval_reduced(s);
         let (a, da) = qp.difference_operator(s);
-        let logh = g.value.ln() - m * q.ln() - a.ln();
-        let dlog = Complex64::i() * (g.derivative / g.value - m / q - da / a);
-        (logh, dlog)
+        [
+            (g.value.ln(), Complex64::i() * g.derivative / g.value),
+            (a.ln(), Complex64::i() * da / a),
+        ]
     };
-    let (mut logh, mut dlog) = eval(0.0);
-    if !logh.re.is_finite() {
+    let mut here = eval(0.0);
+    if !here[0].0.re.is_finite() {
         return Err(fail("a root lies on the line at omega = 0".into()));
     }
-    let mut arg = logh.im;
-    let start_arg = arg;
+    let mut args = [here[0].0.im, here[1].0.im];
+    let start = args;
     let mut w = 0.0;
     let mut evaluations = 1;
     let mut closest = f64::INFINITY;
     let min_step = 1e-13 * omega_max.max(1.0);
     let max_step = (0.25 / tau.max(1e-12)).min(0.05 * omega_max.max(1.0));
     while w < omega_max {
-        let rate = dlog.norm();
-        closest = closest.min(1.0 / rate.max(1e-300));
+        let rate = here[0].1.norm() + here[1].1.norm();
+        closest = closest.min(1.0 / here[0].1.norm().max(1e-300));
         let remaining = omega_max - w;
         let mut step = (MAX_ARG_STEP / rate).min(max_step).min(remaining);
         loop {
@@ -183,29 +190,38 @@ pub fn count_right_of(qp: &QuasiPolynomial, sigma: f64, budget: &Budget) -> Resu
                     1.0 / rate
                 )));
             }
-            let (l2, d2) = eval(w + step);
+            let next = eval(w + step);
             evaluations += 1;
-            let change = l2 - logh;
-            let darg = (change.im + PI).rem_euclid(2.0 * PI) - PI;
-            let predicted = 0.5 * (dlog + d2) * step;
-            let ok = l2.re.is_finite()
-                && darg.abs() <= 2.0 * MAX_ARG_STEP
-                && (change.re - predicted.re).abs() <= 0.3
-                && (darg - predicted.im).abs() <= 0.3;
+            let mut dargs = [0.0; 2];
+            let mut ok = true;
+            for k in 0..2 {
+                let change = next[k].0 - here[k].0;
+                let darg = (change.im + PI).rem_euclid(2.0 * PI) - PI;
+                let predicted = 0.5 * (here[k].1 + next[k].1) * step;
+                ok &= next[k].0.re.is_finite()
+                    && darg.abs() <= 2.0 * MAX_ARG_STEP
+                    && (change.re - predicted.re).abs() <= 0.3
+                    && (darg - predicted.im).abs() <= 0.3;
+                dargs[k] = darg;
+            }
             if ok {
-                arg += darg;
+                args[0] += dargs[0];
+                args[1] += dargs[1];
                 w = if step == remaining {
                     omega_max
                 } else {
                     w + step
                 };
-                logh = l2;
-                dlog = d2;
+                here = next;
                 break;
             }
             step *= 0.5;
         }
     }
+    // arg h = arg g − m·arg(1 + iω) − arg A; arg(1 + iω) = atan ω exactly
+    let arg_h = |a: [f64; 2], w: f64| a[0] - m * w.atan() - a[1];
+    let arg = arg_h(args, omega_max);
+    let start_arg = arg_h(start, 0.0);
     let principal = (arg + PI).rem_euclid(2.0 * PI) - PI;
     let total_change = (arg - start_arg) - principal;
     let raw = -total_change / PI;

@@ -47,8 +47,8 @@ pub mod template;
 
 use crate::error::{Error, Result};
 use crate::poly::{Poly, phi1};
-use num_complex::Complex64;
 pub use neutral::{EssentialMethod, EssentialSpectrum};
+use num_complex::Complex64;
 
 /// One term pₖ(λ)·e^{−λτₖ} of a quasi-polynomial.
 #[derive(Debug, Clone, PartialEq)]

@@ -96,7 +96,13 @@ pub fn essential_spectrum(part: &[(f64, f64)]) -> EssentialSpectrum {
 /// The x with |a₀| = Σ_{k≥1}|aₖ|e^{−xτₖ} (the right side decreases in x): bisection.
 fn hale_bound(part: &[(f64, f64)]) -> f64 {
     let a0 = part[0].0.abs();
-    let g = |x: f64| part[1..].iter().map(|(a, t)| a.abs() * (-x * t).exp()).sum::<f64>() - a0;
+    let g = |x: f64| {
+        part[1..]
+            .iter()
+            .map(|(a, t)| a.abs() * (-x * t).exp())
+            .sum::<f64>()
+            - a0
+    };
     let (mut lo, mut hi) = (-1.0, 1.0);
     while g(lo) < 0.0 {
         lo *= 2.0;
@@ -141,7 +147,10 @@ fn commensurate(part: &[(f64, f64)]) -> Option<(f64, Vec<u64>)> {
         }
     }
     let base = t1 / lcm as f64;
-    let m: Vec<u64> = part.iter().map(|&(_, t)| (t / base).round() as u64).collect();
+    let m: Vec<u64> = part
+        .iter()
+        .map(|&(_, t)| (t / base).round() as u64)
+        .collect();
     let g = m[1..].iter().fold(0, |g, &x| gcd(g, x));
     let base = base * g as f64;
     let m: Vec<u64> = m.iter().map(|x| x / g).collect();
@@ -175,5 +184,7 @@ fn polynomial_abscissa(part: &[(f64, f64)], base: f64, m: &[u64]) -> Option<f64>
     let eig: Vec<Complex64> = mat.eigenvalues().ok()?;
     eig.iter()
         .map(|z| -z.norm().ln() / base)
-        .fold(None, |acc: Option<f64>, x| Some(acc.map_or(x, |a| a.max(x))))
+        .fold(None, |acc: Option<f64>, x| {
+            Some(acc.map_or(x, |a| a.max(x)))
+        })
 }

@@ -228,7 +228,9 @@ pub fn quasi_spectrum(qp: &QuasiPolynomial, config: &QuasiConfig) -> Result<Quas
                 } else if n > 0 && rightmost.is_some_and(|r| r > 0.0) {
                     Verdict::Unstable
                 } else {
-                    notes.push("the floor is not below 0: the roots cannot confirm the count".into());
+                    notes.push(
+                        "the floor is not below 0: the roots cannot confirm the count".into(),
+                    );
                     Verdict::Marginal
                 };
                 (v, Some(n))
@@ -264,10 +266,7 @@ pub fn root_radius(qp: &QuasiPolynomial, floor: f64, m_a: f64) -> f64 {
     if lower.0.iter().all(|&c| c == 0.0) && phi == 0.0 {
         return 0.0;
     }
-    first_frequency_below(
-        |r| (lower.abs_sum(r) + phi / r) / (r.powi(m) * m_a),
-        0.9,
-    )
+    first_frequency_below(|r| (lower.abs_sum(r) + phi / r) / (r.powi(m) * m_a), 0.9)
 }
 
 fn locate(qp: &QuasiPolynomial, floor: f64, m_a: f64, config: &QuasiConfig) -> Result<Vec<Root>> {

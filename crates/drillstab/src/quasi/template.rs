@@ -257,7 +257,10 @@ impl QuasiTemplate {
             for c in &t.poly {
                 c.names(&mut names);
             }
-            if let Some(n) = names.iter().find(|n| !parameters.iter().any(|(p, _)| p == *n)) {
+            if let Some(n) = names
+                .iter()
+                .find(|n| !parameters.iter().any(|(p, _)| p == *n))
+            {
                 return Err(Error::InvalidSystem(format!(
                     "term {}: unknown parameter `{n}` (declare it under [parameters])",
                     k + 1
@@ -300,7 +303,9 @@ impl QuasiTemplate {
     pub fn instantiate(&self) -> Result<QuasiPolynomial> {
         let lookup = |n: &str| self.parameter(n);
         let value = |e: &Expr, what: String| -> Result<f64> {
-            let v = e.eval(&lookup).map_err(|m| Error::InvalidSystem(format!("{what}: {m}")))?;
+            let v = e
+                .eval(&lookup)
+                .map_err(|m| Error::InvalidSystem(format!("{what}: {m}")))?;
             if v.is_finite() {
                 Ok(v)
             } else {
