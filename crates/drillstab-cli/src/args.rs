@@ -189,6 +189,14 @@ pub struct ChartArgs {
     /// Colour cells by the spectral abscissa (one full spectrum per cell: slower).
     #[arg(long)]
     pub abscissa: bool,
+    /// A characteristic quasi-polynomial file (TOML: [[term]] poly = [c0, c1, ...], delay = tau;
+    /// optional deflate_zero, [parameters], preset; see docs/quasi_polynomials.md) instead of
+    /// the drill string; --x and --y then name two of its parameters.
+    #[arg(long, value_name = "FILE")]
+    pub quasi_polynomial: Option<PathBuf>,
+    /// With --quasi-polynomial: set a named parameter of the file, NAME=VALUE (repeatable).
+    #[arg(long, value_name = "NAME=VALUE", requires = "quasi_polynomial")]
+    pub set: Vec<String>,
     /// No summary on stdout.
     #[arg(long)]
     pub quiet: bool,
@@ -224,6 +232,17 @@ pub struct CriticalArgs {
     /// Which crossings count.
     #[arg(long, value_enum, default_value_t = ModeArg::All)]
     pub mode: ModeArg,
+    /// A characteristic quasi-polynomial file (TOML: [[term]] poly = [c0, c1, ...], delay = tau;
+    /// optional deflate_zero, [parameters], preset; see docs/quasi_polynomials.md) instead of
+    /// the drill string; --vary then names one of its parameters.
+    #[arg(long, value_name = "FILE")]
+    pub quasi_polynomial: Option<PathBuf>,
+    /// With --quasi-polynomial: set a named parameter of the file, NAME=VALUE (repeatable).
+    #[arg(long, value_name = "NAME=VALUE", requires = "quasi_polynomial")]
+    pub set: Vec<String>,
+    /// With --quasi-polynomial: scan points before bisection (>= 2).
+    #[arg(long, default_value_t = 65)]
+    pub scan: usize,
     /// Print one JSON object instead of a table.
     #[arg(long)]
     pub json: bool,
@@ -264,8 +283,16 @@ pub struct RootsArgs {
     #[arg(long, conflicts_with = "system")]
     pub config: Option<PathBuf>,
     /// A general linear delay system x' = A x + B x(t - tau) (TOML: a, b, tau).
-    #[arg(long)]
+    #[arg(long, conflicts_with = "quasi_polynomial")]
     pub system: Option<PathBuf>,
+    /// A characteristic quasi-polynomial file (TOML: [[term]] poly = [c0, c1, ...], delay = tau;
+    /// optional deflate_zero, [parameters], preset; see docs/quasi_polynomials.md) instead of
+    /// the drill string.
+    #[arg(long, value_name = "FILE")]
+    pub quasi_polynomial: Option<PathBuf>,
+    /// With --quasi-polynomial: set a named parameter of the file, NAME=VALUE (repeatable).
+    #[arg(long, value_name = "NAME=VALUE", requires = "quasi_polynomial")]
+    pub set: Vec<String>,
     /// List at most K roots.
     #[arg(long, value_name = "K")]
     pub count: Option<usize>,

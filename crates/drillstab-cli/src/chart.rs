@@ -89,6 +89,9 @@ pub fn write_outputs(
 }
 
 pub fn run(a: &ChartArgs) -> Result<ExitCode> {
+    if let Some(path) = &a.quasi_polynomial {
+        return run_quasi(a, path);
+    }
     let x = parse_axis(&a.x, 160)?;
     let y = parse_axis(&a.y, 120)?;
     let base: DimensionlessParams = {
@@ -163,6 +166,241 @@ pub fn run(a: &ChartArgs) -> Result<ExitCode> {
             chart.disagreements,
             chart.curves.len()
         );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Parse NAME:LO:HI[:CELLS] for a quasi-polynomial's named parameter.
+fn parse_quasi_axis(
+    spec: &str,
+    default_cells: usize,
+) -> Result<drillstab::quasi::chart::QuasiAxis> {
+    let parts: Vec<&str> = spec.split(':').collect();
+    if !(3..=4).contains(&parts.len()) {
+        bail!("axis must be NAME:LO:HI[:CELLS], got {spec}");
+    }
+    let name = parts[0];
+    let num = |s: &str, what: &str| -> Result<f64> {
+        s.parse::<f64>()
+            .with_context(|| format!("{name} {what} must be a number, got {s}"))
+    };
+    let cells = match parts.get(3) {
+        Some(c) => c
+            .parse::<usize>()
+            .with_context(|| format!("cells must be a whole number, got {c}"))?,
+        None => default_cells,
+    };
+    Ok(drillstab::quasi::chart::QuasiAxis {
+        name: name.to_string(),
+        lo: num(parts[1], "lower end")?,
+        hi: num(parts[2], "upper end")?,
+        cells,
+    })
+}
+
+/// The chart as SVG: one rectangle per run of equal cells in a row (stable light green,
+/// unstable light red, marginal grey), axes with ticks.
+fn quasi_chart_svg(
+    c: &drillstab::quasi::chart::QuasiChart,
+    title: &str,
+    caption: &[String],
+) -> String {
+    use drillstab::spectrum::Verdict;
+    use std::fmt::Write as _;
+    let (w, h, l, t) = (640.0, 480.0, 70.0, 40.0);
+    let (nx, ny) = (c.x.cells, c.y.cells);
+    let (cw, ch) = (w / nx as f64, h / ny as f64);
+    let mut s = String::new();
+    let height = t + h + 60.0 + 16.0 * caption.len() as f64;
+    let _ = writeln!(
+        s,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{}" height="{height}" font-family="sans-serif" font-size="12">"#,
+        l + w + 30.0
+    );
+    let _ = writeln!(s, r#"<rect width="100%" height="100%" fill="white"/>"#);
+    let _ = writeln!(
+        s,
+        r#"<text x="{l}" y="24" font-size="14">{}</text>"#,
+        escape(title)
+    );
+    let colour = |v: Verdict| match v {
+        Verdict::Stable => "#cfe8cf",
+        Verdict::Unstable => "#f4c7c3",
+        Verdict::Marginal => "#bbbbbb",
+    };
+    for j in 0..ny {
+        let y = t + h - (j + 1) as f64 * ch;
+        let mut i = 0;
+        while i < nx {
+            let v = c.states[j * nx + i];
+            let start = i;
+            while i < nx && c.states[j * nx + i] == v {
+                i += 1;
+            }
+            let _ = writeln!(
+                s,
+                r#"<rect x="{:.3}" y="{y:.3}" width="{:.3}" height="{:.3}" fill="{}"/>"#,
+                l + start as f64 * cw,
+                (i - start) as f64 * cw + 0.05,
+                ch + 0.05,
+                colour(v)
+            );
+        }
+    }
+    let _ = writeln!(
+        s,
+        r#"<rect x="{l}" y="{t}" width="{w}" height="{h}" fill="none" stroke="black"/>"#
+    );
+    for k in 0..=5 {
+        let f = k as f64 / 5.0;
+        let xv = c.x.lo + f * (c.x.hi - c.x.lo);
+        let yv = c.y.lo + f * (c.y.hi - c.y.lo);
+        let (px, py) = (l + f * w, t + h - f * h);
+        let _ = writeln!(
+            s,
+            r#"<line x1="{px}" y1="{}" x2="{px}" y2="{}" stroke="black"/><text x="{px}" y="{}" text-anchor="middle">{}</text>"#,
+            t + h,
+            t + h + 5.0,
+            t + h + 18.0,
+            tick(xv)
+        );
+        let _ = writeln!(
+            s,
+            r#"<line x1="{}" y1="{py}" x2="{l}" y2="{py}" stroke="black"/><text x="{}" y="{}" text-anchor="end">{}</text>"#,
+            l - 5.0,
+            l - 8.0,
+            py + 4.0,
+            tick(yv)
+        );
+    }
+    let _ = writeln!(
+        s,
+        r#"<text x="{}" y="{}" text-anchor="middle">{}</text>"#,
+        l + 0.5 * w,
+        t + h + 36.0,
+        escape(&c.x.name)
+    );
+    let _ = writeln!(
+        s,
+        r#"<text x="16" y="{}" text-anchor="middle" transform="rotate(-90 16 {})">{}</text>"#,
+        t + 0.5 * h,
+        t + 0.5 * h,
+        escape(&c.y.name)
+    );
+    for (k, line) in caption.iter().enumerate() {
+        let _ = writeln!(
+            s,
+            r#"<text x="{l}" y="{}">{}</text>"#,
+            t + h + 56.0 + 16.0 * k as f64,
+            escape(line)
+        );
+    }
+    s.push_str("</svg>\n");
+    s
+}
+
+fn tick(v: f64) -> String {
+    let t = format!("{v:.3}");
+    let t = t.trim_end_matches('0').trim_end_matches('.');
+    if t.is_empty() || t == "-" {
+        "0".into()
+    } else {
+        t.to_string()
+    }
+}
+
+fn escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+}
+
+/// `chart --quasi-polynomial FILE --x NAME:LO:HI[:CELLS] --y NAME:LO:HI[:CELLS]`.
+fn run_quasi(a: &ChartArgs, path: &Path) -> Result<ExitCode> {
+    use drillstab::quasi::chart::quasi_chart;
+    use drillstab::spectrum::Verdict;
+    let template = crate::config::set_parameters(crate::config::quasi_template(path)?, &a.set)?;
+    let x = parse_quasi_axis(&a.x, 200)?;
+    let y = parse_quasi_axis(&a.y, 200)?;
+    if a.torsional_only || a.abscissa {
+        bail!(
+            "--torsional-only and --abscissa apply to the drill string, not to --quasi-polynomial"
+        );
+    }
+    let budget = crate::interrupt::cooperative();
+    let chart = {
+        let label = format!("chart {} x {} cells", x.cells, y.cells);
+        let _progress = crate::progress::Progress::start(&label, &budget, !a.quiet);
+        quasi_chart(&template, &x, &y, 1e-9, &budget)
+            .with_context(|| format!("{}", path.display()))?
+    };
+    let fixed: Vec<String> = template
+        .parameters
+        .iter()
+        .filter(|(n, _)| *n != x.name && *n != y.name)
+        .map(|(n, v)| format!("{n} = {v}"))
+        .collect();
+    let title = format!(
+        "stability of {} in the {}–{} plane{}",
+        path.file_name()
+            .map_or(String::new(), |f| f.to_string_lossy().into_owned()),
+        x.name,
+        y.name,
+        if fixed.is_empty() {
+            String::new()
+        } else {
+            format!(" ({})", fixed.join(", "))
+        }
+    );
+    let count = |v: Verdict| chart.states.iter().filter(|s| **s == v).count();
+    let caption = vec![
+        "Green stable, red unstable (argument-principle count right of 0, essential spectrum c_D), grey marginal.".to_string(),
+        format!(
+            "{} stable, {} unstable, {} marginal of {} cells.",
+            count(Verdict::Stable),
+            count(Verdict::Unstable),
+            count(Verdict::Marginal),
+            chart.states.len()
+        ),
+    ];
+    if let Some(out) = &a.out {
+        match out.extension().and_then(|e| e.to_str()) {
+            Some("svg") => {
+                report::write_atomic(out, quasi_chart_svg(&chart, &title, &caption).as_bytes())?
+            }
+            _ => bail!(
+                "out must end in .svg for --quasi-polynomial, got {}",
+                out.display()
+            ),
+        }
+    }
+    if let Some(csv) = &a.csv {
+        let mut text = format!("{},{},verdict,unstable_count\n", x.name, y.name);
+        for j in 0..y.cells {
+            for i in 0..x.cells {
+                let k = j * x.cells + i;
+                let n = chart.counts[k].map_or(String::new(), |n| n.to_string());
+                text.push_str(&format!(
+                    "{},{},{},{n}\n",
+                    x.value(i),
+                    y.value(j),
+                    chart.states[k].as_str()
+                ));
+            }
+        }
+        report::write_atomic(csv, text.as_bytes())?;
+    }
+    if let Some(json) = &a.json {
+        let v = serde_json::json!({
+            "title": title,
+            "caption": caption,
+            "parameters": template.parameters.iter().cloned().collect::<std::collections::BTreeMap<_, _>>(),
+            "chart": chart,
+        });
+        report::write_atomic(json, serde_json::to_string_pretty(&v)?.as_bytes())?;
+    }
+    if !a.quiet {
+        println!("{title}\n{}", caption[1]);
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -35,6 +35,9 @@ struct JsonOut<'a> {
 }
 
 pub fn run(a: &CriticalArgs) -> Result<ExitCode> {
+    if let Some(path) = &a.quasi_polynomial {
+        return run_quasi(a, path);
+    }
     let vary = Parameter::from_name(&a.vary).ok_or_else(|| {
         anyhow::anyhow!(
             "vary must be one of omega, psi, kappa, nu, ca, ct, got {}",
@@ -163,4 +166,72 @@ fn write_table(out: &mut impl Write, r: &LineCrossings, vary: Parameter) -> Resu
         writeln!(out, "note: {n}")?;
     }
     Ok(())
+}
+
+/// `critical --quasi-polynomial FILE --vary NAME --from A --to B`: every change of the count
+/// right of 0 along the named parameter.
+fn run_quasi(a: &CriticalArgs, path: &std::path::Path) -> Result<ExitCode> {
+    use anyhow::Context;
+    use drillstab::quasi::chart::{CriticalConfig, critical_values};
+    if a.config.is_some() {
+        anyhow::bail!("give either --quasi-polynomial or --config, not both");
+    }
+    if a.mode != ModeArg::All {
+        anyhow::bail!("--mode applies to the drill string, not to --quasi-polynomial");
+    }
+    let template = crate::config::set_parameters(crate::config::quasi_template(path)?, &a.set)?;
+    let config = CriticalConfig {
+        scan: a.scan,
+        budget: crate::interrupt::cooperative(),
+        ..CriticalConfig::default()
+    };
+    let found = critical_values(&template, &a.vary, a.from, a.to, &config)
+        .with_context(|| format!("{}", path.display()))?;
+    let mut out = std::io::stdout().lock();
+    let label = |v: &(drillstab::spectrum::Verdict, Option<usize>)| match v.1 {
+        Some(n) => format!("{} ({n} right of 0)", v.0.as_str()),
+        None => v.0.as_str().to_string(),
+    };
+    if a.json {
+        let j = serde_json::json!({
+            "parameter": a.vary,
+            "from": a.from,
+            "to": a.to,
+            "scan": a.scan,
+            "parameters": template.parameters.iter().cloned().collect::<std::collections::BTreeMap<_, _>>(),
+            "critical": found,
+            "first_instability": found
+                .iter()
+                .find(|c| c.before.0 == drillstab::spectrum::Verdict::Stable)
+                .map(|c| c.value),
+        });
+        serde_json::to_writer_pretty(&mut out, &j)?;
+        writeln!(out)?;
+    } else {
+        writeln!(
+            out,
+            "{}: {} from {} to {} ({} scan points, then bisection)",
+            path.display(),
+            a.vary,
+            a.from,
+            a.to,
+            a.scan
+        )?;
+        if found.is_empty() {
+            writeln!(out, "no change of stability on the scan")?;
+        }
+        for c in &found {
+            writeln!(
+                out,
+                "{} = {:.12e}  (+/- {:.1e}): {} -> {}",
+                a.vary,
+                c.value,
+                0.5 * c.bracket,
+                label(&c.before),
+                label(&c.after)
+            )?;
+        }
+    }
+    out.flush()?;
+    Ok(ExitCode::SUCCESS)
 }

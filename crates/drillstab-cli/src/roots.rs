@@ -82,6 +82,12 @@ pub fn run(a: &RootsArgs) -> Result<ExitCode> {
     {
         anyhow::bail!("floor must be finite, got {f}");
     }
+    if let Some(path) = &a.quasi_polynomial {
+        if a.config.is_some() {
+            anyhow::bail!("give either --quasi-polynomial or --config, not both");
+        }
+        return run_quasi(a, path);
+    }
     let (spectrum, params, title) = if let Some(path) = &a.system {
         let sys = config::system(path)?;
         let title = format!(
@@ -203,4 +209,148 @@ fn write_table(out: &mut impl Write, title: &str, s: &Spectrum, shown: usize) ->
         writeln!(out, "note: {n}")?;
     }
     Ok(())
+}
+
+#[derive(Serialize)]
+struct QuasiJson<'a> {
+    verdict: &'static str,
+    spectral_abscissa: Option<f64>,
+    unstable_count: Option<usize>,
+    spectral_unstable_count: Option<usize>,
+    zero_deflated: bool,
+    essential_abscissa: Option<f64>,
+    essential_method: drillstab::quasi::EssentialMethod,
+    strong_abscissa: Option<f64>,
+    neutral: bool,
+    degree: usize,
+    delays: Vec<f64>,
+    delay_shift: f64,
+    roots: &'a [Root],
+    floor: f64,
+    complete: bool,
+    count_right_of_floor: Option<usize>,
+    notes: &'a [String],
+    parameters: std::collections::BTreeMap<String, f64>,
+}
+
+fn finite(x: f64) -> Option<f64> {
+    x.is_finite().then_some(x)
+}
+
+/// `roots --quasi-polynomial FILE`.
+fn run_quasi(a: &RootsArgs, path: &std::path::Path) -> Result<ExitCode> {
+    use drillstab::quasi::roots::{QuasiConfig, quasi_spectrum};
+    let template = config::set_parameters(config::quasi_template(path)?, &a.set)?;
+    let qp = template
+        .instantiate()
+        .with_context(|| format!("{}", path.display()))?;
+    let cfg = QuasiConfig {
+        floor: a.floor,
+        budget: crate::interrupt::cooperative(),
+        ..QuasiConfig::default()
+    };
+    let s = quasi_spectrum(&qp, &cfg)?;
+    let shown = a.count.unwrap_or(usize::MAX).min(s.roots.len());
+    let delays: Vec<f64> = qp.terms().iter().map(|t| t.delay).collect();
+    let mut out = std::io::stdout().lock();
+    if a.json {
+        let j = QuasiJson {
+            verdict: s.verdict.as_str(),
+            spectral_abscissa: finite(s.spectral_abscissa),
+            unstable_count: s.unstable_count,
+            spectral_unstable_count: s.spectral_unstable_count,
+            zero_deflated: s.zero_deflated,
+            essential_abscissa: finite(s.essential.abscissa),
+            essential_method: s.essential.method,
+            strong_abscissa: finite(s.essential.strong_abscissa),
+            neutral: qp.is_neutral(),
+            degree: qp.degree(),
+            delays,
+            delay_shift: qp.shift(),
+            roots: &s.roots[..shown],
+            floor: s.floor,
+            complete: s.complete,
+            count_right_of_floor: s.count_right_of_floor,
+            notes: &s.notes,
+            parameters: template.parameters.iter().cloned().collect(),
+        };
+        serde_json::to_writer_pretty(&mut out, &j)?;
+        writeln!(out)?;
+    } else {
+        let params: Vec<String> = template
+            .parameters
+            .iter()
+            .map(|(n, v)| format!("{n} = {v}"))
+            .collect();
+        writeln!(
+            out,
+            "quasi-polynomial {}: degree {}, {} ({} terms, delays {:?}){}",
+            path.display(),
+            qp.degree(),
+            if qp.is_neutral() {
+                "neutral"
+            } else {
+                "retarded"
+            },
+            delays.len(),
+            delays,
+            if params.is_empty() {
+                String::new()
+            } else {
+                format!(", {}", params.join(", "))
+            }
+        )?;
+        let count = s.unstable_count.map_or("not counted".to_string(), |c| {
+            format!("{c} roots with Re > 0")
+        });
+        writeln!(out, "verdict: {} ({count})", s.verdict.as_str())?;
+        if s.essential.abscissa.is_finite() {
+            writeln!(
+                out,
+                "essential spectrum: Re = c_D = {:+.12e} ({:?}); Hale bound c_H = {:+.6e}",
+                s.essential.abscissa, s.essential.method, s.essential.strong_abscissa
+            )?;
+        }
+        if s.spectral_abscissa.is_finite() {
+            writeln!(out, "spectral abscissa: {:+.12e}", s.spectral_abscissa)?;
+        }
+        if s.zero_deflated {
+            writeln!(out, "lambda = 0 (deflate_zero) set aside")?;
+        }
+        writeln!(
+            out,
+            "{:>4}  {:>20}  {:>20}  {:>9}",
+            "#", "Re lambda", "Im lambda", "residual"
+        )?;
+        for (k, r) in s.roots.iter().take(shown).enumerate() {
+            let mult = if r.multiplicity > 1 { " (double?)" } else { "" };
+            writeln!(
+                out,
+                "{:>4}  {:>+20.12e}  {:>+20.12e}  {:>9.1e}{mult}",
+                k + 1,
+                r.re,
+                r.im,
+                r.residual
+            )?;
+        }
+        if shown < s.roots.len() {
+            writeln!(out, "  ... {} more (use --count)", s.roots.len() - shown)?;
+        }
+        writeln!(
+            out,
+            "{} roots right of Re = {:.4e} ({})",
+            s.roots.len(),
+            s.floor,
+            if s.complete {
+                "all, confirmed by the argument principle on the floor's line"
+            } else {
+                "INCOMPLETE"
+            }
+        )?;
+        for n in &s.notes {
+            writeln!(out, "note: {n}")?;
+        }
+    }
+    out.flush()?;
+    Ok(ExitCode::SUCCESS)
 }

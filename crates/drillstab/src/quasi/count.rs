@@ -30,7 +30,6 @@
 use super::QuasiPolynomial;
 use super::neutral::EssentialMethod;
 use crate::budget::{Budget, MAX_COUNTED_ROOTS};
-use crate::characteristic::first_frequency_below;
 use crate::error::{Error, Result};
 pub use crate::spectrum::RootCount;
 use num_complex::Complex64;
@@ -77,6 +76,32 @@ pub fn line_lower_bound(qp: &QuasiPolynomial, sigma: f64) -> Option<f64> {
     None
 }
 
+/// The smallest ω (doubling, then at most 200 bisections to 1e-3 relative) with
+/// `bound(ω) ≤ level`, for a `bound` that decreases with ω; 0 when it holds at every ω > 0
+/// (a bound identically 0), infinite when nowhere below 1e300.
+pub(crate) fn frequency_below(bound: impl Fn(f64) -> f64, level: f64) -> f64 {
+    let mut hi = 1.0;
+    while bound(hi) > level {
+        hi *= 2.0;
+        if hi > 1e300 {
+            return f64::INFINITY;
+        }
+    }
+    let mut lo = 0.0;
+    for _ in 0..200 {
+        if hi - lo <= 1e-3 * hi {
+            return hi;
+        }
+        let mid = 0.5 * (lo + hi);
+        if bound(mid) <= level {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    if lo == 0.0 { 0.0 } else { hi }
+}
+
 /// The tail frequency Ω*(σ) of the line count (module doc), given m_A(σ).
 pub fn tail_frequency(qp: &QuasiPolynomial, sigma: f64, m_a: f64) -> f64 {
     let m = qp.reduced_degree() as i32;
@@ -92,7 +117,7 @@ pub fn tail_frequency(qp: &QuasiPolynomial, sigma: f64, m_a: f64) -> f64 {
         let binom = (r + shift).powi(m) - r.powi(m);
         (lower.abs_sum(r) + phi / w + binom * a_sum) / (w.powi(m) * m_a)
     };
-    first_frequency_below(bound, 0.5)
+    frequency_below(bound, 0.5)
 }
 
 /// Evaluations a line count at σ needs (about 4τ_max per unit of frequency, at least a few

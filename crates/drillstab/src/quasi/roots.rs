@@ -10,10 +10,10 @@
 //! contour.
 
 use super::QuasiPolynomial;
-use super::count::{Rect, count_in_rect, count_right_of, line_lower_bound};
+use super::count::{Rect, count_in_rect, count_right_of, frequency_below, line_lower_bound};
 use super::neutral::EssentialSpectrum;
 use crate::budget::{Budget, MAX_COUNTED_ROOTS, MAX_LISTED_ROOTS};
-use crate::characteristic::{Mode, first_frequency_below};
+use crate::characteristic::Mode;
 use crate::error::{Error, Result};
 use crate::spectrum::{Root, Verdict};
 use num_complex::Complex64;
@@ -266,7 +266,7 @@ pub fn root_radius(qp: &QuasiPolynomial, floor: f64, m_a: f64) -> f64 {
     if lower.0.iter().all(|&c| c == 0.0) && phi == 0.0 {
         return 0.0;
     }
-    first_frequency_below(|r| (lower.abs_sum(r) + phi / r) / (r.powi(m) * m_a), 0.9)
+    frequency_below(|r| (lower.abs_sum(r) + phi / r) / (r.powi(m) * m_a), 0.9)
 }
 
 fn locate(qp: &QuasiPolynomial, floor: f64, m_a: f64, config: &QuasiConfig) -> Result<Vec<Root>> {
