@@ -37,13 +37,19 @@ use std::f64::consts::PI;
 
 const MAX_ARG_STEP: f64 = 0.35;
 
-/// A lower bound of |A(σ + iω)| over all ω (and so over Re λ ≥ σ), or `None` when none
-/// positive is known (σ at or left of the essential spectrum, or too close to it):
+/// A lower bound of |A(σ + iω)| over all ω (and so over Re λ ≥ σ), or `None` when σ is at
+/// or left of the essential abscissa c_D (then A has zeros right of the line) or no positive
+/// bound is known (too close to it):
 /// |a₀| for a retarded equation; else 2·maxⱼbⱼ − Σⱼbⱼ with bⱼ = |aⱼ|e^{−στⱼ} when positive
 /// (the reverse triangle inequality); else, for commensurate delays (A periodic in ω with
 /// period 2π/h), the minimum over 2¹⁴ samples of one period less the Lipschitz bound
 /// Σ|aⱼ|τⱼe^{−στⱼ} times half the sample spacing.
 pub fn line_lower_bound(qp: &QuasiPolynomial, sigma: f64) -> Option<f64> {
+    // left of c_D, A has zeros right of the line (|A| > 0 on the line itself is not enough)
+    let essential = qp.essential_spectrum();
+    if !(sigma > essential.abscissa) {
+        return None;
+    }
     let part = qp.neutral_part();
     let b: Vec<f64> = part
         .iter()
@@ -55,7 +61,7 @@ pub fn line_lower_bound(qp: &QuasiPolynomial, sigma: f64) -> Option<f64> {
     if tri > 0.0 && tri.is_finite() {
         return Some(tri);
     }
-    if let EssentialMethod::Commensurate { base } = qp.essential_spectrum().method {
+    if let EssentialMethod::Commensurate { base } = essential.method {
         let period = 2.0 * PI / base;
         let n = 1 << 14;
         let dw = period / n as f64;
