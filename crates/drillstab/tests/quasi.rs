@@ -375,7 +375,8 @@ fn counts_agree_with_the_spectrum_on_random_neutral_quasi_polynomials() {
                     z -= v.value / v.derivative;
                 }
                 let v = qp.eval(z);
-                if !(v.value.norm() <= 1e-12 * v.scale) || z.re <= floor + 1e-6 {
+                let converged = v.value.norm() <= 1e-12 * v.scale; // false for NaN
+                if !converged || z.re <= floor + 1e-6 {
                     continue;
                 }
                 assert!(

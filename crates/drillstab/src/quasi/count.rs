@@ -47,7 +47,7 @@ const MAX_ARG_STEP: f64 = 0.35;
 pub fn line_lower_bound(qp: &QuasiPolynomial, sigma: f64) -> Option<f64> {
     // left of c_D, A has zeros right of the line (|A| > 0 on the line itself is not enough)
     let essential = qp.essential_spectrum();
-    if !(sigma > essential.abscissa) {
+    if sigma.is_nan() || sigma <= essential.abscissa {
         return None;
     }
     let part = qp.neutral_part();
@@ -337,7 +337,7 @@ fn winding_along(
         let mut dt = (MAX_ARG_STEP / dl.norm()).min(max_dt).min(remaining);
         loop {
             *evaluations += 1;
-            if *evaluations % 4096 == 0 {
+            if (*evaluations).is_multiple_of(4096) {
                 budget.check()?;
             }
             if dt < 1e-14 && dt < remaining {
