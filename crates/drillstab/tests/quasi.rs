@@ -471,6 +471,33 @@ fn high_speed_critical_gain_tends_to_the_closed_form() {
 }
 
 #[test]
+fn the_real_root_crosses_zero_at_k_t_n_equal_to_the_reflection_ratio() {
+    // D(s)/s at s = 0 is (1 + η) − K t_N (1 − η): a real root passes through 0, changing the
+    // count by one, exactly at K = Ω̄₀(1 + η)/(1 − η). Beyond it D/s < 0 at 0 and → 1 as
+    // s → +∞, so the positive real roots are odd in number, the count (pairs aside) odd too.
+    // At low speed (η = 0.5, Ω̄₀ = 0.06) it is the first instability.
+    for &(eta, ob) in &[(0.5, 0.06), (0.7, 0.3), (0.9, 0.05)] {
+        let k0 = ob * (1.0 + eta) / (1.0 - eta);
+        let t = torsional_wave_template(eta, 0.1, ob).unwrap();
+        let config = CriticalConfig {
+            scan: 3,
+            ..CriticalConfig::default()
+        };
+        let c = critical_values(&t, "K", 0.97 * k0, 1.03 * k0, &config).unwrap();
+        let hit = c
+            .iter()
+            .find(|c| (c.value - k0).abs() <= 1e-9 * k0)
+            .unwrap_or_else(|| panic!("eta={eta} ob={ob}: {c:?} misses {k0}"));
+        let (a, b) = (hit.before.1.unwrap(), hit.after.1.unwrap());
+        assert_eq!(a.abs_diff(b), 1, "eta={eta} ob={ob}: {hit:?}");
+        assert_eq!(b % 2, 1, "eta={eta} ob={ob}: {hit:?}");
+    }
+    let t = torsional_wave_template(0.5, 0.1, 0.06).unwrap();
+    let c = critical_values(&t, "K", 0.01, 0.3, &CriticalConfig::default()).unwrap();
+    assert!((c[0].value - 0.18).abs() <= 1e-9, "{c:?}");
+}
+
+#[test]
 fn bad_input_is_refused_with_the_field_named() {
     let err =
         QuasiPolynomial::new(&[term(&[1.0, 1.0], 0.0), term(&[0.5], -1.0)], false).unwrap_err();
