@@ -12,7 +12,7 @@
 //! half-plane), and (λ − σ + 1)ᵐ vanishes only at σ − 1. On the line,
 //! |h − 1| ≤ [L(|σ| + ω) + Φ/ω + ((|σ| + ω + |1 − σ|)ᵐ − (|σ| + ω)ᵐ)·Σ|aₖ|e^{−στₖ}] / (ωᵐ m_A)
 //! with L(r) = Σₖ e^{−στₖ}Σ_{j<m}|g_kj|rʲ (the lower powers) and Φ the deflation's φ₁ part
-//! ([`QuasiPolynomial::lower_bound_parts`]); beyond the Ω* where this is ≤ 1/2 nothing winds,
+//! (`QuasiPolynomial::lower_bound_parts`); beyond the Ω* where this is ≤ 1/2 nothing winds,
 //! and h → 1 right of the line, so the number of roots with Re λ > σ is
 //!
 //! ```text
