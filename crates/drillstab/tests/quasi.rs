@@ -132,6 +132,37 @@ fn lambert_w_roots_through_the_quasi_polynomial_path() {
 }
 
 #[test]
+fn long_delays_raise_the_automatic_floor_or_are_refused() {
+    // λ + e^{−100λ}: e^{−στ} at σ = −1 is e^{100}; the floor moves towards 0 until the
+    // roots right of it are few enough, and the list is still every Lambert root there
+    let s = quasi_spectrum(&lambert_qp(0.0, -1.0, 100.0), &QuasiConfig::default()).unwrap();
+    assert!(s.floor > -1.0 && s.floor < 0.0, "floor {}", s.floor);
+    assert!(s.complete, "{:?}", s.notes);
+    let expected = lambert_roots(0.0, -1.0, 100.0, s.floor);
+    assert_eq!(s.roots.len(), expected.len());
+    for l in &expected {
+        assert!(
+            s.roots
+                .iter()
+                .any(|r| (r.lambda() - l).norm() <= 1e-10 * l.norm().max(1.0)),
+            "Lambert root {l} not found"
+        );
+    }
+    // x′ = −x(t − τ) is stable only for τ < π/2 (Hayes)
+    assert_eq!(s.verdict, Verdict::Unstable);
+    assert_eq!(
+        s.unstable_count,
+        Some(expected.iter().filter(|l| l.re > 0.0).count())
+    );
+    // τ = 1e5: even next to the axis about 1e9 roots; refused before work, naming the floor
+    let err = quasi_spectrum(&lambert_qp(0.0, -1.0, 1e5), &QuasiConfig::default()).unwrap_err();
+    assert!(
+        matches!(&err, Error::TooLarge { name, .. } if name == "floor"),
+        "{err}"
+    );
+}
+
+#[test]
 fn product_of_two_lambert_factors_has_both_root_sets() {
     // (λ − a₁ − b₁e^{−λτ₁})(λ − a₂ − b₂e^{−λτ₂}): four delays 0, τ₁, τ₂, τ₁ + τ₂
     let ((a1, b1, t1), (a2, b2, t2)) = ((0.0, -1.0, 1.0), (-0.5, 0.8, 2.3));

@@ -163,17 +163,19 @@ pub fn count_right_of(qp: &QuasiPolynomial, sigma: f64, budget: &Budget) -> Resu
     let fail = |reason: String| Error::CountFailed { sigma, reason };
     let m_a = line_lower_bound(qp, sigma).ok_or_else(|| essential_refusal(qp, "sigma", sigma))?;
     let omega_max = tail_frequency(qp, sigma, m_a);
-    if !omega_max.is_finite() {
-        return Err(fail("no finite tail frequency".into()));
-    }
     let tau = qp.max_delay();
     let estimate = tau / PI * omega_max * qp.degree().max(1) as f64;
-    if estimate > MAX_COUNTED_ROOTS {
+    // an infinite tail (e^{−στ} overflows far left of the axis) is too large, not a failure
+    if estimate > MAX_COUNTED_ROOTS || !omega_max.is_finite() {
         return Err(Error::TooLarge {
             name: "sigma".into(),
             value: sigma,
-            estimate,
             limit: MAX_COUNTED_ROOTS,
+            estimate: if estimate.is_nan() {
+                f64::INFINITY
+            } else {
+                estimate
+            },
             reason: format!(
                 "about {estimate:.3e} roots near the line (largest delay {tau}, tail frequency \
                  {omega_max:.3e}; |A| >= {m_a:.3e} there), more than the limit {MAX_COUNTED_ROOTS:e}; \

@@ -10,7 +10,9 @@
 //! contour.
 
 use super::QuasiPolynomial;
-use super::count::{Rect, count_in_rect, count_right_of, frequency_below, line_lower_bound};
+use super::count::{
+    Rect, count_in_rect, count_right_of, count_work, frequency_below, line_lower_bound,
+};
 use super::neutral::EssentialSpectrum;
 use crate::budget::{Budget, MAX_COUNTED_ROOTS, MAX_LISTED_ROOTS};
 use crate::characteristic::Mode;
@@ -24,7 +26,8 @@ use serde::Serialize;
 pub struct QuasiConfig {
     /// List every root with Re λ > this floor. `None`: −1 for a retarded equation; halfway
     /// between the essential abscissa c_D and 0 (not below −1) for a neutral one with
-    /// c_D < 0; c_D + 0.1·max(1, |c_D|) when c_D ≥ 0.
+    /// c_D < 0; c_D + 0.1·max(1, |c_D|) when c_D ≥ 0; raised towards 0 when long delays put
+    /// too many roots right of it ([`automatic_floor`]).
     pub floor: Option<f64>,
     /// Accepted relative residual |D(λ)|/scale of a polished root (default 1e-12).
     pub root_tolerance: f64,
@@ -79,15 +82,35 @@ pub struct QuasiSpectrum {
     pub notes: Vec<String>,
 }
 
-/// The automatic floor (see [`QuasiConfig::floor`]).
-pub fn automatic_floor(e: &EssentialSpectrum) -> f64 {
+/// Most roots (long-delay estimate) right of an automatic floor.
+pub const AUTOMATIC_FLOOR_ROOTS: f64 = 1000.0;
+
+/// The automatic floor (see [`QuasiConfig::floor`]), raised towards 0 (through −0.5, −0.25,
+/// −0.1, … −0.001, 0) while the long-delay estimate of the roots right of it exceeds
+/// [`AUTOMATIC_FLOOR_ROOTS`] (long delays put many roots near the axis).
+pub fn automatic_floor(qp: &QuasiPolynomial) -> f64 {
+    let e = qp.essential_spectrum();
     let c = e.abscissa;
-    if c == f64::NEG_INFINITY {
+    if c >= 0.0 {
+        return c + 0.1 * c.abs().max(1.0);
+    }
+    let lowest = if c == f64::NEG_INFINITY {
         -1.0
-    } else if c < 0.0 {
-        (0.5 * c).max(-1.0)
     } else {
-        c + 0.1 * c.abs().max(1.0)
+        (0.5 * c).max(-1.0)
+    };
+    let steps = [
+        -1.0, -0.5, -0.25, -0.1, -0.05, -0.025, -0.01, -0.005, -0.0025, -0.001,
+    ];
+    for f in std::iter::once(lowest).chain(steps.into_iter().filter(|&f| f > lowest)) {
+        if count_work(qp, f).is_some_and(|(_, roots)| roots <= AUTOMATIC_FLOOR_ROOTS) {
+            return f;
+        }
+    }
+    if lowest < 0.0 {
+        lowest.max(-1e-4)
+    } else {
+        lowest
     }
 }
 
@@ -101,7 +124,7 @@ pub fn quasi_spectrum(qp: &QuasiPolynomial, config: &QuasiConfig) -> Result<Quas
     let budget = &config.budget;
     let essential = qp.essential_spectrum();
     let c_d = essential.abscissa;
-    let floor = config.floor.unwrap_or_else(|| automatic_floor(&essential));
+    let floor = config.floor.unwrap_or_else(|| automatic_floor(qp));
     if !floor.is_finite() {
         return Err(Error::invalid("floor", floor, "finite"));
     }
