@@ -553,3 +553,30 @@ fn bad_input_is_refused_with_the_field_named() {
     let err = t.instantiate().unwrap_err();
     assert!(err.to_string().contains("term 1: poly[0]"), "{err}");
 }
+
+#[test]
+fn the_fused_evaluation_equals_the_separate_ones() {
+    let mut rng = Rng(5);
+    for deflate in [false, true] {
+        let qp = torsional_wave(0.7, 0.4, 0.6).unwrap();
+        let terms = [
+            term(&[1.0, -0.5, 1.0], 0.0),
+            term(&[0.3, 0.2, 0.4], 1.3),
+            term(&[-1.3, 0.1], 2.1),
+        ];
+        let other = QuasiPolynomial::new(&terms, false).unwrap();
+        let q = if deflate { &qp } else { &other };
+        for _ in 0..50 {
+            let l = Complex64::new(rng.range(-1.0, 3.0), rng.range(-30.0, 30.0));
+            let [g, dg, a, da] = q.eval_with_operator(l);
+            let v = q.eval_reduced(l);
+            let (a2, da2) = q.difference_operator(l);
+            for (x, y) in [(g, v.value), (dg, v.derivative), (a, a2), (da, da2)] {
+                assert!(
+                    (x - y).norm() <= 1e-13 * v.scale.max(y.norm()),
+                    "{l}: {x} vs {y}"
+                );
+            }
+        }
+    }
+}

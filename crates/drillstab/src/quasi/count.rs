@@ -189,11 +189,9 @@ pub fn count_right_of(qp: &QuasiPolynomial, sigma: f64, budget: &Budget) -> Resu
     // of g and a zero of A can sit within 1e-5 of each other, their swings of arg cancel in
     // h and a step over both would lose one of them. (1 + iω)ᵐ turns by less than π/2.
     let eval = |w: f64| -> [(Complex64, Complex64); 2] {
-        let s = Complex64::new(sigma, w);
-        let g = qp.eval_reduced(s);
-        let (a, da) = qp.difference_operator(s);
+        let [g, dg, a, da] = qp.eval_with_operator(Complex64::new(sigma, w));
         [
-            (g.value.ln(), Complex64::i() * g.derivative / g.value),
+            (g.ln(), Complex64::i() * dg / g),
             (a.ln(), Complex64::i() * da / a),
         ]
     };

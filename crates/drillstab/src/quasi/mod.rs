@@ -335,6 +335,49 @@ impl QuasiPolynomial {
         self.degree - usize::from(self.deflate_zero)
     }
 
+    /// The reduced function g and g′ ([`Self::eval_reduced`]) with A and A′
+    /// ([`Self::difference_operator`]) in one pass: each e^{−λτₖ} computed once, and φ₁ of the
+    /// deflation taken from it away from 0 (the count's inner loop).
+    pub fn eval_with_operator(&self, lambda: Complex64) -> [Complex64; 4] {
+        let mut g = Complex64::new(0.0, 0.0);
+        let mut dg = g;
+        let mut a = g;
+        let mut da = g;
+        for t in &self.terms {
+            let e = if t.tau == 0.0 {
+                Complex64::new(1.0, 0.0)
+            } else {
+                (-lambda * t.tau).exp()
+            };
+            if self.deflate_zero {
+                let (q, dq) = t.q.eval2(lambda);
+                g += q * e;
+                dg += (dq - t.tau * q) * e;
+                if t.tau != 0.0 && t.p0 != 0.0 {
+                    let z = -lambda * t.tau;
+                    let (f, df) = if z.norm() < 0.5 {
+                        phi1(z)
+                    } else {
+                        let f = (e - 1.0) / z;
+                        (f, (e - f) / z)
+                    };
+                    g -= t.p0 * t.tau * f;
+                    dg += t.p0 * t.tau * t.tau * df;
+                }
+            } else {
+                let (p, dp) = t.p.eval2(lambda);
+                g += p * e;
+                dg += (dp - t.tau * p) * e;
+            }
+            if t.p.0.len() == self.degree + 1 {
+                let c = t.p.0[self.degree] * e;
+                a += c;
+                da -= t.tau * c;
+            }
+        }
+        [g, dg, a, da]
+    }
+
     /// A(λ) = Σₖ aₖe^{−λτₖ} and its derivative.
     pub fn difference_operator(&self, lambda: Complex64) -> (Complex64, Complex64) {
         let mut a = Complex64::new(0.0, 0.0);
