@@ -12,8 +12,9 @@
 //! half-plane), and (λ − σ + 1)ᵐ vanishes only at σ − 1. On the line,
 //! |h − 1| ≤ [L(|σ| + ω) + Φ/ω + ((|σ| + ω + |1 − σ|)ᵐ − (|σ| + ω)ᵐ)·Σ|aₖ|e^{−στₖ}] / (ωᵐ m_A)
 //! with L(r) = Σₖ e^{−στₖ}Σ_{j<m}|g_kj|rʲ (the lower powers) and Φ the deflation's φ₁ part
-//! (`QuasiPolynomial::lower_bound_parts`); beyond the Ω* where this is ≤ 1/2 nothing winds,
+//! (`QuasiPolynomial::lower_bound_parts`); beyond the Ω* where this is ≤ 0.8 nothing winds,
 //! and h → 1 right of the line, so the number of roots with Re λ > σ is
+//! (the level is [`TAIL_LEVEL`] = 0.8; any level below 1 keeps Re h > 0 beyond Ω*)
 //!
 //! ```text
 //! N(σ) = −(1/π)·Δ_{ω∈[0,∞)} arg h(σ + iω)      (real coefficients: h(σ − iω) = conj h)
@@ -36,6 +37,10 @@ use num_complex::Complex64;
 use std::f64::consts::PI;
 
 const MAX_ARG_STEP: f64 = 0.35;
+
+/// Beyond the tail frequency |h − 1| ≤ this (< 1: Re h > 0 there, so arg h cannot wind and
+/// h → 1 leaves exactly −Arg h(Ω*) to add).
+pub const TAIL_LEVEL: f64 = 0.8;
 
 /// A lower bound of |A(σ + iω)| over all ω (and so over Re λ ≥ σ), or `None` when σ is at
 /// or left of the essential abscissa c_D (then A has zeros right of the line) or no positive
@@ -123,7 +128,7 @@ pub fn tail_frequency(qp: &QuasiPolynomial, sigma: f64, m_a: f64) -> f64 {
         let binom = (r + shift).powi(m) - r.powi(m);
         (lower.abs_sum(r) + phi / w + binom * a_sum) / (w.powi(m) * m_a)
     };
-    frequency_below(bound, 0.5)
+    frequency_below(bound, TAIL_LEVEL)
 }
 
 /// Evaluations a line count at σ needs (about 4τ_max per unit of frequency, at least a few
