@@ -34,6 +34,10 @@ pub enum Error {
     /// Matrices of a linear delay system do not fit together.
     #[error("invalid linear system: {0}")]
     InvalidSystem(String),
+    /// A quasi-polynomial (or its template) is malformed: the message names the term (1-based)
+    /// and field, e.g. `term 2: poly must list at least one coefficient`.
+    #[error("{0}")]
+    InvalidQuasiPolynomial(String),
     /// The dense eigenvalue solver did not converge.
     #[error("eigenvalue solver did not converge on a {size}x{size} collocation matrix")]
     EigenNoConvergence {

@@ -93,7 +93,7 @@ pub fn quasi_chart(
     x.check(template)?;
     y.check(template)?;
     if x.name == y.name {
-        return Err(Error::InvalidSystem(format!(
+        return Err(Error::InvalidQuasiPolynomial(format!(
             "the two axes name the same parameter `{}`",
             x.name
         )));
@@ -109,7 +109,10 @@ pub fn quasi_chart(
         });
     }
     let mut worst: f64 = 0.0;
-    for (xv, yv) in [(x.lo, y.lo), (x.lo, y.hi), (x.hi, y.lo), (x.hi, y.hi)] {
+    // the corner cells' centres (the values computed)
+    let (x0, x1) = (x.value(0), x.value(x.cells - 1));
+    let (y0, y1) = (y.value(0), y.value(y.cells - 1));
+    for (xv, yv) in [(x0, y0), (x0, y1), (x1, y0), (x1, y1)] {
         let t = template.with(&x.name, xv)?.with(&y.name, yv)?;
         // a corner outside the family's range is named by the library's message
         worst = worst.max(cell_work(&t)?);

@@ -91,7 +91,7 @@ impl QuasiPolynomial {
     /// Errors name the term (1-based, in the order given) and the field.
     pub fn new(terms: &[Term], deflate_zero: bool) -> Result<Self> {
         if terms.is_empty() {
-            return Err(Error::InvalidSystem(
+            return Err(Error::InvalidQuasiPolynomial(
                 "a quasi-polynomial needs at least one term".into(),
             ));
         }
@@ -105,7 +105,7 @@ impl QuasiPolynomial {
                 ));
             }
             if t.poly.is_empty() {
-                return Err(Error::InvalidSystem(format!(
+                return Err(Error::InvalidQuasiPolynomial(format!(
                     "term {}: poly must list at least one coefficient",
                     k + 1
                 )));
@@ -138,7 +138,7 @@ impl QuasiPolynomial {
         }
         merged.retain(|(_, p)| !p.is_empty());
         if merged.is_empty() {
-            return Err(Error::InvalidSystem(
+            return Err(Error::InvalidQuasiPolynomial(
                 "every coefficient of the quasi-polynomial is zero".into(),
             ));
         }
@@ -150,7 +150,7 @@ impl QuasiPolynomial {
                 .iter()
                 .find(|(_, p)| p.len() - 1 == degree)
                 .map_or(0.0, |(d, _)| *d);
-            return Err(Error::InvalidSystem(format!(
+            return Err(Error::InvalidQuasiPolynomial(format!(
                 "advanced type: the top power lambda^{degree} first appears at delay {top}, \
                  but the smallest delay is {shift}; the term of the smallest delay must carry \
                  the highest power of lambda (retarded or neutral equations only)"
@@ -176,7 +176,7 @@ impl QuasiPolynomial {
                 ));
             }
             if degree == 0 {
-                return Err(Error::InvalidSystem(
+                return Err(Error::InvalidQuasiPolynomial(
                     "deflate_zero needs a polynomial part of degree >= 1".into(),
                 ));
             }

@@ -107,7 +107,7 @@ pub fn preset_template(name: &str, values: &[(String, f64)]) -> Result<QuasiTemp
             }
             Ok(t)
         }
-        other => Err(Error::InvalidSystem(format!(
+        other => Err(Error::InvalidQuasiPolynomial(format!(
             "unknown preset `{other}` (known: {})",
             PRESETS.join(", ")
         ))),

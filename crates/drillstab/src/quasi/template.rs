@@ -105,7 +105,7 @@ struct Parser<'a> {
 
 impl Parser<'_> {
     fn err(&self, msg: &str) -> Error {
-        Error::InvalidSystem(format!(
+        Error::InvalidQuasiPolynomial(format!(
             "{}: {msg} at position {} of \"{}\"",
             self.what,
             self.i + 1,
@@ -261,7 +261,7 @@ impl QuasiTemplate {
                 .iter()
                 .find(|n| !parameters.iter().any(|(p, _)| p == *n))
             {
-                return Err(Error::InvalidSystem(format!(
+                return Err(Error::InvalidQuasiPolynomial(format!(
                     "term {}: unknown parameter `{n}` (declare it under [parameters])",
                     k + 1
                 )));
@@ -289,7 +289,7 @@ impl QuasiTemplate {
             Some(p) => p.1 = value,
             None => {
                 let known: Vec<&str> = self.parameters.iter().map(|(n, _)| n.as_str()).collect();
-                return Err(Error::InvalidSystem(format!(
+                return Err(Error::InvalidQuasiPolynomial(format!(
                     "unknown parameter `{name}` (the file declares: {})",
                     known.join(", ")
                 )));
@@ -305,7 +305,7 @@ impl QuasiTemplate {
         let value = |e: &Expr, what: String| -> Result<f64> {
             let v = e
                 .eval(&lookup)
-                .map_err(|m| Error::InvalidSystem(format!("{what}: {m}")))?;
+                .map_err(|m| Error::InvalidQuasiPolynomial(format!("{what}: {m}")))?;
             if v.is_finite() {
                 Ok(v)
             } else {
