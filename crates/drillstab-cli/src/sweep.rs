@@ -13,12 +13,7 @@ use std::io::Write;
 use std::path::Path;
 use std::process::ExitCode;
 
-/// Most values on one sweep line (checked before any simulation runs): about 60 ms per
-/// step at the default duration on the project's machine, so about 2 minutes at the limit.
-pub const MAX_STEPS: usize = 2000;
-
-/// Most simulated time in one sweep, 2·steps·duration (dimensionless time units).
-pub const MAX_SWEEP_TIME: f64 = 1e7;
+use drillstab::simulate::sweep::{MAX_STEPS, MAX_SWEEP_TIME};
 
 #[derive(Serialize)]
 struct Out<'a> {

@@ -1,7 +1,10 @@
 //! Python bindings of `drillstab`: the extension module `drillstab._drillstab`, re-exported by
 //! the package `drillstab` (see `python/drillstab/__init__.pyi` for the Python signatures).
 //!
-//! Every computation runs with the GIL released ([`Python::detach`]); library errors become
+//! Every computation runs with the GIL released ([`Python::detach`]); the long ones (chart,
+//! map, critical, simulate and the batches) run on a worker thread while the calling thread
+//! watches for Ctrl-C, which cancels the library's `Budget` and raises `KeyboardInterrupt`
+//! within one unit of work (`interruptible`); library errors become
 //! `ValueError` (bad input: the same message as the CLI) or `drillstab.NumericalError`.
 //! Results that the library serialises (measures, stop reasons, rig groups) are handed over
 //! through serde, so that new fields of the library appear in Python without changes here.
@@ -14,7 +17,7 @@ use drillstab::params::rig::{Lumped, RigDescription};
 use drillstab::simulate::measures::measures;
 use drillstab::simulate::{SimulationConfig, simulate as run_simulation};
 use drillstab::spectrum::{Spectrum, SpectrumConfig, drill_string_spectrum};
-use drillstab::{AxialBoundary, DimensionlessParams, Parameter};
+use drillstab::{AxialBoundary, Budget, DimensionlessParams, Parameter};
 use num_complex::Complex64;
 use numpy::{PyArray1, PyArray2, PyArrayMethods};
 use pyo3::IntoPyObjectExt;
@@ -41,6 +44,46 @@ fn py_err(e: drillstab::Error) -> PyErr {
         | drillstab::Error::InvalidSystem(_) => PyValueError::new_err(e.to_string()),
         _ => NumericalError::new_err(e.to_string()),
     }
+}
+
+/// Run `work` with the GIL released on a worker thread while this thread (Python's main
+/// thread, for a script) watches for Ctrl-C every 20 ms: a `KeyboardInterrupt` cancels
+/// `budget`, which the work checks between its units, and is raised once the work has
+/// stopped (`Error::Cancelled`). Short work returns at once (a channel, not a poll).
+fn interruptible<T: Send>(
+    py: Python<'_>,
+    budget: &Budget,
+    work: impl FnOnce() -> T + Send,
+) -> PyResult<T> {
+    let (out, interrupt) = py.detach(|| {
+        std::thread::scope(|scope| {
+            let (send, receive) = std::sync::mpsc::channel();
+            scope.spawn(move || {
+                let _ = send.send(work());
+            });
+            let mut interrupt = None;
+            loop {
+                match receive.recv_timeout(std::time::Duration::from_millis(20)) {
+                    Ok(out) => return (Some(out), interrupt),
+                    Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => {
+                        return (None, interrupt);
+                    }
+                    Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {
+                        if interrupt.is_none()
+                            && let Err(e) = Python::attach(|py| py.check_signals())
+                        {
+                            budget.cancel();
+                            interrupt = Some(e);
+                        }
+                    }
+                }
+            }
+        })
+    });
+    if let Some(e) = interrupt {
+        return Err(e);
+    }
+    out.ok_or_else(|| PyRuntimeError::new_err("the drillstab worker thread panicked"))
 }
 
 fn value_error(msg: String) -> PyErr {
@@ -702,13 +745,16 @@ fn critical<'py>(
     // the varied parameter's own value is ignored: validate the rest at the start value
     set_parameter(&mut base, vary, start);
     let base = vary.with(&validated(base)?, start);
+    let budget = Budget::new();
     let config = CrossingConfig {
         mode,
+        budget: budget.clone(),
         ..CrossingConfig::default()
     };
-    let r = py
-        .detach(|| crossings_along(&base, vary, start, stop, &config))
-        .map_err(py_err)?;
+    let r = interruptible(py, &budget, || {
+        crossings_along(&base, vary, start, stop, &config)
+    })?
+    .map_err(py_err)?;
     let list: Vec<TransitionJson> = r
         .transitions
         .iter()
@@ -982,13 +1028,14 @@ fn chart(
     let dx = ("omega", 0.1, 20.0, 200).into_bound_py_any(py)?;
     let dy = ("psi", 0.0, 15.0, 150).into_bound_py_any(py)?;
     let (base, x, y) = chart_inputs(point, &kw, x.unwrap_or(&dx), y.unwrap_or(&dy))?;
+    let budget = Budget::new();
     let config = ChartConfig {
         abscissa,
+        budget: budget.clone(),
         ..ChartConfig::default()
     };
-    let chart = py
-        .detach(|| compute_chart(&base, x, y, &config))
-        .map_err(py_err)?;
+    let chart =
+        interruptible(py, &budget, || compute_chart(&base, x, y, &config))?.map_err(py_err)?;
     Ok(Chart { chart })
 }
 
@@ -1102,13 +1149,17 @@ fn roots_many(
     errors: &str,
 ) -> PyResult<Vec<Option<Roots>>> {
     let raise = on_error(errors)?;
-    let cfg = spectrum_config(count, floor)?;
+    let budget = Budget::new();
+    let cfg = SpectrumConfig {
+        budget: budget.clone(),
+        ..spectrum_config(count, floor)?
+    };
     let pts = points_of(points)?;
-    let results = py.detach(|| {
+    let results = interruptible(py, &budget, || {
         pts.par_iter()
             .map(|p| roots_of(p, &cfg, count))
             .collect::<Vec<_>>()
-    });
+    })?;
     batch(py, results, raise, |r| r)
 }
 
@@ -1142,16 +1193,18 @@ fn chart_many(
             p
         })
         .collect::<Vec<_>>();
+    let budget = Budget::new();
     let config = ChartConfig {
         abscissa,
+        budget: budget.clone(),
         ..ChartConfig::default()
     };
-    let results = py.detach(|| {
+    let results = interruptible(py, &budget, || {
         bases
             .par_iter()
             .map(|p| compute_chart(p, x, y, &config))
             .collect::<Vec<_>>()
-    });
+    })?;
     batch(py, results, raise, |chart| Chart { chart })
 }
 
@@ -1368,14 +1421,16 @@ fn simulate(
     let r = resolve(point, &kw)?;
     let p = validated(r.params)?;
     let (rig_wf, rig_tf) = r.friction.unwrap_or((0.0, 0.0));
+    let budget = Budget::new();
     let cfg = SimulationConfig {
         duration,
         perturbation: perturb,
         friction_weight_ratio: wf.unwrap_or(rig_wf),
         friction_torque_ratio: tf.unwrap_or(rig_tf),
+        budget: budget.clone(),
         ..SimulationConfig::default()
     };
-    let out = py.detach(move || -> drillstab::Result<_> {
+    let out = interruptible(py, &budget, move || -> drillstab::Result<_> {
         let run = run_simulation(&p, &cfg)?;
         let advance = f64::from(p.n_blades) * p.omega / (2.0 * std::f64::consts::PI);
         let m = measures(&run, p.psi, advance);
@@ -1387,7 +1442,7 @@ fn simulate(
             run.steps,
             run.rejected,
         ))
-    });
+    })?;
     let (columns, measures, stop, events, steps, rejected) = out.map_err(py_err)?;
     Ok(Simulation {
         columns,
@@ -1623,9 +1678,12 @@ impl Rig {
             cells,
             axial_boundary,
         };
-        let m = py
-            .detach(|| rig_map(&desc, &spec, &ChartConfig::default()))
-            .map_err(py_err)?;
+        let budget = Budget::new();
+        let config = ChartConfig {
+            budget: budget.clone(),
+            ..ChartConfig::default()
+        };
+        let m = interruptible(py, &budget, || rig_map(&desc, &spec, &config))?.map_err(py_err)?;
         Ok(Map { map: m })
     }
 

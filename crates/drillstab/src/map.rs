@@ -213,7 +213,7 @@ pub fn rig_map(rig: &RigDescription, spec: &MapSpec, config: &ChartConfig) -> Re
     };
     let chart = compute_chart(&base, x, y, config)?;
     let operating = match rig.operating {
-        Some(op) => Some(operating_point(
+        Some(op) => Some(operating_point_within(
             rig,
             Operating {
                 axial_boundary: Some(spec.axial_boundary),
@@ -221,6 +221,7 @@ pub fn rig_map(rig: &RigDescription, spec: &MapSpec, config: &ChartConfig) -> Re
             },
             &x,
             &y,
+            &config.budget,
         )?),
         None => None,
     };
@@ -251,21 +252,25 @@ fn margins(
     base: &DimensionlessParams,
     vary: Parameter,
     start: f64,
-    lo: f64,
-    hi: f64,
-) -> (Option<f64>, Option<f64>) {
-    let config = CrossingConfig::default();
-    let first = |to: f64| {
-        if (to - start).abs() <= 1e-12 * start.abs().max(1.0) {
-            return None;
-        }
-        crossings_along(base, vary, start, to, &config)
-            .ok()?
-            .transitions
-            .first()
-            .map(|t| t.value)
+    (lo, hi): (f64, f64),
+    budget: &crate::budget::Budget,
+) -> Result<(Option<f64>, Option<f64>)> {
+    let config = CrossingConfig {
+        budget: budget.clone(),
+        ..CrossingConfig::default()
     };
-    (first(hi), first(lo))
+    // no crossing found (or none searchable) is no margin; a cancellation ends the map
+    let first = |to: f64| -> Result<Option<f64>> {
+        if (to - start).abs() <= 1e-12 * start.abs().max(1.0) {
+            return Ok(None);
+        }
+        match crossings_along(base, vary, start, to, &config) {
+            Ok(c) => Ok(c.transitions.first().map(|t| t.value)),
+            Err(Error::Cancelled) => Err(Error::Cancelled),
+            Err(_) => Ok(None),
+        }
+    };
+    Ok((first(hi)?, first(lo)?))
 }
 
 /// The operating point `op` of `rig`: its verdict, and its margins searched over the map's
@@ -275,6 +280,17 @@ pub fn operating_point(
     op: Operating,
     x: &Axis,
     y: &Axis,
+) -> Result<OperatingPoint> {
+    operating_point_within(rig, op, x, y, &crate::budget::Budget::unlimited())
+}
+
+/// [`operating_point`] with a budget (cancellation) for its margin searches.
+pub fn operating_point_within(
+    rig: &RigDescription,
+    op: Operating,
+    x: &Axis,
+    y: &Axis,
+    budget: &crate::budget::Budget,
 ) -> Result<OperatingPoint> {
     let phys = rig.physical(Some(op))?;
     let point = phys.to_dimensionless()?;
@@ -286,16 +302,16 @@ pub fn operating_point(
         &p,
         Parameter::Psi,
         p.psi,
-        y.lo.max(0.0),
-        y.hi.max(p.psi * 2.0),
-    );
+        (y.lo.max(0.0), y.hi.max(p.psi * 2.0)),
+        budget,
+    )?;
     let (om_up, om_down) = margins(
         &p,
         Parameter::Omega,
         p.omega,
-        x.lo.min(p.omega * 0.5),
-        x.hi.max(p.omega * 2.0),
-    );
+        (x.lo.min(p.omega * 0.5), x.hi.max(p.omega * 2.0)),
+        budget,
+    )?;
     let wob = |psi: f64| rig.wob_of_psi(psi).map(|w| w / 1e3);
     let rpm = |om: f64| rig.rpm_of_omega(om);
     let w0 = ss.weight_on_bit_n / 1e3;

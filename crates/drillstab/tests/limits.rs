@@ -359,3 +359,76 @@ fn chart_size_is_refused_before_the_work() {
         "{e}"
     );
 }
+
+#[test]
+fn sweeps_are_bounded_and_cancellable_in_the_library() {
+    use drillstab::simulate::SimulationConfig;
+    use drillstab::simulate::sweep::{MAX_STEPS, MAX_SWEEP_TIME, sweep};
+    let p = presets::cli_example();
+    let config = SimulationConfig::default();
+    // too many values: refused before any run, naming steps with the work it would be
+    let values: Vec<f64> = (0..=MAX_STEPS).map(|k| 0.5 + k as f64 * 1e-3).collect();
+    match sweep(&p, Parameter::Psi, &values, &config) {
+        Err(Error::TooLarge { name, value, .. }) => {
+            assert_eq!(name, "steps");
+            assert_eq!(value, (MAX_STEPS + 1) as f64);
+        }
+        other => panic!("{other:?}"),
+    }
+    // too long: named by duration, 2·n·duration over the limit
+    let long = SimulationConfig {
+        duration: MAX_SWEEP_TIME,
+        ..SimulationConfig::default()
+    };
+    match sweep(&p, Parameter::Psi, &[1.0, 2.0], &long) {
+        Err(Error::TooLarge { name, estimate, .. }) => {
+            assert_eq!(name, "duration");
+            assert_eq!(estimate, 4.0 * MAX_SWEEP_TIME);
+        }
+        other => panic!("{other:?}"),
+    }
+    // a cancelled budget ends the sweep with Cancelled (not a line of failed runs)
+    let budget = Budget::new();
+    budget.cancel();
+    let cancelled = SimulationConfig {
+        budget,
+        ..SimulationConfig::default()
+    };
+    assert!(matches!(
+        sweep(&p, Parameter::Psi, &[1.0, 2.0], &cancelled),
+        Err(Error::Cancelled)
+    ));
+}
+
+#[test]
+fn a_cancelled_map_stops_in_its_margin_search_too() {
+    use drillstab::map::operating_point_within;
+    use drillstab::params::rig::{Operating, RigDescription};
+    let rig: RigDescription = toml::from_str(
+        &std::fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../examples/rgd_oil_well.toml"
+        ))
+        .unwrap(),
+    )
+    .unwrap();
+    let op: Operating = rig.operating.unwrap();
+    let axis = |parameter, lo, hi| Axis {
+        parameter,
+        lo,
+        hi,
+        cells: 10,
+    };
+    let (x, y) = (
+        axis(Parameter::Omega, 0.5, 5.0),
+        axis(Parameter::Psi, 0.1, 20.0),
+    );
+    let free = operating_point_within(&rig, op, &x, &y, &Budget::new()).unwrap();
+    assert!(free.margin.wob_increase_kn.is_some() || free.margin.wob_decrease_kn.is_some());
+    let budget = Budget::new();
+    budget.cancel();
+    assert!(matches!(
+        operating_point_within(&rig, op, &x, &y, &budget),
+        Err(Error::Cancelled)
+    ));
+}
