@@ -295,6 +295,12 @@ fn bad_inputs_of_the_earlier_tests_and_extreme_flags() {
         "sweep --vary psi --from 1 --to 1",
         "sweep --vary psi --from 0 --to 1 --steps 1",
         "figure 10",
+        // the nonlinear envelope: refused before any run, or small and answered
+        "chart --nonlinear --x omega:0.1:20:300 --y psi:0:15:300",
+        "chart --nonlinear --x omega:1:2:2 --y psi:0.1:0.2:2 --kappa 1 --duration 0",
+        "chart --nonlinear --x omega:1:2:2 --y psi:0.1:0.2:2 --kappa 1 --duration 20",
+        "chart --nonlinear --x omega:1:2:2 --y psi:0.1:0.2:2 --axial-boundary rope",
+        "chart --nonlinear --x omega:1:2:2 --y psi:0.1:0.2:2 --axial-boundary hook_load --kappa 1",
     ]
     .iter()
     .map(|s| s.split(' ').map(String::from).collect())
