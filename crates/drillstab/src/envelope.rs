@@ -12,7 +12,12 @@
 //! 2. from a developed disturbance: the bit slowed to `1 + large_speed` of its steady speed
 //!    (Θ′(0) = (1 + large_speed)·Ω) with u(0) = `large_axial` — the bit caught by a stringer.
 //!
-//! Each run's motion over its settled cycle (or the second half of the run) is *steady*
+//! A run goes in chunks (100 τ, then 50 τ each, continued from each other) and ends early
+//! when two chunks in a row show the same stick-slip or bounce with an SSI within 10 %: a
+//! chaotic motion (bit bounce with stick never repeats exactly) has a clear class long before
+//! it could settle.
+//!
+//! Each run's motion over its settled cycle (or the second half of its last chunk) is *steady*
 //! (back to the steady state), *smooth* (an oscillation without stick or lift-off),
 //! *stick-slip* (the bit stops), *bounce* (it leaves the rock) or both. The cell's class:
 //!
@@ -212,21 +217,15 @@ enum Trend {
     Unclear,
 }
 
-/// Where an unsettled oscillation is going: the bit-speed swing over the last quarter of the
-/// run against the quarter before (below 0.9 of it: dying out; within 1 %: sustained).
-fn trend(tr: &Trajectory) -> Trend {
-    let s = &tr.samples;
-    if s.len() < 8 {
+/// Where an unsettled oscillation is going, from the bit-speed swing of the last chunk
+/// against that of two chunks (100 τ) earlier, or of the chunk before if there are only two:
+/// below 0.9 of it, dying out; within 1 %, sustained.
+fn trend(swings: &[f64]) -> Trend {
+    let n = swings.len();
+    if n < 2 {
         return Trend::Unclear;
     }
-    let q = s.len() / 4;
-    let swing = |w: &[crate::simulate::Sample]| {
-        w.iter()
-            .map(|x| x.bit_speed)
-            .fold(f64::NEG_INFINITY, f64::max)
-            - w.iter().map(|x| x.bit_speed).fold(f64::INFINITY, f64::min)
-    };
-    let ratio = swing(&s[s.len() - q..]) / swing(&s[s.len() - 2 * q..s.len() - q]);
+    let ratio = swings[n - 1] / swings[n.saturating_sub(3)];
     if ratio < 0.9 {
         Trend::Decaying
     } else if (ratio - 1.0).abs() <= 0.01 {
@@ -234,6 +233,15 @@ fn trend(tr: &Trajectory) -> Trend {
     } else {
         Trend::Unclear
     }
+}
+
+/// Swing (max − min) of the bit speed over a run's samples.
+fn swing(tr: &Trajectory) -> f64 {
+    let s = &tr.samples;
+    s.iter()
+        .map(|x| x.bit_speed)
+        .fold(f64::NEG_INFINITY, f64::max)
+        - s.iter().map(|x| x.bit_speed).fold(f64::INFINITY, f64::min)
 }
 
 /// friction_psi/Ψ (1 where there is no wear flat).
@@ -245,6 +253,15 @@ fn friction_scale(p: &DimensionlessParams, cfg: &EnvelopeConfig) -> f64 {
     }
 }
 
+/// Length of a run's first chunk and of the chunks after it (τ).
+const FIRST_CHUNK: f64 = 100.0;
+const CHUNK: f64 = 50.0;
+
+/// One run, in chunks continued from each other: it ends when it has settled (Poincaré
+/// returns or the steady state) or stalled; when two chunks in a row show the same stick-slip
+/// or bounce with an SSI within 10 % (a chaotic motion whose class is clear although its
+/// orbit never repeats: the settledness of the class); or at `cfg.duration`. Measures are of
+/// the last chunk.
 fn run(
     p: &DimensionlessParams,
     cfg: &EnvelopeConfig,
@@ -252,56 +269,76 @@ fn run(
     speed: f64,
     resume: Option<Resume>,
 ) -> Result<(RunSummary, Option<Resume>)> {
-    let sim = SimulationConfig {
-        duration: cfg.duration,
-        perturbation: u0,
-        speed_perturbation: speed,
-        rtol: cfg.rtol,
-        atol: cfg.rtol * 1e-3,
-        friction_weight_ratio: cfg.friction_ratios.0 * friction_scale(p, cfg),
-        friction_torque_ratio: cfg.friction_ratios.1 * friction_scale(p, cfg),
-        output_interval: 0.05,
-        axial_boundary: cfg.axial_boundary,
-        until_settled: true,
-        settle: cfg.settle,
-        budget: cfg.budget.clone(),
-        resume,
-        ..SimulationConfig::default()
-    };
-    Ok(match simulate(p, &sim) {
-        Err(Error::Cancelled) => return Err(Error::Cancelled),
-        Ok(tr) => {
-            let advance = f64::from(p.n_blades) * p.omega / (2.0 * std::f64::consts::PI);
-            let m = measures(&tr, p.psi, advance);
-            let steady = tr.settled.is_some_and(|s| s.steady);
-            let mut motion = motion(&m, &tr.stop, steady);
+    let mut resume = resume;
+    let mut elapsed = 0.0;
+    let mut previous: Option<(Motion, Option<f64>)> = None;
+    let mut swings = Vec::new();
+    loop {
+        let chunk = if elapsed == 0.0 { FIRST_CHUNK } else { CHUNK }.min(cfg.duration - elapsed);
+        let sim = SimulationConfig {
+            duration: chunk,
+            perturbation: u0,
+            speed_perturbation: speed,
+            rtol: cfg.rtol,
+            atol: cfg.rtol * 1e-3,
+            friction_weight_ratio: cfg.friction_ratios.0 * friction_scale(p, cfg),
+            friction_torque_ratio: cfg.friction_ratios.1 * friction_scale(p, cfg),
+            output_interval: 0.05,
+            axial_boundary: cfg.axial_boundary,
+            until_settled: true,
+            settle: cfg.settle,
+            budget: cfg.budget.clone(),
+            resume: resume.take(),
+            ..SimulationConfig::default()
+        };
+        let tr = match simulate(p, &sim) {
+            Ok(tr) => tr,
+            Err(Error::Cancelled) => return Err(Error::Cancelled),
+            Err(e) => {
+                let failed = RunSummary {
+                    motion: None,
+                    settled: false,
+                    measures: None,
+                    failure: Some(e.to_string()),
+                };
+                return Ok((failed, None));
+            }
+        };
+        elapsed += chunk;
+        swings.push(swing(&tr));
+        let advance = f64::from(p.n_blades) * p.omega / (2.0 * std::f64::consts::PI);
+        let m = measures(&tr, p.psi, advance);
+        let steady = tr.settled.is_some_and(|s| s.steady);
+        let mut motion = motion(&m, &tr.stop, steady);
+        let ended = tr.settled.is_some() || matches!(tr.stop, StopReason::Stalled { .. });
+        let last = elapsed >= cfg.duration * (1.0 - 1e-12);
+        let alike = matches!(motion, Motion::StickSlip | Motion::Bounce | Motion::Both)
+            && previous.is_some_and(|(pm, ps)| {
+                pm == motion
+                    && match (ps, m.ssi) {
+                        (Some(a), Some(b)) => (a - b).abs() <= 0.1 * a.max(b),
+                        _ => false,
+                    }
+            });
+        if ended || last || alike {
             if motion == Motion::Smooth && tr.settled.is_none() {
-                motion = match trend(&tr) {
+                motion = match trend(&swings) {
                     Trend::Decaying => Motion::Steady,
                     Trend::Sustained => Motion::Smooth,
                     Trend::Unclear => Motion::Unsettled,
                 };
             }
-            (
-                RunSummary {
-                    motion: Some(motion),
-                    settled: tr.settled.is_some(),
-                    measures: Some(m),
-                    failure: None,
-                },
-                Some(tr.final_state),
-            )
+            let summary = RunSummary {
+                motion: Some(motion),
+                settled: tr.settled.is_some(),
+                measures: Some(m),
+                failure: None,
+            };
+            return Ok((summary, Some(tr.final_state)));
         }
-        Err(e) => (
-            RunSummary {
-                motion: None,
-                settled: false,
-                measures: None,
-                failure: Some(e.to_string()),
-            },
-            None,
-        ),
-    })
+        previous = Some((motion, m.ssi));
+        resume = Some(tr.final_state);
+    }
 }
 
 /// Classify one point (module doc); `linearly_stable` is the linear verdict at the point of
