@@ -1,6 +1,9 @@
 //! The simulation over a grid of the domain, counting how runs end.
 //!
-//! `cargo run --release -p drillstab --example simulation_grid [-- issue|dense] [feed|hook_load]`
+//! `cargo run --release -p drillstab --example simulation_grid [-- issue|dense] [feed|hook_load] [envelope]`
+//!
+//! With `envelope` each point is classified by `drillstab::envelope::classify` (two runs until
+//! settled) against its linear verdict, and the classes are counted.
 //!
 //! `issue` (default): κ ∈ {0.01, 0.5, 1}, Ω ∈ {0.3, 1, 3, 10}, Ψ ∈ {0.05, 0.2, 0.5, 1.5, 3, 10},
 //! the other parameters the CLI defaults, τ = 300, u(0) = 1e-3. `dense`: a seeded random set
@@ -66,6 +69,10 @@ fn main() {
         .into_iter()
         .filter(|p| boundary.validate(p).is_ok())
         .collect();
+    if args.get(2).map(String::as_str) == Some("envelope") {
+        envelope(&which, boundary, &pts);
+        return;
+    }
     let config = SimulationConfig {
         duration: 300.0,
         perturbation: 1e-3,
@@ -127,6 +134,51 @@ fn main() {
     }
     println!(
         "{which} grid, {} boundary: {} runs in {:.1} s: {counts:?}; worst energy residual {worst_energy:.1e}",
+        boundary.name(),
+        results.len(),
+        start.elapsed().as_secs_f64()
+    );
+}
+
+/// Classify every point and count the classes (and how the linear verdict sits with them).
+fn envelope(which: &str, boundary: AxialBoundary, pts: &[DimensionlessParams]) {
+    use drillstab::envelope::{EnvelopeConfig, classify};
+    use drillstab::spectrum::{SpectrumConfig, Verdict, drill_string_spectrum};
+    let cfg = EnvelopeConfig {
+        axial_boundary: boundary,
+        ..EnvelopeConfig::default()
+    };
+    let start = Instant::now();
+    let results: Vec<(String, f64)> = pts
+        .par_iter()
+        .map(|p| {
+            let t0 = Instant::now();
+            let linear = boundary
+                .linearised(p)
+                .and_then(|q| drill_string_spectrum(&q, &SpectrumConfig::default()))
+                .map(|s| match s.verdict {
+                    Verdict::Stable => Some(true),
+                    Verdict::Unstable => Some(false),
+                    _ => None,
+                })
+                .unwrap_or(None);
+            let line = match classify(p, linear, &cfg) {
+                Ok(c) => format!("{} linear={:?}", c.class.name(), linear),
+                Err(e) => format!("error {e}"),
+            };
+            (line, t0.elapsed().as_secs_f64())
+        })
+        .collect();
+    let mut counts: BTreeMap<String, usize> = BTreeMap::new();
+    for (line, _) in &results {
+        *counts.entry(line.clone()).or_default() += 1;
+    }
+    let worst = results.iter().map(|r| r.1).fold(0.0, f64::max);
+    for (k, n) in &counts {
+        println!("{n:5}  {k}");
+    }
+    println!(
+        "{which} grid, {} boundary, envelope: {} points in {:.1} s (slowest {worst:.2} s)",
         boundary.name(),
         results.len(),
         start.elapsed().as_secs_f64()
