@@ -1039,6 +1039,112 @@ fn chart(
     Ok(Chart { chart })
 }
 
+/// The nonlinear envelope of a plane (`drillstab chart --nonlinear`): two simulations per cell
+/// until settled, classified. Returns a dict: `class` (list of rows of class names), `ssi`,
+/// `stick_fraction`, `off_bottom_fraction`, `period`, `torque_peak_to_peak` (float arrays
+/// (ny, nx), NaN where absent), `settled` and `linear` (lists of rows: bool, and "stable",
+/// "unstable" or "undetermined"), `counts` (class → cells), `x`, `y` (axis dicts) and
+/// `chart` (the linear `Chart`).
+#[pyfunction]
+#[pyo3(
+    signature = (point=None, *, x=None, y=None, duration=400.0, axial_boundary="feed", n_blades=None, nu=None, kappa=None, c_axial=None, c_torsional=None, psi=None, omega=None),
+    text_signature = "(point=None, *, x=('omega', 0.5, 3.0, 16), y=('psi', 0.02, 0.4, 12), duration=400.0, axial_boundary='feed', n_blades=None, nu=None, kappa=None, c_axial=None, c_torsional=None, psi=None, omega=None)"
+)]
+fn envelope<'py>(
+    py: Python<'py>,
+    point: Option<&Bound<'py, PyAny>>,
+    x: Option<&Bound<'py, PyAny>>,
+    y: Option<&Bound<'py, PyAny>>,
+    duration: f64,
+    axial_boundary: &str,
+    n_blades: Option<i64>,
+    nu: Option<f64>,
+    kappa: Option<f64>,
+    c_axial: Option<f64>,
+    c_torsional: Option<f64>,
+    psi: Option<f64>,
+    omega: Option<f64>,
+) -> PyResult<Bound<'py, PyDict>> {
+    use drillstab::envelope::{EnvelopeConfig, compute_envelope};
+    let kw = Keywords {
+        n_blades,
+        nu,
+        kappa,
+        c_axial,
+        c_torsional,
+        psi,
+        omega,
+    };
+    if !(duration.is_finite() && duration > 0.0) {
+        return Err(value_error(format!(
+            "duration must be finite and > 0, got {duration}"
+        )));
+    }
+    let dx = ("omega", 0.5, 3.0, 16).into_bound_py_any(py)?;
+    let dy = ("psi", 0.02, 0.4, 12).into_bound_py_any(py)?;
+    let (base, x, y) = chart_inputs(point, &kw, x.unwrap_or(&dx), y.unwrap_or(&dy))?;
+    let budget = Budget::new();
+    let cfg = EnvelopeConfig {
+        duration,
+        axial_boundary: AxialBoundary::from_name(axial_boundary).map_err(py_err)?,
+        budget: budget.clone(),
+        ..EnvelopeConfig::default()
+    };
+    let chart_config = ChartConfig {
+        budget: budget.clone(),
+        ..ChartConfig::default()
+    };
+    let e = interruptible(py, &budget, || {
+        compute_envelope(&base, x, y, &chart_config, &cfg)
+    })?
+    .map_err(py_err)?;
+    let (nx, ny) = (x.cells, y.cells);
+    let rows = |f: &dyn Fn(&drillstab::envelope::CellOutcome) -> Value| -> Value {
+        Value::Array(
+            (0..ny)
+                .map(|j| Value::Array((0..nx).map(|i| f(&e.cells[j * nx + i])).collect()))
+                .collect(),
+        )
+    };
+    let floats = |f: &dyn Fn(&drillstab::envelope::CellOutcome) -> Option<f64>| {
+        let flat: Vec<f64> = e.cells.iter().map(|c| f(c).unwrap_or(f64::NAN)).collect();
+        PyArray1::from_vec(py, flat).reshape([ny, nx])
+    };
+    let out = PyDict::new(py);
+    out.set_item("class", to_py(py, &rows(&|c| Value::from(c.class.name())))?)?;
+    out.set_item("ssi", floats(&|c| c.ssi)?)?;
+    out.set_item("stick_fraction", floats(&|c| Some(c.stick_fraction))?)?;
+    out.set_item(
+        "off_bottom_fraction",
+        floats(&|c| Some(c.off_bottom_fraction))?,
+    )?;
+    out.set_item("period", floats(&|c| c.period)?)?;
+    out.set_item("torque_peak_to_peak", floats(&|c| c.torque_peak_to_peak)?)?;
+    out.set_item("settled", to_py(py, &rows(&|c| Value::from(c.settled)))?)?;
+    out.set_item(
+        "linear",
+        to_py(
+            py,
+            &rows(&|c| {
+                Value::from(match c.linearly_stable {
+                    Some(true) => "stable",
+                    Some(false) => "unstable",
+                    None => "undetermined",
+                })
+            }),
+        )?,
+    )?;
+    let counts = PyDict::new(py);
+    for (class, n) in &e.counts {
+        counts.set_item(class.name(), *n)?;
+    }
+    out.set_item("counts", counts)?;
+    out.set_item("x", to_py(py, &json(&x))?)?;
+    out.set_item("y", to_py(py, &json(&y))?)?;
+    out.set_item("chart", Chart { chart: e.linear })?;
+    Ok(out)
+}
+
 // ---------------------------------------------------------------------------------------------
 // batches
 
@@ -1840,6 +1946,7 @@ fn drillstab_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(roots, m)?)?;
     m.add_function(wrap_pyfunction!(critical, m)?)?;
     m.add_function(wrap_pyfunction!(chart, m)?)?;
+    m.add_function(wrap_pyfunction!(envelope, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(roots_many, m)?)?;
     m.add_function(wrap_pyfunction!(chart_many, m)?)?;

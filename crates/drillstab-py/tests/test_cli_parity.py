@@ -267,3 +267,26 @@ def test_rig_map_equals_cli_map(tmp_path, rop):
     assert m.chart.to_dict() == want["chart_dimensionless"]
     assert m.friction_weight_n / 1e3 == want["friction_weight_kn"]
     assert m.iso_lines and all(len(l["x"]) == len(l["y"]) >= 2 for l in m.iso_lines)
+
+
+def test_envelope_equals_cli_nonlinear_chart(tmp_path):
+    # the same simulations: class, SSI and the linear verdict cell for cell
+    path = tmp_path / "env.csv"
+    out = run_cli(
+        "chart", "--nonlinear", "--x", "omega:1:3:3", "--y", "psi:0.05:0.3:3", "--kappa", 1,
+        "--csv", path, "--quiet",
+    )
+    assert out.returncode == 0, out.stderr
+    rows = read_csv(path)
+    e = drillstab.envelope(kappa=1.0, x=("omega", 1.0, 3.0, 3), y=("psi", 0.05, 0.3, 3))
+    assert e["ssi"].shape == (3, 3)
+    assert sum(e["counts"].values()) == 9
+    for k, row in enumerate(rows):
+        j, i = divmod(k, 3)
+        assert row["class"] == e["class"][j][i]
+        assert row["linear"] == e["linear"][j][i]
+        assert row["linear"] == e["chart"].verdict[j, i]
+        want = float(row["ssi"]) if row["ssi"] else float("nan")
+        np.testing.assert_equal(e["ssi"][j, i], want)
+    with pytest.raises(ValueError, match="duration must be finite and > 0"):
+        drillstab.envelope(duration=-1.0)

@@ -13,6 +13,7 @@ Entry points (keyword arguments; the CLI's defaults):
 - ``critical(point, vary="psi", start=0.0, stop=30.0, mode="all")``: crossings along a line
 - ``chart(point, x=("omega", 0.1, 20.0, 200), y=("psi", 0.0, 15.0, 150))``: stability chart
 - ``simulate(point, duration=200.0, perturb=1e-6)``: the nonlinear model in time
+- ``envelope(point, x=..., y=..., duration=400.0)``: the nonlinear envelope (classes by simulation)
 - ``Rig.from_toml(path)`` / ``Rig.from_dict(d)``, ``.map(rpm=..., wob=..., cells=...)``
 - ``roots_many(points)`` / ``chart_many(points)``: parallel batches (rayon)
 
@@ -31,6 +32,7 @@ from ._drillstab import (
     chart,
     chart_many,
     critical,
+    envelope,
     roots,
     roots_many,
     simulate,
@@ -47,6 +49,7 @@ __all__ = [
     "chart",
     "chart_many",
     "critical",
+    "envelope",
     "roots",
     "roots_many",
     "simulate",

@@ -314,6 +314,25 @@ def chart(
     """A stability chart in the plane of two parameters (``drillstab chart``); axes are
     (name, lo, hi) or (name, lo, hi, cells) (default cells 160 x 120)."""
 
+def envelope(
+    point: _PointLike = None,
+    *,
+    x: _AxisSpec = ("omega", 0.5, 3.0, 16),
+    y: _AxisSpec = ("psi", 0.02, 0.4, 12),
+    duration: float = 400.0,
+    axial_boundary: str = "feed",
+    n_blades: Optional[int] = None,
+    nu: Optional[float] = None,
+    kappa: Optional[float] = None,
+    c_axial: Optional[float] = None,
+    c_torsional: Optional[float] = None,
+    psi: Optional[float] = None,
+    omega: Optional[float] = None,
+) -> Dict[str, Any]:
+    """The nonlinear envelope (``drillstab chart --nonlinear``): class, ssi, stick_fraction,
+    off_bottom_fraction, period, torque_peak_to_peak (arrays (ny, nx)), settled, linear,
+    counts, x, y, and the linear ``chart``."""
+
 def simulate(
     point: _PointLike = None,
     *,
