@@ -68,11 +68,7 @@ pub fn write_outputs(
                 family: None,
             }],
         };
-        match path.extension().and_then(|e| e.to_str()) {
-            Some("svg") => report::write_atomic(path, report::picture_svg(&pic)?.as_bytes())?,
-            Some("png") => report::picture_png(&pic, path)?,
-            _ => bail!("out must end in .svg or .png, got {}", path.display()),
-        }
+        report::write_picture(&pic, path)?;
     }
     if let Some(path) = csv {
         report::write_atomic(path, report::chart_csv(c).as_bytes())?;

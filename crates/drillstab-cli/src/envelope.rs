@@ -144,14 +144,6 @@ fn json(e: &EnvelopeChart, extra: serde_json::Value) -> serde_json::Value {
     v
 }
 
-fn write_picture(pic: &Picture, path: &std::path::Path) -> Result<()> {
-    match path.extension().and_then(|e| e.to_str()) {
-        Some("svg") => report::write_atomic(path, report::picture_svg(pic)?.as_bytes()),
-        Some("png") => report::picture_png(pic, path),
-        _ => bail!("out must end in .svg or .png, got {}", path.display()),
-    }
-}
-
 fn summary(e: &EnvelopeChart, what: &str, duration: f64) -> Result<()> {
     let mut out = std::io::stdout().lock();
     writeln!(
@@ -208,18 +200,7 @@ pub fn run_map(a: &MapArgs) -> Result<ExitCode> {
             ),
             shade: None,
             guides: Vec::new(),
-            markers: m
-                .operating
-                .iter()
-                .map(|o| {
-                    let y = if rop_map {
-                        o.rate_of_penetration_m_per_h
-                    } else {
-                        o.weight_on_bit_kn
-                    };
-                    ("operating point".to_string(), (o.rpm, y))
-                })
-                .collect(),
+            markers: crate::map::operating_marker(m.operating.as_ref(), rop_map),
             tiles: tiles(&e, (d.x.lo, d.x.hi, d.x.cells), (d.y.lo, d.y.hi, d.y.cells)),
             layers: vec![Layer {
                 chart: d,
@@ -227,7 +208,7 @@ pub fn run_map(a: &MapArgs) -> Result<ExitCode> {
                 family: None,
             }],
         };
-        write_picture(&pic, path)?;
+        report::write_picture(&pic, path)?;
     }
     if let Some(path) = &a.csv {
         let header = if rop_map {
@@ -312,7 +293,7 @@ pub fn run(a: &ChartArgs) -> Result<ExitCode> {
                 family: None,
             }],
         };
-        write_picture(&pic, path)?;
+        report::write_picture(&pic, path)?;
     }
     if let Some(path) = &a.csv {
         report::write_atomic(path, csv(&e).as_bytes())?;

@@ -34,6 +34,23 @@ fn range(spec: &str, name: &str, units: &[(&str, f64)]) -> Result<(f64, f64)> {
     Ok((num(parts[0])? * factor, num(parts[1])? * factor))
 }
 
+/// The operating point as a labelled marker, in RPM and kN (or m/h on an ROP map).
+pub fn operating_marker(
+    op: Option<&drillstab::map::OperatingPoint>,
+    rop_map: bool,
+) -> Vec<(String, (f64, f64))> {
+    op.map(|o| {
+        let y = if rop_map {
+            o.rate_of_penetration_m_per_h
+        } else {
+            o.weight_on_bit_kn
+        };
+        ("operating point".to_string(), (o.rpm, y))
+    })
+    .into_iter()
+    .collect()
+}
+
 /// A labelled polyline drawn dashed.
 type Guide = (String, Vec<(f64, f64)>);
 
@@ -142,18 +159,7 @@ pub fn run(a: &MapArgs) -> Result<ExitCode> {
         y_label: Some(y_label.into()),
         shade: Some(display),
         guides,
-        markers: op
-            .as_ref()
-            .map(|o| {
-                let y = if rop_map {
-                    o.rate_of_penetration_m_per_h
-                } else {
-                    o.weight_on_bit_kn
-                };
-                ("operating point".to_string(), (o.rpm, y))
-            })
-            .into_iter()
-            .collect(),
+        markers: operating_marker(op.as_ref(), rop_map),
         tiles: Vec::new(),
         layers: vec![Layer {
             chart: display,
@@ -162,11 +168,7 @@ pub fn run(a: &MapArgs) -> Result<ExitCode> {
         }],
     };
     if let Some(path) = &a.out {
-        match path.extension().and_then(|e| e.to_str()) {
-            Some("svg") => report::write_atomic(path, report::picture_svg(&pic)?.as_bytes())?,
-            Some("png") => report::picture_png(&pic, path)?,
-            _ => bail!("out must end in .svg or .png, got {}", path.display()),
-        }
+        report::write_picture(&pic, path)?;
     }
     if let Some(path) = &a.csv {
         let header = if rop_map {

@@ -193,6 +193,15 @@ pub fn with_temp(path: &Path, write: impl FnOnce(&Path) -> Result<()>) -> Result
     result
 }
 
+/// Write a picture as SVG or PNG by the extension of `path` (atomically).
+pub fn write_picture(pic: &Picture, path: &Path) -> Result<()> {
+    match path.extension().and_then(|e| e.to_str()) {
+        Some("svg") => write_atomic(path, picture_svg(pic)?.as_bytes()),
+        Some("png") => picture_png(pic, path),
+        _ => anyhow::bail!("out must end in .svg or .png, got {}", path.display()),
+    }
+}
+
 /// Render a picture as PNG into `path` (through a temporary file, then renamed).
 pub fn picture_png(pic: &Picture, path: &Path) -> Result<()> {
     register_font()?;

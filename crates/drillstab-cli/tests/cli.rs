@@ -935,6 +935,10 @@ fn nonlinear_map_cells_follow_the_linear_map() {
             String::from_utf8_lossy(&out.stderr)
         );
     }
+    // a map too large for simulation is refused before the linear map is computed
+    let big = drillstab(&["map", "--config", &rig, "--nonlinear", "--cells", "400x400"]);
+    assert_eq!(big.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&big.stderr).contains("cells"));
     let env = std::fs::read_to_string(&csv).unwrap();
     let lin = std::fs::read_to_string(&lin).unwrap();
     assert!(env.starts_with(

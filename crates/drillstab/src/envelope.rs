@@ -429,6 +429,20 @@ pub struct EnvelopeChart {
 /// Most cells of a nonlinear chart (each is two simulations).
 pub const MAX_ENVELOPE_CELLS: usize = 40_000;
 
+/// Refuse a nonlinear chart of more than [`MAX_ENVELOPE_CELLS`] cells before any work.
+pub fn check_cells(cells: usize) -> Result<()> {
+    if cells > MAX_ENVELOPE_CELLS {
+        return Err(Error::TooLarge {
+            name: "cells".into(),
+            value: cells as f64,
+            estimate: 2.0 * cells as f64,
+            limit: MAX_ENVELOPE_CELLS as f64,
+            reason: "simulations (two per cell) for a nonlinear chart".into(),
+        });
+    }
+    Ok(())
+}
+
 /// Classify every cell of the (x, y) plane around `base`; cells in parallel (rayon).
 pub fn compute_envelope(
     base: &DimensionlessParams,
@@ -439,18 +453,22 @@ pub fn compute_envelope(
 ) -> Result<EnvelopeChart> {
     x.validate()?;
     y.validate()?;
-    let n = x.cells * y.cells;
-    if n > MAX_ENVELOPE_CELLS {
-        return Err(Error::TooLarge {
-            name: "cells".into(),
-            value: n as f64,
-            estimate: 2.0 * n as f64,
-            limit: MAX_ENVELOPE_CELLS as f64,
-            reason: "simulations (two per cell) for a nonlinear chart".into(),
-        });
-    }
+    check_cells(x.cells * y.cells)?;
     let linear_base = cfg.axial_boundary.linearised(base)?;
     let linear = compute_chart(&linear_base, x, y, chart)?;
+    envelope_over(base, linear, cfg)
+}
+
+/// [`compute_envelope`] over the cells of a linear chart already computed: `linear` must be
+/// the chart of `cfg.axial_boundary`'s linearisation of `base` (its axes are the envelope's).
+pub fn envelope_over(
+    base: &DimensionlessParams,
+    linear: StabilityChart,
+    cfg: &EnvelopeConfig,
+) -> Result<EnvelopeChart> {
+    let (x, y) = (linear.x, linear.y);
+    let n = x.cells * y.cells;
+    check_cells(n)?;
     cfg.budget.plan(n);
     // columns in parallel; down each column from the top, the disturbed run continues the
     // stick-slip branch of the cell above (where a sweep from above finds hysteresis)
@@ -478,9 +496,10 @@ pub fn compute_envelope(
             Ok(column)
         })
         .collect::<Result<_>>()?;
-    let cells: Vec<CellOutcome> = (0..n)
-        .map(|k| columns[k % x.cells][k / x.cells].clone())
-        .collect();
+    // columns (bottom to top) to rows from the bottom, moving the cells
+    let mut columns: Vec<std::vec::IntoIter<CellOutcome>> =
+        columns.into_iter().map(Vec::into_iter).collect();
+    let cells: Vec<CellOutcome> = (0..n).filter_map(|k| columns[k % x.cells].next()).collect();
     let counts = Class::ALL
         .iter()
         .map(|&c| (c, cells.iter().filter(|o| o.class == c).count()))

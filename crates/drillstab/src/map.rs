@@ -437,6 +437,7 @@ pub fn rig_envelope(
     chart: &ChartConfig,
     cfg: &crate::envelope::EnvelopeConfig,
 ) -> Result<(RigMap, crate::envelope::EnvelopeChart)> {
+    crate::envelope::check_cells(spec.cells.0 * spec.cells.1)?;
     let m = rig_map(rig, spec, chart)?;
     let any_op = Operating {
         rpm: spec.rpm.0,
@@ -456,6 +457,8 @@ pub fn rig_envelope(
         friction_psi: base.psi,
         ..cfg.clone()
     };
-    let e = crate::envelope::compute_envelope(&base, m.chart.x, m.chart.y, chart, &cfg)?;
+    // the map's own chart is the linear chart of the envelope's cells (same axes, the
+    // linearisation of the rig's axial boundary)
+    let e = crate::envelope::envelope_over(&base, m.chart.clone(), &cfg)?;
     Ok((m, e))
 }

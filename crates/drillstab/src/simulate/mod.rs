@@ -452,10 +452,6 @@ impl Simulator {
         let m = self.m;
         let theta = m.angle(self.t, &self.y);
         self.surface.set_pin(Pin::None);
-        self.surface.set_floor(match self.regime {
-            Regime::OffBottom => None,
-            _ => self.break_floor,
-        });
         let pin = match self.regime {
             Regime::OffBottom => Pin::None,
             _ if self.surface.on_new_ground(theta) => Pin::NewGround,
@@ -670,6 +666,8 @@ impl Simulator {
         if let Some(Hit::Event(kind)) = hit {
             outcome = self.switch(kind);
         }
+        // the next step's lookups (and f0 below) stay on a passed break's far side; off
+        // bottom the bit may turn back, so no floor
         self.surface.set_floor(match self.regime {
             Regime::OffBottom => None,
             _ => self.break_floor,
