@@ -8,7 +8,11 @@
 //    W = W_f + (W0 - W_f) Psi/Psi0, the linear map of ERRATA §7).
 // 2. Fifty rapid slider moves: the panel ends showing the verdict of the last position only.
 // 3. A rig file with an error shows the CLI's message (`drillstab map --config FILE`).
-// 4. The map draws its torsional boundary; the nonlinear envelope on demand shows the CLI's
+// 4. The top-drive control: with the soft-torque controller the stick-slip verdict flips where
+//    `drillstab critical --config examples/rgd_top_drive.toml` puts its first crossing (a scan
+//    of the root count of the controlled characteristic), the map draws the onset line, and a
+//    weight unstable with the rigid top is stable with the soft one.
+// 5. The map draws its torsional boundary; the nonlinear envelope on demand shows the CLI's
 //    classes (`drillstab map --nonlinear`); the simulation panel draws both series and the
 //    stick intervals of a stick-slip point.
 import { chromium } from "playwright-core";
@@ -149,13 +153,48 @@ try {
   const sticks = await page.$$eval("#plot-speed rect.stick", (l) => l.length);
   check(series.length === 2 && Math.min(...series) > 100, `simulation: two series of ${series.join(", ")} points`);
   check(sticks > 0, `simulation at 120 kN: ${sticks} stick intervals shaded`);
-  if (screenshot) {
-    await slide(100);
-    await ready(100);
-    await page.click("#simulate");
-    await page.waitForFunction(() => /100 kN/.test(document.getElementById("sim-status").textContent));
-    await page.screenshot({ path: screenshot, fullPage: false });
-    console.log("screenshot:", screenshot);
+  // the top-drive controller: the soft-torque verdict flips at the CLI's crossing
+  {
+    const soft = join(root, "examples/rgd_top_drive.toml");
+    const c = JSON.parse(execFileSync(bin, ["critical", "--config", soft, "--vary", "psi", "--from", "0", "--to", "20", "--json"]));
+    const psiS = c.critical[0].value;
+    const wobS = wf + (w0 - wf) * psiS / psi0;
+    console.log(`soft torque critical (CLI): Psi = ${psiS}, WOB = ${wobS.toFixed(4)} kN`);
+    await page.fill("#wob-hi", "200");
+    await page.dispatchEvent("#wob-hi", "change");
+    await page.selectOption("#td-controller", "soft_torque");
+    await page.waitForFunction(() => document.getElementById("map").dataset.controller === "soft_torque" && document.getElementById("map").dataset.state === "ready");
+    const line = await page.$$eval("polyline.td-onset", (l) => l.map((p) => p.getAttribute("points").split(" ").length));
+    check(line.length > 0 && Math.max(...line) > 20, `map: the soft-torque onset line drawn (${line.join(", ")} points)`);
+    const softReady = async (wob) => {
+      await page.waitForFunction((w) => {
+        const p = document.getElementById("point-panel");
+        return p.dataset.state === "ready" && Number(p.dataset.wob) === w && p.dataset.controller === "soft_torque";
+      }, wob);
+      return page.textContent("#stickslip");
+    };
+    const b = Math.floor(wobS * 10) / 10, a = Math.round((b + 0.1) * 10) / 10;
+    const seen = [];
+    for (const w of [Math.round(wobC) + 5, b, a]) {
+      await slide(w);
+      seen.push([w, await softReady(w)]);
+    }
+    console.log("  soft torque, slider → verdict:", seen.map(([w, v]) => `${w.toFixed(1)} kN ${v}`).join(", "));
+    check(seen[0][1] === "stable", `soft torque: stable at ${seen[0][0]} kN, where the rigid top is unstable (rigid onset ${wobC.toFixed(2)} kN)`);
+    check(seen[1][1] === "stable" && seen[2][1] === "unstable", `soft torque: flips between ${b} and ${a} kN (CLI: ${wobS.toFixed(3)} kN)`);
+    if (screenshot) {
+      // the page with the soft-torque onset over the rigid map and a simulated point
+      await slide(100);
+      await softReady(100);
+      await page.click("#simulate");
+      await page.waitForFunction(() => /100 kN/.test(document.getElementById("sim-status").textContent));
+      await page.screenshot({ path: screenshot, fullPage: false });
+      console.log("screenshot:", screenshot);
+    }
+    await page.selectOption("#td-controller", "rigid");
+    await page.fill("#wob-hi", "150");
+    await page.dispatchEvent("#wob-hi", "change");
+    await page.waitForFunction(() => document.getElementById("map").dataset.controller === "rigid" && document.getElementById("map").dataset.state === "ready");
   }
 
   // a rig file with an error: the CLI's message

@@ -50,4 +50,46 @@ fn main() {
             m.chart.disagreements
         );
     }
+    // a controlled top drive (soft torque): the onset line drawn over the map, and the point
+    // answer through the controlled characteristic, against the rigid point
+    let mut soft = drillstab_web::example_rig();
+    soft.top_drive = Some(drillstab::top_drive::TopDriveSpec::of(
+        drillstab::top_drive::Tuning::SoftTorque,
+        Some(2900.0),
+    ));
+    let td = drillstab_web::controlled::controlled(&soft)
+        .unwrap()
+        .unwrap();
+    let budget = drillstab::budget::Budget::unlimited();
+    let runs = 5;
+    let t = Instant::now();
+    for _ in 0..runs {
+        drillstab_web::controlled::onset_line(&soft, &td, &spec, &budget).unwrap();
+    }
+    println!(
+        "soft-torque onset line ({} RPMs): {:7.1} ms wall",
+        drillstab_web::controlled::ONSET_LINE_POINTS,
+        t.elapsed().as_secs_f64() * 1e3 / runs as f64
+    );
+    let params = |rig: &drillstab::params::rig::RigDescription| drillstab_web::api::MapParams {
+        rig: *rig,
+        map: serde_json::from_value(
+            serde_json::json!({"rpm": [20.0, 200.0], "wob_kn": [0.0, 150.0], "cells": [100, 80]}),
+        )
+        .unwrap(),
+    };
+    for (name, rig) in [
+        ("rigid", drillstab_web::example_rig()),
+        ("soft torque", soft),
+    ] {
+        let p = params(&rig);
+        let t = Instant::now();
+        for _ in 0..runs {
+            drillstab_web::api::point_answer(&p, budget.clone()).unwrap();
+        }
+        println!(
+            "point answer, {name}: {:7.1} ms wall",
+            t.elapsed().as_secs_f64() * 1e3 / runs as f64
+        );
+    }
 }

@@ -15,7 +15,7 @@ use drillstab::characteristic::Mode;
 use drillstab::chart::{Axis, ChartConfig};
 use drillstab::map::{MapSpec, operating_point, rig_map};
 use drillstab::params::Parameter;
-use drillstab::params::rig::{RigDescription, parse_rig_toml};
+use drillstab::params::rig::{Operating, RigDescription, parse_rig_toml};
 use drillstab::simulate::measures::measures;
 use drillstab::simulate::{Regime, SimulationConfig, simulate as run_simulation};
 use drillstab::spectrum::{SpectrumConfig, Verdict, drill_string_spectrum};
@@ -65,6 +65,7 @@ impl From<Error> for ApiError {
             Error::InvalidParameter { .. }
             | Error::InvalidRange { .. }
             | Error::InvalidSystem(_)
+            | Error::InvalidTopDrive(_)
             | Error::TooLarge { .. } => StatusCode::BAD_REQUEST,
             Error::Cancelled => StatusCode::CONFLICT,
             _ => StatusCode::UNPROCESSABLE_ENTITY,
@@ -264,31 +265,39 @@ where
 /// `POST /api/map`: the RPM × WOB map of the rig ([`rig_map`]), cancelled by a newer request.
 pub async fn map(State(app): State<Arc<App>>, body: Bytes) -> Response {
     run(app, Channel::Map, body, |p: MapParams, budget| {
-        rigid_top_only(&p.rig)?;
+        let top = crate::controlled::controlled(&p.rig)?;
         let spec = p.map.spec(&p.rig)?;
         let config = ChartConfig {
-            budget,
+            budget: budget.clone(),
             ..ChartConfig::default()
         };
         let m = rig_map(&p.rig, &spec, &config)?;
+        let onset = match &top {
+            Some(td) => crate::controlled::onset_line(&p.rig, td, &spec, &budget)?,
+            None => Value::Null,
+        };
         Ok(json!({
             "display": m.display,
             "iso_lines": m.iso_lines,
             "friction_weight_kn": m.friction_weight_n / 1e3,
             "disagreements": m.chart.disagreements,
+            // the shading is the rigid top's; with a controlled top drive its stick-slip
+            // onset is the line `top_drive_onset` ([`crate::controlled`])
+            "shading": "rigid_top",
+            "top_drive_onset": onset,
         }))
     })
     .await
 }
 
-/// The explorer computes with a rigid top: a rig whose `[top_drive]` is not `rigid` is
-/// refused rather than answered as if it were (`roots`, `critical`, `map --controllers` and
-/// `tune` of the CLI take it).
+/// The envelope computes with a rigid top: a rig whose `[top_drive]` is not `rigid` is
+/// refused rather than answered as if it were (the map, the point and the simulation take it,
+/// [`crate::controlled`]).
 fn rigid_top_only(rig: &RigDescription) -> Result<(), ApiError> {
     match &rig.top_drive {
         Some(td) if td.controller != drillstab::top_drive::Tuning::Rigid => {
             Err(ApiError::bad(format!(
-                "top_drive.controller: the explorer computes with a rigid top drive only, got {}; use drillstab roots/critical/map --controllers/tune --config for a controlled top",
+                "top_drive.controller: the envelope computes with a rigid top drive only, got {}; the map, the point and the simulation take it",
                 td.controller.name()
             )))
         }
@@ -366,7 +375,7 @@ fn unstable_of(roots: &[drillstab::spectrum::Root], modes: &[Mode]) -> usize {
 /// modes at the rig's operating point, the margins in WOB and RPM to the nearest crossing
 /// (searched over the map's range, [`operating_point`]), and the rightmost roots.
 pub fn point_answer(p: &MapParams, budget: Budget) -> Result<Value, ApiError> {
-    rigid_top_only(&p.rig)?;
+    let top = crate::controlled::controlled(&p.rig)?;
     let spec = p.map.spec(&p.rig)?;
     p.rig.validate()?;
     spec.validate(&p.rig)?;
@@ -375,6 +384,13 @@ pub fn point_answer(p: &MapParams, budget: Budget) -> Result<Value, ApiError> {
             "operating: the explorer needs an operating point (rpm and weight_on_bit_n)",
         ));
     };
+    if let Some(td) = &top {
+        let op = Operating {
+            axial_boundary: Some(spec.axial_boundary),
+            ..op
+        };
+        return crate::controlled::point_answer(&p.rig, td, op, &spec, budget);
+    }
     let w_f = p.rig.friction_weight_n();
     let x = Axis {
         parameter: Parameter::Omega,
@@ -445,7 +461,10 @@ struct Interval {
 /// --config`: wear-flat shares from the steady state, the rig's axial boundary), in seconds,
 /// RPM and mm.
 pub fn simulate_answer(p: &SimulateParams, budget: Budget) -> Result<Value, ApiError> {
-    rigid_top_only(&p.rig)?;
+    let top_drive = match crate::controlled::controlled(&p.rig)? {
+        Some(td) => p.rig.top_boundary_at_operating(&td)?,
+        None => drillstab::top_drive::linear::TopBoundary::Rigid,
+    };
     if !(p.duration > 0.0 && p.duration <= MAX_DURATION) {
         return Err(ApiError::bad(format!(
             "duration must be in (0, {MAX_DURATION}] (dimensionless time), got {}",
@@ -473,6 +492,7 @@ pub fn simulate_answer(p: &SimulateParams, budget: Budget) -> Result<Value, ApiE
         friction_torque_ratio: ss.friction_torque_n_m / ss.cutting_torque_n_m,
         axial_boundary,
         budget,
+        top_drive,
         ..SimulationConfig::default()
     };
     let run = run_simulation(&d, &config)?;

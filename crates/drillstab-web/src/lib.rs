@@ -22,6 +22,7 @@
 //! failures 422.
 
 pub mod api;
+pub mod controlled;
 pub mod slots;
 
 use axum::Router;

@@ -9,7 +9,7 @@ use drillstab::Parameter;
 use drillstab::boundary::{CrossingConfig, crossings_along};
 use drillstab::characteristic::Mode;
 use drillstab::params::rig::RigDescription;
-use drillstab_web::{App, EXAMPLE_RIG, example_rig, router};
+use drillstab_web::{EXAMPLE_RIG, example_rig};
 use http_body_util::BodyExt;
 use serde_json::{Value, json};
 use std::sync::Arc;
@@ -17,32 +17,8 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Duration;
 use tower::ServiceExt;
 
-async fn call(r: &Router, method: &str, uri: &str, body: impl Into<Body>) -> (StatusCode, Value) {
-    let req = Request::builder()
-        .method(method)
-        .uri(uri)
-        .header("content-type", "application/json")
-        .body(body.into())
-        .unwrap();
-    let res = r.clone().oneshot(req).await.unwrap();
-    let status = res.status();
-    let bytes = res.into_body().collect().await.unwrap().to_bytes();
-    let value = serde_json::from_slice(&bytes)
-        .unwrap_or_else(|_| Value::String(String::from_utf8_lossy(&bytes).into_owned()));
-    (status, value)
-}
-
-fn app() -> (Arc<App>, Router) {
-    let app = App::new(example_rig());
-    let r = router(app.clone());
-    (app, r)
-}
-
-fn rig_json(wob_kn: f64) -> Value {
-    let mut rig = serde_json::to_value(example_rig()).unwrap();
-    rig["operating"]["weight_on_bit_n"] = json!(wob_kn * 1e3);
-    rig
-}
+mod common;
+use common::{app, call, rig_json};
 
 fn point_request(seq: u64, wob_kn: f64, cells: [usize; 2]) -> String {
     json!({
@@ -64,7 +40,7 @@ async fn malformed_requests_are_refused_with_400_and_a_message() {
     let mut bad_rig = ok_rig.clone();
     bad_rig["pipe"]["length_m"] = json!(-5.0);
     let mut soft_rig = ok_rig.clone();
-    soft_rig["top_drive"] = json!({"controller": "soft_torque", "inertia_kg_m2": 2900.0});
+    soft_rig["top_drive"] = json!({"controller": "soft_torque"});
     let cases: Vec<(&str, String, &str)> = vec![
         ("/api/point", "not json".into(), "request: expected ident"),
         ("/api/point", "{}".into(), "request: missing field `client`"),
@@ -101,7 +77,7 @@ async fn malformed_requests_are_refused_with_400_and_a_message() {
         (
             "/api/point",
             json!({"client": "t2", "seq": 1, "params": {"rig": soft_rig, "map": map}}).to_string(),
-            "top_drive.controller: the explorer computes with a rigid top drive only, got soft_torque",
+            "top_drive.inertia_kg_m2 is required for controller = \"soft_torque\"",
         ),
         (
             "/api/map",

@@ -1,0 +1,43 @@
+//! Helpers of the server tests: one request through the router, the app on the example rig,
+//! the example rig as JSON at a weight on bit.
+
+use axum::Router;
+use axum::body::Body;
+use axum::http::{Request, StatusCode};
+use drillstab_web::{App, example_rig, router};
+use http_body_util::BodyExt;
+use serde_json::{Value, json};
+use std::sync::Arc;
+use tower::ServiceExt;
+
+pub async fn call(
+    r: &Router,
+    method: &str,
+    uri: &str,
+    body: impl Into<Body>,
+) -> (StatusCode, Value) {
+    let req = Request::builder()
+        .method(method)
+        .uri(uri)
+        .header("content-type", "application/json")
+        .body(body.into())
+        .unwrap();
+    let res = r.clone().oneshot(req).await.unwrap();
+    let status = res.status();
+    let bytes = res.into_body().collect().await.unwrap().to_bytes();
+    let value = serde_json::from_slice(&bytes)
+        .unwrap_or_else(|_| Value::String(String::from_utf8_lossy(&bytes).into_owned()));
+    (status, value)
+}
+
+pub fn app() -> (Arc<App>, Router) {
+    let app = App::new(example_rig());
+    let r = router(app.clone());
+    (app, r)
+}
+
+pub fn rig_json(wob_kn: f64) -> Value {
+    let mut rig = serde_json::to_value(example_rig()).unwrap();
+    rig["operating"]["weight_on_bit_n"] = json!(wob_kn * 1e3);
+    rig
+}
