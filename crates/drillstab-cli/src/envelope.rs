@@ -161,15 +161,11 @@ fn summary(e: &EnvelopeChart, what: &str, duration: f64) -> Result<()> {
 /// Run `map --nonlinear`: the envelope of a rig in drilling units.
 pub fn run_map(a: &MapArgs) -> Result<ExitCode> {
     let (rig, spec) = crate::map::spec(a)?;
-    // the envelope classifies runs against the rigid top's linear chart: a top drive is not
-    // modelled there yet, and is refused rather than silently dropped
-    if let Some(t) = rig.top_drive
-        && t.controller != drillstab::top_drive::Tuning::Rigid
-    {
+    // the envelope simulates the rig file's own top drive ([top_drive]); the flags that draw
+    // other controllers' linear onsets do not apply to it
+    if !a.controllers.is_empty() || a.td_inertia.is_some() {
         bail!(
-            "{}: map --nonlinear models a rigid top only; [top_drive] controller = \"{}\" is not simulated there yet (use simulate --config, or remove the table)",
-            a.config.display(),
-            t.controller.name()
+            "--controllers and --td-inertia draw linear onset lines; map --nonlinear simulates the rig file's [top_drive] (set it there)"
         );
     }
     if !(a.duration.is_finite() && a.duration > 0.0) {
@@ -192,6 +188,16 @@ pub fn run_map(a: &MapArgs) -> Result<ExitCode> {
     };
     let d = &m.display;
     let rop_map = m.vertical == Vertical::RateOfPenetration;
+    // a controlled top: its linear stick-slip onset over the tiles (the curves are the rigid
+    // top's)
+    let (lines, controllers) = crate::map::controller_lines(a, &rig, &spec, rop_map)?;
+    let mut caption = caption(&e);
+    if !controllers.is_empty() {
+        caption.push(
+            "Runs and per-cell linear verdicts with the rig's top drive; mode boundaries: rigid top; coloured line: the stick-slip onset with the top drive."
+                .into(),
+        );
+    }
     if let Some(path) = &a.out {
         let pic = Picture {
             title: format!(
@@ -199,7 +205,7 @@ pub fn run_map(a: &MapArgs) -> Result<ExitCode> {
                 a.config.display(),
                 spec.axial_boundary.name()
             ),
-            caption: caption(&e),
+            caption,
             x_label: Some("rotary speed (RPM)".into()),
             y_label: Some(
                 if rop_map {
@@ -213,7 +219,7 @@ pub fn run_map(a: &MapArgs) -> Result<ExitCode> {
             guides: Vec::new(),
             markers: crate::map::operating_marker(m.operating.as_ref(), rop_map),
             tiles: tiles(&e, (d.x.lo, d.x.hi, d.x.cells), (d.y.lo, d.y.hi, d.y.cells)),
-            lines: Vec::new(),
+            lines,
             layers: vec![Layer {
                 chart: d,
                 curves: CurveSet::All,
@@ -239,6 +245,7 @@ pub fn run_map(a: &MapArgs) -> Result<ExitCode> {
                 "duration": cfg.duration,
                 "operating_point": m.operating,
                 "display": { "x": d.x, "y": d.y },
+                "top_drive": rig.top_drive,
             }),
         );
         report::write_atomic(path, serde_json::to_string_pretty(&v)?.as_bytes())?;

@@ -142,8 +142,12 @@ pub fn run(a: &MapArgs) -> Result<ExitCode> {
     ];
     if let Some(o) = &op {
         let f = |v: Option<f64>| v.map_or("none in range".into(), |v| format!("{v:.3}"));
+        let towards = match &m.top_drive_onset {
+            Some(l) => format!("with the {} top drive; stick-slip onset", l.controller),
+            None => "nearest boundary".into(),
+        };
         caption.push(format!(
-            "Operating point {:.0} RPM, {:.1} kN, {:.1} m/h: {}; nearest boundary +{} / −{} kN, +{} / −{} RPM.",
+            "Operating point {:.0} RPM, {:.1} kN, {:.1} m/h: {} {towards} +{} / −{} kN, +{} / −{} RPM.",
             o.rpm, o.weight_on_bit_kn, o.rate_of_penetration_m_per_h, o.verdict.as_str(),
             f(o.margin.wob_increase_kn), f(o.margin.wob_decrease_kn), f(o.margin.rpm_increase), f(o.margin.rpm_decrease)
         ));
@@ -215,32 +219,29 @@ pub fn run(a: &MapArgs) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// One controller's stick-slip onset across the map.
-#[derive(serde::Serialize)]
-struct ControllerLine {
-    controller: String,
-    top_drive: drillstab::top_drive::TopDrive,
-    rpm: Vec<f64>,
-    /// Critical WOB (kN) at each RPM, `null` without a torsional crossing.
-    wob_kn: Vec<Option<f64>>,
-    /// At the operating RPM.
-    operating_rpm: Option<f64>,
-    operating_wob_kn: Option<f64>,
-    #[serde(skip)]
+/// One controller's stick-slip onset across the map (the library's line) with its caption.
+pub(crate) struct ControllerLine {
+    pub(crate) line: drillstab::map::OnsetLine,
     caption: String,
 }
 
-type Lines = Vec<report::Line>;
+impl serde::Serialize for ControllerLine {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        self.line.serialize(s)
+    }
+}
+
+pub(crate) type Lines = Vec<report::Line>;
 
 /// `--controllers`: the torsional onset of each top drive along the map's RPM axis (and at the
 /// operating RPM), drawn as coloured lines over the map (WOB maps only).
-fn controller_lines(
+pub(crate) fn controller_lines(
     a: &MapArgs,
     rig: &drillstab::params::rig::RigDescription,
     spec: &MapSpec,
     rop_map: bool,
 ) -> Result<(Lines, Vec<ControllerLine>)> {
-    use drillstab::top_drive::tune::onset_wob_along_rpm;
+    use drillstab::map::onset_line;
     use drillstab::top_drive::{TopDriveSpec, Tuning};
     // without --controllers, the rig file's own top drive (if it is not rigid)
     let names: Vec<String> = if a.controllers.is_empty() {
@@ -256,15 +257,10 @@ fn controller_lines(
     if rop_map {
         bail!("--controllers draws on a weight-on-bit map, not with --rop");
     }
-    let n = 120;
-    let (lo, hi) = spec.rpm;
-    let rpms: Vec<f64> = (0..=n)
-        .map(|k| lo + (hi - lo) * k as f64 / n as f64)
-        .collect();
     let op_rpm = rig.operating.map(|o| o.rpm);
     let mut lines = Vec::new();
     let mut out = Vec::new();
-    for (k, name) in names.iter().enumerate() {
+    for name in &names {
         let t = Tuning::from_name(name.trim())?;
         let file = rig.top_drive.filter(|f| f.controller == t);
         let inertia = a.td_inertia.or(rig.top_drive.and_then(|f| f.inertia_kg_m2));
@@ -278,36 +274,30 @@ fn controller_lines(
         let td = rig
             .top_drive(Some(&s))
             .with_context(|| format!("{}: controller {name}", a.config.display()))?;
-        let wob = onset_wob_along_rpm(rig, &td, &rpms, spec.axial_boundary)?;
-        let at_op = match op_rpm {
-            Some(r) => onset_wob_along_rpm(rig, &td, &[r], spec.axial_boundary)?[0],
-            None => None,
-        };
-        let color = report::PALETTE[k % report::PALETTE.len()];
-        let pts: Vec<(f64, f64)> = rpms
+        let line = onset_line(rig, &td, t.name(), spec.rpm, spec.axial_boundary)?;
+        // one colour per tuning on every picture (rigid: the torsional boundary's blue)
+        let color = report::PALETTE[match t {
+            Tuning::Rigid => 0,
+            Tuning::Stiff => 1,
+            Tuning::SoftTorque => 2,
+            Tuning::ZTorque => 3,
+            Tuning::SoftSpeed => 5,
+        }];
+        let pts: Vec<(f64, f64)> = line
+            .rpm
             .iter()
-            .zip(&wob)
-            .map(|(&r, w)| (r, w.map_or(f64::NAN, |w| w / 1e3)))
+            .zip(&line.wob_kn)
+            .map(|(&r, w)| (r, w.unwrap_or(f64::NAN)))
             .collect();
         lines.push((format!("stick-slip onset, {}", t.name()), color, pts));
-        let caption = match (op_rpm, at_op) {
-            (Some(r), Some(w)) => format!(
-                "{}: stick-slip onset at {r:.0} RPM: {:.2} kN.",
-                t.name(),
-                w / 1e3
-            ),
+        let caption = match (op_rpm, line.operating_wob_kn) {
+            (Some(r), Some(w)) => {
+                format!("{}: stick-slip onset at {r:.0} RPM: {w:.2} kN.", t.name())
+            }
             (Some(r), None) => format!("{}: no torsional onset at {r:.0} RPM.", t.name()),
             _ => format!("{}: drawn.", t.name()),
         };
-        out.push(ControllerLine {
-            controller: t.name().to_string(),
-            top_drive: td,
-            rpm: rpms.clone(),
-            wob_kn: wob.iter().map(|w| w.map(|w| w / 1e3)).collect(),
-            operating_rpm: op_rpm,
-            operating_wob_kn: at_op.map(|w| w / 1e3),
-            caption,
-        });
+        out.push(ControllerLine { line, caption });
     }
     Ok((lines, out))
 }

@@ -104,8 +104,17 @@ fn bad_top_drive_input_exits_2_naming_the_key() {
             "with a top drive, vary must be psi or omega, got kappa",
         ),
         (
-            vec!["map", "--config", &rig, "--nonlinear", "--cells", "2x2"],
-            "map --nonlinear models a rigid top only",
+            vec![
+                "map",
+                "--config",
+                &rig,
+                "--nonlinear",
+                "--cells",
+                "2x2",
+                "--td-inertia",
+                "100",
+            ],
+            "--controllers and --td-inertia draw linear onset lines; map --nonlinear simulates the rig file's [top_drive]",
         ),
     ] {
         let out = drillstab(&args);
@@ -173,11 +182,37 @@ fn map_draws_each_controllers_onset_and_the_rigid_one_is_the_maps_margin() {
     let c = v["controllers"].as_array().unwrap();
     assert_eq!(c.len(), 3);
     let at = |k: usize| c[k]["operating_wob_kn"].as_f64().unwrap();
-    // rigid: the map's own WOB margin (chart crossing search) to the torsional boundary
-    let o = &v["operating_point"];
-    let margin =
-        o["weight_on_bit_kn"].as_f64().unwrap() + o["margin"]["wob_increase_kn"].as_f64().unwrap();
-    assert!((at(0) / margin - 1.0).abs() < 1e-9, "{} vs {margin}", at(0));
+    let reach = |v: &serde_json::Value| {
+        let o = &v["operating_point"];
+        o["weight_on_bit_kn"].as_f64().unwrap() + o["margin"]["wob_increase_kn"].as_f64().unwrap()
+    };
+    // the rig's own soft-torque top: the operating point's WOB margin is to its onset
+    assert!(
+        (at(1) / reach(&v) - 1.0).abs() < 1e-9,
+        "{} vs {}",
+        at(1),
+        reach(&v)
+    );
+    // rigid: the rigid rig's map margin (chart crossing search) to the torsional boundary
+    let plain = example("rgd_oil_well.toml");
+    let out = drillstab(&[
+        "map",
+        "--config",
+        &plain,
+        "--cells",
+        "24x16",
+        "--json",
+        js.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(out.status.success());
+    let rigid: serde_json::Value = serde_json::from_slice(&std::fs::read(&js).unwrap()).unwrap();
+    assert!(
+        (at(0) / reach(&rigid) - 1.0).abs() < 1e-9,
+        "{} vs {}",
+        at(0),
+        reach(&rigid)
+    );
     // soft_torque: the rig file's top drive, the onset `roots` reports
     let r = json(&["roots", "--config", &rig, "--json"]);
     let w = r["torsional_onset"]["weight_on_bit_n"].as_f64().unwrap() / 1e3;
@@ -305,5 +340,77 @@ fn roots_notes_a_steady_torque_beyond_the_motor_limit() {
     }));
     let inside = notes(60e3);
     assert!(!inside.iter().any(|n| n.as_str().unwrap().contains("limit")));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn nonlinear_map_simulates_the_rig_files_top_drive_with_its_own_verdicts() {
+    // each cell's `linear` column is the controlled spectrum's verdict at the cell centre, as
+    // `roots --config` gives it for a rig file moved to that RPM and WOB (roots and the count
+    // of the controlled quasi-polynomial, not the rigid chart's state)
+    let dir = std::env::temp_dir().join(format!("drillstab-td-env-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let rig = example("rgd_top_drive.toml");
+    let csv = dir.join("env.csv");
+    let out = drillstab(&[
+        "map",
+        "--config",
+        &rig,
+        "--nonlinear",
+        "--cells",
+        "3x3",
+        "--wob",
+        "100:180kN",
+        "--rpm",
+        "150:200",
+        "--csv",
+        csv.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let base = std::fs::read_to_string(&rig).unwrap();
+    let mut verdicts = Vec::new();
+    for line in text.lines().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        let (rpm, wob_kn, class, linear) = (f[0], f[1], f[2], f[9]);
+        let moved = base.replace("rpm = 60.0", &format!("rpm = {rpm}")).replace(
+            "weight_on_bit_n = 60.0e3",
+            &format!("weight_on_bit_n = {}", wob_kn.parse::<f64>().unwrap() * 1e3),
+        );
+        assert_ne!(moved, base);
+        let cell_rig = dir.join("cell.toml");
+        std::fs::write(&cell_rig, moved).unwrap();
+        let v = json(&["roots", "--config", cell_rig.to_str().unwrap(), "--json"]);
+        assert_eq!(v["top_drive"]["controller"]["kind"], "pi");
+        assert_eq!(v["verdict"], linear, "{line}");
+        if linear == "unstable" {
+            assert_ne!(class, "stable", "{line}");
+        }
+        verdicts.push(linear.to_string());
+    }
+    // the window spans the soft-torque onset (about 140 kN there, above the axial boundary's
+    // RPM): both verdicts occur
+    assert!(
+        verdicts.iter().any(|v| v == "stable") && verdicts.iter().any(|v| v == "unstable"),
+        "{verdicts:?}"
+    );
+    // the flags that draw other controllers' linear lines do not apply to the simulation
+    let refused = drillstab(&[
+        "map",
+        "--config",
+        &rig,
+        "--nonlinear",
+        "--cells",
+        "2x2",
+        "--controllers",
+        "stiff",
+    ]);
+    assert_eq!(refused.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&refused.stderr).contains("--controllers"));
     std::fs::remove_dir_all(&dir).unwrap();
 }

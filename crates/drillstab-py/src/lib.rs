@@ -1786,15 +1786,6 @@ impl Rig {
                 "map needs a rig description ([pipe], [collars], ...)".into(),
             ));
         };
-        // the map is the rigid top's: refuse rather than answer a controlled top as rigid
-        if let Some(td) = &desc.top_drive
-            && td.controller != drillstab::top_drive::Tuning::Rigid
-        {
-            return Err(value_error(format!(
-                "top_drive.controller: Rig.map computes with a rigid top drive only, got {}; use drillstab map --controllers / tune --config for a controlled top",
-                td.controller.name()
-            )));
-        }
         let axial_boundary = match axial_boundary {
             Some(name) => AxialBoundary::from_name(name).map_err(py_err)?,
             None => desc
@@ -1925,13 +1916,25 @@ impl Map {
             .collect::<PyResult<Vec<_>>>()?;
         PyList::new(py, items)
     }
-    /// The CLI's `map --json` object (chart_dimensionless, operating_point, friction_weight_kn).
+    /// With a controlled `[top_drive]`: its stick-slip onset across the map (dict: controller,
+    /// top_drive, rpm, wob_kn (None where no torsional crossing), operating_rpm,
+    /// operating_wob_kn), or None. The shading stays the rigid top's; the operating point's
+    /// verdict and margins are then the controlled system's (margins to this onset).
+    #[getter]
+    fn top_drive_onset<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_py(py, &self.map.top_drive_onset)
+    }
+    /// The CLI's `map --json` object (chart_dimensionless, operating_point, friction_weight_kn,
+    /// and `controllers` with the rig's own top drive when it is controlled).
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let v = serde_json::json!({
+        let mut v = serde_json::json!({
             "chart_dimensionless": self.map.chart,
             "operating_point": self.map.operating,
             "friction_weight_kn": self.map.friction_weight_n / 1e3,
         });
+        if let Some(line) = &self.map.top_drive_onset {
+            v["controllers"] = serde_json::json!([line]);
+        }
         json_to_py(py, &v)
     }
     fn __repr__(&self) -> String {

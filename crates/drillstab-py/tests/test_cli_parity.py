@@ -277,6 +277,27 @@ def test_rig_map_equals_cli_map(tmp_path, rop):
     assert m.iso_lines and all(len(l["x"]) == len(l["y"]) >= 2 for l in m.iso_lines)
 
 
+def test_rig_map_with_a_top_drive_equals_cli_map(tmp_path):
+    # a controlled [top_drive]: the operating point's verdict and margins are the controlled
+    # system's (to its stick-slip onset), and the onset line is the CLI's `controllers` entry
+    soft = REPO / "examples" / "rgd_top_drive.toml"
+    js = tmp_path / "map.json"
+    out = run_cli("map", "--config", soft, "--rpm", "20:200", "--wob", "0:200kN", "--cells", "20x16",
+                  "--json", js, "--quiet")
+    assert out.returncode == 0, out.stderr
+    m = drillstab.Rig.from_toml(soft).map(rpm=(20, 200), wob=(0, 200e3), cells=(20, 16))
+    want = json.loads(js.read_text())
+    assert m.to_dict() == want
+    line = m.top_drive_onset
+    assert line["controller"] == "soft_torque" and len(line["rpm"]) == len(line["wob_kn"])
+    # the WOB margin reaches the onset at the operating RPM (151.37 kN, README)
+    op = m.operating_point
+    assert op["weight_on_bit_kn"] + op["margin"]["wob_increase_kn"] == pytest.approx(line["operating_wob_kn"], rel=1e-9)
+    assert line["operating_wob_kn"] == pytest.approx(151.37, abs=0.01)
+    # the rigid rig has no line
+    assert drillstab.Rig.from_toml(RIG).map(cells=(8, 6)).top_drive_onset is None
+
+
 def test_envelope_equals_cli_nonlinear_chart(tmp_path):
     # the same simulations: class, SSI and the linear verdict cell for cell
     path = tmp_path / "env.csv"

@@ -264,11 +264,3 @@ def test_huge_cell_counts_are_refused_not_allocated():
         drillstab.chart(x=("omega", 0.5, 1.0, 10**6), y=("psi", 0.0, 1.0, 10**6))
     with pytest.raises(ValueError, match="cells must be"):
         drillstab.Rig.from_toml(RIG).map(cells=(10**6, 10**6))
-
-
-def test_rig_map_refuses_a_controlled_top_drive():
-    # Rig.map computes with a rigid top: a [top_drive] soft_torque rig is refused, not
-    # answered as if rigid (the CLI's map --controllers / tune take it)
-    rig = drillstab.Rig.from_toml(REPO / "examples" / "rgd_top_drive.toml")
-    with pytest.raises(ValueError, match="top_drive.controller: Rig.map computes with a rigid top drive only, got soft_torque"):
-        rig.map(cells=(8, 6))

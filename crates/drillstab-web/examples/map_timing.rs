@@ -57,18 +57,17 @@ fn main() {
         drillstab::top_drive::Tuning::SoftTorque,
         Some(2900.0),
     ));
-    let td = drillstab_web::controlled::controlled(&soft)
-        .unwrap()
-        .unwrap();
+    let td = drillstab::map::controlled_top(&soft).unwrap().unwrap();
     let budget = drillstab::budget::Budget::unlimited();
     let runs = 5;
     let t = Instant::now();
     for _ in 0..runs {
-        drillstab_web::controlled::onset_line(&soft, &td, &spec, &budget).unwrap();
+        drillstab::map::onset_line(&soft, &td, "soft_torque", spec.rpm, spec.axial_boundary)
+            .unwrap();
     }
     println!(
         "soft-torque onset line ({} RPMs): {:7.1} ms wall",
-        drillstab_web::controlled::ONSET_LINE_POINTS,
+        drillstab::map::ONSET_LINE_POINTS,
         t.elapsed().as_secs_f64() * 1e3 / runs as f64
     );
     let params = |rig: &drillstab::params::rig::RigDescription| drillstab_web::api::MapParams {

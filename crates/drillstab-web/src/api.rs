@@ -265,17 +265,12 @@ where
 /// `POST /api/map`: the RPM × WOB map of the rig ([`rig_map`]), cancelled by a newer request.
 pub async fn map(State(app): State<Arc<App>>, body: Bytes) -> Response {
     run(app, Channel::Map, body, |p: MapParams, budget| {
-        let top = crate::controlled::controlled(&p.rig)?;
         let spec = p.map.spec(&p.rig)?;
         let config = ChartConfig {
-            budget: budget.clone(),
+            budget,
             ..ChartConfig::default()
         };
         let m = rig_map(&p.rig, &spec, &config)?;
-        let onset = match &top {
-            Some(td) => crate::controlled::onset_line(&p.rig, td, &spec, &budget)?,
-            None => Value::Null,
-        };
         Ok(json!({
             "display": m.display,
             "iso_lines": m.iso_lines,
@@ -284,25 +279,10 @@ pub async fn map(State(app): State<Arc<App>>, body: Bytes) -> Response {
             // the shading is the rigid top's; with a controlled top drive its stick-slip
             // onset is the line `top_drive_onset` ([`crate::controlled`])
             "shading": "rigid_top",
-            "top_drive_onset": onset,
+            "top_drive_onset": m.top_drive_onset,
         }))
     })
     .await
-}
-
-/// The envelope computes with a rigid top: a rig whose `[top_drive]` is not `rigid` is
-/// refused rather than answered as if it were (the map, the point and the simulation take it,
-/// [`crate::controlled`]).
-fn rigid_top_only(rig: &RigDescription) -> Result<(), ApiError> {
-    match &rig.top_drive {
-        Some(td) if td.controller != drillstab::top_drive::Tuning::Rigid => {
-            Err(ApiError::bad(format!(
-                "top_drive.controller: the envelope computes with a rigid top drive only, got {}; the map, the point and the simulation take it",
-                td.controller.name()
-            )))
-        }
-        _ => Ok(()),
-    }
 }
 
 /// Most cells of an envelope request (each is up to two simulations of up to 400 τ: about
@@ -328,7 +308,6 @@ pub fn envelope_answer(p: &EnvelopeParams, budget: Budget) -> Result<Value, ApiE
             "map.cells of the envelope must be at most {MAX_ENVELOPE_CELLS} in all (two simulations per cell), got {nx} x {ny}"
         )));
     }
-    rigid_top_only(&p.rig)?;
     let spec = p.map.spec(&p.rig)?;
     let chart = ChartConfig {
         budget: budget.clone(),
@@ -375,7 +354,7 @@ fn unstable_of(roots: &[drillstab::spectrum::Root], modes: &[Mode]) -> usize {
 /// modes at the rig's operating point, the margins in WOB and RPM to the nearest crossing
 /// (searched over the map's range, [`operating_point`]), and the rightmost roots.
 pub fn point_answer(p: &MapParams, budget: Budget) -> Result<Value, ApiError> {
-    let top = crate::controlled::controlled(&p.rig)?;
+    let top = crate::controlled::controlled_top(&p.rig)?;
     let spec = p.map.spec(&p.rig)?;
     p.rig.validate()?;
     spec.validate(&p.rig)?;
@@ -461,7 +440,7 @@ struct Interval {
 /// --config`: wear-flat shares from the steady state, the rig's axial boundary), in seconds,
 /// RPM and mm.
 pub fn simulate_answer(p: &SimulateParams, budget: Budget) -> Result<Value, ApiError> {
-    let top_drive = match crate::controlled::controlled(&p.rig)? {
+    let top_drive = match crate::controlled::controlled_top(&p.rig)? {
         Some(td) => p.rig.top_boundary_at_operating(&td)?,
         None => drillstab::top_drive::linear::TopBoundary::Rigid,
     };

@@ -138,3 +138,30 @@ async fn the_simulation_panel_runs_the_controlled_top_drive() {
         "{rate} vs {abscissa}"
     );
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_envelope_runs_with_the_controlled_top_drive() {
+    // the library's rig_envelope with the rig's top drive (runs and per-cell verdicts
+    // controlled): at high RPM, where the axial mode is stable, the soft top is stable over a
+    // wider band of weight than the rigid one
+    let (_, r) = app();
+    let req = |rig: Value| json!({"client": "env", "seq": 1, "params": {"rig": rig, "map": {"rpm": [150.0, 200.0], "wob_kn": [100.0, 180.0], "cells": [2, 4]}}});
+    let stable = |v: &Value| v["result"]["counts"]["stable"].as_u64().unwrap_or(0);
+    let (status, soft) = call(
+        &r,
+        "POST",
+        "/api/envelope",
+        req(soft_rig_json(60.0)).to_string(),
+    )
+    .await;
+    assert_eq!(status, StatusCode::OK, "{soft}");
+    let (_, rigid) = call(&r, "POST", "/api/envelope", req(rig_json(60.0)).to_string()).await;
+    let total: u64 = soft["result"]["counts"]
+        .as_object()
+        .unwrap()
+        .values()
+        .map(|n| n.as_u64().unwrap())
+        .sum();
+    assert_eq!(total, 8);
+    assert!(stable(&soft) > stable(&rigid), "{soft} {rigid}");
+}

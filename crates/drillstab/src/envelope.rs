@@ -37,6 +37,16 @@
 //! | `stalled` | a run stalled (the feed imposed and Ψκ ≥ 1: the stuck bit never turns again) |
 //! | `undetermined` | a run failed, did not settle and neither grew nor decayed clearly (near a boundary), or the runs contradict the linear verdict |
 //!
+//! **A controlled top drive** ([`EnvelopeConfig::top_drive`], issue 12): the runs carry the top
+//! drive's inertia and PI (the 7-state simulation), and each cell's linear verdict is that of
+//! the controlled characteristic quasi-polynomial at the cell
+//! ([`crate::top_drive::linear::TopDriveCharacteristic`], a count by the argument principle)
+//! instead of the rigid chart's state; the chart in [`EnvelopeChart::linear`] stays the rigid
+//! top's (its curves are drawn for reference). The motor's torque limit is given in units of
+//! the steady cutting torque at Ψ = `friction_psi` and scaled to each cell by `friction_psi`/Ψ
+//! (T_c0 ∝ d₀ ∝ Ψ); with a limit the string torque is bounded, so the stall test of the skip
+//! below does not hold and both runs are made.
+//!
 //! Severity is that of the stronger run: SSI (max − min)/(2·mean) of the bit speed, the stick
 //! and off-bottom fractions, the stick-slip (or cycle) period and the torque swing on the bit
 //! (what a surface torque sub sees).
@@ -46,6 +56,8 @@ use crate::error::{Error, Result};
 use crate::params::{AxialBoundary, DimensionlessParams};
 use crate::simulate::measures::{Measures, measures};
 use crate::simulate::{Resume, SettleConfig, SimulationConfig, StopReason, Trajectory, simulate};
+use crate::spectrum::Verdict;
+use crate::top_drive::linear::{ControllerGroups, TopBoundary};
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -75,6 +87,9 @@ pub struct EnvelopeConfig {
     pub settle: SettleConfig,
     /// Cancellation and progress (cells done of cells planned).
     pub budget: crate::budget::Budget,
+    /// The top boundary (module doc): rigid, or a top drive whose torque limit (if any) is in
+    /// units of the steady cutting torque at Ψ = `friction_psi`.
+    pub top_drive: TopBoundary,
 }
 
 impl Default for EnvelopeConfig {
@@ -90,7 +105,38 @@ impl Default for EnvelopeConfig {
             axial_boundary: AxialBoundary::ImposedFeed,
             settle: SettleConfig::default(),
             budget: crate::budget::Budget::unlimited(),
+            top_drive: TopBoundary::Rigid,
         }
+    }
+}
+
+/// The top boundary of a cell at Ψ: the torque limit (units of T_c0 at `friction_psi`) scaled
+/// by `friction_psi`/Ψ (module doc).
+fn top_at(p: &DimensionlessParams, cfg: &EnvelopeConfig) -> TopBoundary {
+    match cfg.top_drive {
+        TopBoundary::Controlled(g) => TopBoundary::Controlled(ControllerGroups {
+            torque_limit: g
+                .torque_limit
+                .map(|l| l * cfg.friction_psi / p.psi.max(f64::MIN_POSITIVE)),
+            ..g
+        }),
+        TopBoundary::Rigid => TopBoundary::Rigid,
+    }
+}
+
+/// The linear verdict of a cell with a controlled top drive: the count of the controlled
+/// characteristic quasi-polynomial at the cell's linearisation (`None`: marginal or failed).
+pub fn controlled_verdict(p: &DimensionlessParams, cfg: &EnvelopeConfig) -> Result<Option<bool>> {
+    let top = top_at(p, cfg);
+    let lin = cfg.axial_boundary.linearised(p)?;
+    let cf = crate::top_drive::linear::TopDriveCharacteristic::new(&lin, &top)?;
+    let qp = cf.quasi_polynomial()?;
+    match crate::quasi::roots::quasi_stability(&qp, 1e-9, &cfg.budget) {
+        Ok((Verdict::Stable, _)) => Ok(Some(true)),
+        Ok((Verdict::Unstable, _)) => Ok(Some(false)),
+        Ok(_) => Ok(None),
+        Err(Error::Cancelled) => Err(Error::Cancelled),
+        Err(_) => Ok(None),
     }
 }
 
@@ -313,6 +359,7 @@ fn run(
             settle: cfg.settle,
             budget: cfg.budget.clone(),
             resume: resume.take(),
+            top_drive: top_at(p, cfg),
             ..SimulationConfig::default()
         };
         let tr = match simulate(p, &sim) {
@@ -389,11 +436,13 @@ pub fn classify_from(
     // The class is the stronger definite motion of the two runs. Stick-slip with bounce is
     // the strongest one but a stall, so at a point that cannot stall a first run that shows
     // it decides the class alone and the disturbed run is skipped (it could not change it).
-    let may_stall = crate::simulate::contact::stall_possible(
-        p.psi,
-        cfg.axial_boundary.spring(p.kappa),
-        p.kappa,
-    );
+    let limited = matches!(cfg.top_drive, TopBoundary::Controlled(g) if g.torque_limit.is_some());
+    let may_stall = limited
+        || crate::simulate::contact::stall_possible(
+            p.psi,
+            cfg.axial_boundary.spring(p.kappa),
+            p.kappa,
+        );
     let (a, end_a) = run(p, cfg, RunStart::Steady, None)?;
     if a.motion == Some(Motion::Both) && !may_stall {
         let cell = outcome(Class::StickSlipAndBounce, linearly_stable, 0, vec![a]);
@@ -530,10 +579,13 @@ pub fn envelope_over(
                 let p = y
                     .parameter
                     .with(&x.parameter.with(base, x.centre(i)), y.centre(j));
-                let linearly_stable = match linear.states[j * x.cells + i] {
-                    CellState::Stable => Some(true),
-                    CellState::Unstable => Some(false),
-                    CellState::Undetermined => None,
+                let linearly_stable = match cfg.top_drive {
+                    TopBoundary::Rigid => match linear.states[j * x.cells + i] {
+                        CellState::Stable => Some(true),
+                        CellState::Unstable => Some(false),
+                        CellState::Undetermined => None,
+                    },
+                    TopBoundary::Controlled(_) => controlled_verdict(&p, cfg)?,
                 };
                 let (cell, end) = classify_from(&p, linearly_stable, cfg, developed.take())?;
                 developed = end;

@@ -32,6 +32,9 @@ use crate::error::{Error, Result};
 use crate::params::rig::{Operating, RigDescription};
 use crate::params::{AxialBoundary, DimensionlessParams, Parameter};
 use crate::spectrum::{SpectrumConfig, Verdict, drill_string_spectrum};
+use crate::top_drive::linear::{Onset, TopDriveCharacteristic};
+use crate::top_drive::tune::onset_wob_along_rpm;
+use crate::top_drive::{Controller, TopDrive};
 use serde::Serialize;
 
 /// What to map: ranges in drilling units and the number of cells.
@@ -121,6 +124,10 @@ pub struct RigMap {
     pub operating: Option<OperatingPoint>,
     /// ROP iso-lines (WOB map) or WOB iso-lines (ROP map).
     pub iso_lines: Vec<IsoLine>,
+    /// With a controlled `[top_drive]` (WOB maps): its stick-slip onset across the map. The
+    /// shading and curves stay the rigid top's; the operating point's verdict and margins are
+    /// then the controlled system's ([`controlled_point`]: margins to this onset).
+    pub top_drive_onset: Option<OnsetLine>,
 }
 
 fn check_range(name: &str, (lo, hi): (f64, f64)) -> Result<()> {
@@ -212,8 +219,9 @@ pub fn rig_map(rig: &RigDescription, spec: &MapSpec, config: &ChartConfig) -> Re
         },
     };
     let chart = compute_chart(&base, x, y, config)?;
-    let operating = match rig.operating {
-        Some(op) => Some(operating_point_within(
+    let top = controlled_top(rig)?;
+    let operating = match (rig.operating, &top) {
+        (Some(op), None) => Some(operating_point_within(
             rig,
             Operating {
                 axial_boundary: Some(spec.axial_boundary),
@@ -223,7 +231,28 @@ pub fn rig_map(rig: &RigDescription, spec: &MapSpec, config: &ChartConfig) -> Re
             &y,
             &config.budget,
         )?),
-        None => None,
+        (Some(op), Some(td)) => Some(
+            controlled_point(
+                rig,
+                td,
+                Operating {
+                    axial_boundary: Some(spec.axial_boundary),
+                    ..op
+                },
+                spec.rpm,
+                &config.budget,
+            )?
+            .operating,
+        ),
+        (None, _) => None,
+    };
+    let top_drive_onset = match (&top, spec.rop_m_per_h) {
+        (Some(td), None) => {
+            config.budget.check()?;
+            let name = rig.top_drive.map_or("rigid", |t| t.controller.name());
+            Some(onset_line(rig, td, name, spec.rpm, spec.axial_boundary)?)
+        }
+        _ => None,
     };
     let (vertical, display, iso_lines) = match spec.rop_m_per_h {
         None => (
@@ -244,6 +273,7 @@ pub fn rig_map(rig: &RigDescription, spec: &MapSpec, config: &ChartConfig) -> Re
         friction_weight_n: w_f,
         operating,
         iso_lines,
+        top_drive_onset,
     })
 }
 
@@ -428,9 +458,10 @@ fn wob_lines(
 
 /// The nonlinear envelope of a rig over the map's cells ([`crate::envelope`]): the runs use
 /// the rig's point (not its linearisation), with its wear-flat forces W_f, T_f, and the linear
-/// chart of the rig's axial boundary for the verdicts. `cfg.axial_boundary` and
-/// `cfg.friction_*` are taken from the rig and `spec`; the cells are in the order of
-/// [`RigMap::chart`].
+/// chart of the rig's axial boundary for the verdicts. `cfg.axial_boundary`, `cfg.friction_*`
+/// and `cfg.top_drive` are taken from the rig and `spec` (the rig's `[top_drive]`: its
+/// groups on the lumped string, the torque limit in units of the cutting torque at the
+/// reference point); the cells are in the order of [`RigMap::chart`].
 pub fn rig_envelope(
     rig: &RigDescription,
     spec: &MapSpec,
@@ -455,10 +486,231 @@ pub fn rig_envelope(
             ss.friction_torque_n_m / ss.cutting_torque_n_m,
         ),
         friction_psi: base.psi,
+        top_drive: {
+            let l = rig.lumped()?;
+            rig.top_drive(None)?.groups_at(
+                l.torsional_stiffness_n_m_per_rad,
+                l.inertia_kg_m2,
+                ss.cutting_torque_n_m,
+            )?
+        },
         ..cfg.clone()
     };
     // the map's own chart is the linear chart of the envelope's cells (same axes, the
     // linearisation of the rig's axial boundary)
     let e = crate::envelope::envelope_over(&base, m.chart.clone(), &cfg)?;
     Ok((m, e))
+}
+
+// ---- a controlled top drive on the map (issue 12) ----------------------------------------
+
+/// Points of a top drive's onset line across the map's RPM range.
+pub const ONSET_LINE_POINTS: usize = 121;
+
+/// Grid of the RPM-margin search (before bisection) over the searched range.
+const MARGIN_GRID: usize = 48;
+
+/// A top drive's stick-slip onset across the map (the CLI's `map --controllers` line, the JSON
+/// `controllers` entries): the torsional crossing's weight on bit at each RPM with the
+/// controlled characteristic ([`crate::top_drive::tune::onset_wob_along_rpm`]).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct OnsetLine {
+    /// The tuning's name.
+    pub controller: String,
+    /// The top drive (gains resolved).
+    pub top_drive: TopDrive,
+    /// RPMs of the line.
+    pub rpm: Vec<f64>,
+    /// Critical WOB (kN) at each RPM, `None` without a torsional crossing.
+    pub wob_kn: Vec<Option<f64>>,
+    /// The rig's operating RPM, if it has one.
+    pub operating_rpm: Option<f64>,
+    /// The onset at the operating RPM (kN).
+    pub operating_wob_kn: Option<f64>,
+}
+
+/// The rig's top drive when it is controlled (`None`: rigid or no `[top_drive]`).
+pub fn controlled_top(rig: &RigDescription) -> Result<Option<TopDrive>> {
+    if rig.top_drive.is_none() {
+        return Ok(None);
+    }
+    let td = rig.top_drive(None)?;
+    Ok((!matches!(td.controller, Controller::Rigid)).then_some(td))
+}
+
+/// The onset line of `td` (named `controller`) on `rig` at [`ONSET_LINE_POINTS`] RPMs of
+/// `rpm`, and at the operating RPM.
+pub fn onset_line(
+    rig: &RigDescription,
+    td: &TopDrive,
+    controller: &str,
+    rpm: (f64, f64),
+    boundary: AxialBoundary,
+) -> Result<OnsetLine> {
+    let (lo, hi) = rpm;
+    let n = ONSET_LINE_POINTS - 1;
+    let rpms: Vec<f64> = (0..=n)
+        .map(|k| lo + (hi - lo) * k as f64 / n as f64)
+        .collect();
+    let wob = onset_wob_along_rpm(rig, td, &rpms, boundary)?;
+    let operating_rpm = rig.operating.map(|o| o.rpm);
+    let operating_wob_kn = match operating_rpm {
+        Some(r) => onset_wob_along_rpm(rig, td, &[r], boundary)?[0].map(|w| w / 1e3),
+        None => None,
+    };
+    Ok(OnsetLine {
+        controller: controller.to_string(),
+        top_drive: *td,
+        rpm: rpms,
+        wob_kn: wob.iter().map(|w| w.map(|w| w / 1e3)).collect(),
+        operating_rpm,
+        operating_wob_kn,
+    })
+}
+
+/// The operating point with a controlled top drive: the verdict from the spectrum of the
+/// controlled characteristic quasi-polynomial (roots and the argument-principle count), and
+/// the margins **to the stick-slip onset with the top drive**: in WOB the torsional onset at
+/// the operating RPM ([`TopDriveCharacteristic::torsional_onset`]), in RPM the nearest RPM at
+/// which the onset W_c(RPM) passes through the operating weight (a grid of 48 steps over the
+/// map's range widened to half and twice the RPM, then bisection to 1e-9 of it).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ControlledPoint {
+    /// The point, its verdict and the margins to the onset.
+    pub operating: OperatingPoint,
+    /// The spectrum of the controlled characteristic at the point.
+    #[serde(skip)]
+    pub spectrum: crate::quasi::roots::QuasiSpectrum,
+    /// The axial fraction χ of each root of `spectrum.roots` (χ < ½ torsional-type).
+    pub axial_fractions: Vec<f64>,
+    /// The torsional (stick-slip) family's verdict.
+    pub stick_slip: Verdict,
+    /// The axial (bit-bounce) family's verdict.
+    pub bit_bounce: Verdict,
+    /// The stick-slip onset at the operating RPM.
+    pub onset: Option<Onset>,
+    /// Its weight on bit (N).
+    pub onset_wob_n: Option<f64>,
+}
+
+/// The onset W_c(rpm) (N) at one RPM, `+∞` without a torsional crossing.
+fn onset_at(rig: &RigDescription, td: &TopDrive, rpm: f64, b: AxialBoundary) -> Result<f64> {
+    Ok(onset_wob_along_rpm(rig, td, &[rpm], b)?[0].unwrap_or(f64::INFINITY))
+}
+
+/// |RPM − r0| of the nearest sign change of W_c(RPM) − W₀ between `r0` and `to`.
+fn rpm_crossing(
+    rig: &RigDescription,
+    td: &TopDrive,
+    b: AxialBoundary,
+    (r0, f0): (f64, f64),
+    to: f64,
+    w0: f64,
+    budget: &crate::budget::Budget,
+) -> Result<Option<f64>> {
+    if to <= 0.0 || (to - r0).abs() <= 1e-12 * r0 {
+        return Ok(None);
+    }
+    let above = |f: f64| f > w0;
+    let (mut a, mut fa) = (r0, f0);
+    for k in 1..=MARGIN_GRID {
+        budget.check()?;
+        let x = r0 + (to - r0) * k as f64 / MARGIN_GRID as f64;
+        let fx = onset_at(rig, td, x, b)?;
+        if above(fa) != above(fx) {
+            let (mut lo, mut hi) = (a, x);
+            let side = above(fa);
+            while (hi - lo).abs() > 1e-9 * (to - r0).abs() {
+                let m = 0.5 * (lo + hi);
+                if above(onset_at(rig, td, m, b)?) == side {
+                    lo = m;
+                } else {
+                    hi = m;
+                }
+            }
+            return Ok(Some((0.5 * (lo + hi) - r0).abs()));
+        }
+        (a, fa) = (x, fx);
+    }
+    Ok(None)
+}
+
+/// [`ControlledPoint`] of `op` on `rig` with the top drive `td`, margins searched over `rpm`
+/// (widened to half and twice the point's RPM).
+pub fn controlled_point(
+    rig: &RigDescription,
+    td: &TopDrive,
+    op: Operating,
+    rpm: (f64, f64),
+    budget: &crate::budget::Budget,
+) -> Result<ControlledPoint> {
+    use crate::boundary::ModeFilter;
+    use crate::characteristic::Mode;
+    let boundary = op.axial_boundary.unwrap_or_default();
+    let phys = rig.physical(Some(op))?;
+    let point = phys.to_dimensionless()?;
+    let ss = phys.steady_state()?;
+    let p = boundary.linearised(&point)?;
+    let cf = TopDriveCharacteristic::new(&p, &rig.top_boundary(td)?)?;
+    let qp = cf.quasi_polynomial()?;
+    let s = crate::quasi::roots::quasi_spectrum(
+        &qp,
+        &crate::quasi::roots::QuasiConfig {
+            budget: budget.clone(),
+            ..crate::quasi::roots::QuasiConfig::default()
+        },
+    )?;
+    budget.check()?;
+    let chi: Vec<f64> = s
+        .roots
+        .iter()
+        .map(|r| cf.axial_fraction(r.lambda(), p.psi))
+        .collect();
+    let family = |filter: ModeFilter| {
+        if s.roots
+            .iter()
+            .zip(&chi)
+            .any(|(r, &x)| r.re > 0.0 && filter.accepts(Mode::Coupled, Some(x)))
+        {
+            Verdict::Unstable
+        } else if s.verdict == Verdict::Marginal || !s.complete {
+            // on the axis, or the listed roots do not match the count: not known stable
+            Verdict::Marginal
+        } else {
+            Verdict::Stable
+        }
+    };
+    let w0 = ss.weight_on_bit_n;
+    let onset = cf.torsional_onset();
+    let wc = onset.map(|o| rig.wob_of_psi(o.psi)).transpose()?;
+    let (wob_increase_kn, wob_decrease_kn) = match wc {
+        Some(w) if w > w0 => (Some((w - w0) / 1e3), None),
+        Some(w) => (None, Some((w0 - w) / 1e3)),
+        None => (None, None),
+    };
+    let r0 = op.rpm;
+    let f0 = wc.unwrap_or(f64::INFINITY);
+    let up = rpm_crossing(rig, td, boundary, (r0, f0), rpm.1.max(2.0 * r0), w0, budget)?;
+    let down = rpm_crossing(rig, td, boundary, (r0, f0), rpm.0.min(0.5 * r0), w0, budget)?;
+    Ok(ControlledPoint {
+        operating: OperatingPoint {
+            rpm: r0,
+            weight_on_bit_kn: w0 / 1e3,
+            rate_of_penetration_m_per_h: phys.feed_velocity_m_per_s * 3600.0,
+            verdict: s.verdict,
+            dimensionless: point,
+            margin: Margin {
+                wob_increase_kn,
+                wob_decrease_kn,
+                rpm_increase: up,
+                rpm_decrease: down,
+            },
+        },
+        stick_slip: family(ModeFilter::Torsional),
+        bit_bounce: family(ModeFilter::Axial),
+        axial_fractions: chi,
+        spectrum: s,
+        onset,
+        onset_wob_n: wc,
+    })
 }

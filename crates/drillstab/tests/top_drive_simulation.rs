@@ -278,3 +278,77 @@ fn a_torque_limit_clamps_the_motor_and_the_balance_still_closes() {
     let rigid = simulate(&p, &SimulationConfig::default()).unwrap();
     assert!(rigid.samples.iter().all(|s| s.top_speed == 1.0));
 }
+
+#[test]
+fn the_envelope_runs_the_top_drive_and_judges_cells_by_its_verdict() {
+    // κ = 1, Ω = 1, cells at Ψ = 0.2 and 0.3 (the rigid onset is Ψ = 0.0957): the rigid chart
+    // calls both unstable; with Z-torque the controlled characteristic calls Ψ = 0.3 stable and
+    // the run from the steady state returns to it, while the stiff PI sticks at both
+    use drillstab::Parameter;
+    use drillstab::chart::{Axis, ChartConfig};
+    use drillstab::envelope::{Class, EnvelopeConfig, Motion, compute_envelope};
+    let x = Axis {
+        parameter: Parameter::Omega,
+        lo: 0.95,
+        hi: 1.05,
+        cells: 2,
+    };
+    let y = Axis {
+        parameter: Parameter::Psi,
+        lo: 0.15,
+        hi: 0.35,
+        cells: 2,
+    };
+    let envelope = |top: TopBoundary| {
+        let cfg = EnvelopeConfig {
+            top_drive: top,
+            ..EnvelopeConfig::default()
+        };
+        compute_envelope(&point(0.2), x, y, &ChartConfig::default(), &cfg).unwrap()
+    };
+    for (name, top) in [
+        ("rigid", TopBoundary::Rigid),
+        ("stiff", stiff()),
+        ("z_torque", z_torque()),
+    ] {
+        let e = envelope(top);
+        for (k, c) in e.cells.iter().enumerate() {
+            let p = DimensionlessParams {
+                omega: x.centre(k % 2),
+                psi: y.centre(k / 2),
+                ..point(0.2)
+            };
+            // the cell's linear verdict is its own top's, by the spectrum (roots and count)
+            let s = quasi_spectrum(
+                &TopDriveCharacteristic::new(&p, &top)
+                    .unwrap()
+                    .quasi_polynomial()
+                    .unwrap(),
+                &QuasiConfig::default(),
+            )
+            .unwrap();
+            let want = match s.verdict {
+                Verdict::Stable => Some(true),
+                Verdict::Unstable => Some(false),
+                Verdict::Marginal => None,
+            };
+            eprintln!(
+                "{name}: Omega {:.3} Psi {:.2}: {:?}, linearly stable {:?}",
+                p.omega, p.psi, c.class, c.linearly_stable
+            );
+            assert_eq!(c.linearly_stable, want, "{name} at {p:?}");
+            if c.linearly_stable == Some(false) {
+                assert_ne!(c.class, Class::Stable);
+            }
+            match name {
+                "rigid" | "stiff" => assert_eq!(c.class, Class::StickSlip, "{name} at {p:?}"),
+                _ if p.psi > 0.25 => {
+                    assert_eq!(c.linearly_stable, Some(true));
+                    assert_eq!(c.runs[0].motion, Some(Motion::Steady), "{name} at {p:?}");
+                    assert!(matches!(c.class, Class::Stable | Class::Bistable));
+                }
+                _ => {}
+            }
+        }
+    }
+}
