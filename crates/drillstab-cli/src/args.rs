@@ -218,6 +218,11 @@ pub struct SimulateArgs {
     /// then the longest run).
     #[arg(long)]
     pub until_settled: bool,
+    /// Relative tolerance of the integration (absolute: 1e-3 of it), in [1e-12, 1e-3]. The
+    /// default 1e-9 resolves the axial mode to the energy balance's 1e-6; 1e-6 is about 3x
+    /// faster and keeps the measures of a stick-slip run (benches/runs/).
+    #[arg(long, default_value_t = 1e-9)]
+    pub rtol: f64,
     #[command(flatten)]
     pub top_drive: TopDriveArgs,
 }

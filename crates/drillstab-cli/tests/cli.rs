@@ -958,3 +958,46 @@ fn nonlinear_map_cells_follow_the_linear_map() {
         }
     }
 }
+
+#[test]
+fn simulate_takes_a_tolerance_and_refuses_one_out_of_range() {
+    // the paper's typical point in full stick-slip with bounce: the lab-frame energy balance
+    // (from the sampled trajectory, not the integrated right-hand side) follows the tolerance
+    let run = |rtol: &str| {
+        let out = drillstab(&[
+            "simulate",
+            "--kappa",
+            "0.01",
+            "--psi",
+            "10",
+            "--omega",
+            "1",
+            "--duration",
+            "100",
+            "--perturb",
+            "1e-3",
+            "--rtol",
+            rtol,
+            "--json",
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        (
+            v["energy_residual"].as_f64().unwrap(),
+            v["steps"].as_u64().unwrap(),
+        )
+    };
+    let (e9, n9) = run("1e-9");
+    let (e6, n6) = run("1e-6");
+    assert!(e9 <= 1e-6 && e6 <= 1e-4, "{e9} {e6}");
+    assert!(n6 < n9, "{n6} vs {n9}");
+    let bad = drillstab(&["simulate", "--rtol", "0.1"]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&bad.stderr).contains("rtol must be in [1e-12, 1e-3], got 0.1")
+    );
+}
