@@ -44,6 +44,7 @@
 pub mod expo;
 pub mod linear;
 pub mod map;
+pub mod simulate;
 
 use crate::error::{Error, Result};
 use crate::params::rig::{Material, Section};
