@@ -220,6 +220,19 @@ pub struct SimulateArgs {
     pub until_settled: bool,
     #[command(flatten)]
     pub top_drive: TopDriveArgs,
+    /// With --config: the string model, lumped or distributed (default: the rig file's
+    /// `model`, else lumped). The distributed run (wave sections, method of
+    /// characteristics) lasts --duration/omega_T seconds of the rig's lumped omega_T, or
+    /// --seconds.
+    #[arg(long)]
+    pub model: Option<String>,
+    /// Duration in seconds (the distributed model only; overrides --duration).
+    #[arg(long, allow_negative_numbers = true)]
+    pub seconds: Option<f64>,
+    /// Time step in seconds of the distributed model (default: the shortest section travel
+    /// time over 64).
+    #[arg(long, allow_negative_numbers = true)]
+    pub time_step: Option<f64>,
 }
 
 #[derive(Debug, Clone, Args)]

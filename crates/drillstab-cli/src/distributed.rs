@@ -316,3 +316,274 @@ pub fn map(a: &crate::args::MapArgs, rig: &RigDescription) -> Result<ExitCode> {
     }
     Ok(ExitCode::SUCCESS)
 }
+
+/// `simulate --config rig.toml` with the distributed model: the wave string in time
+/// (`drillstab::distributed::simulate`), its measures, CSV time series and pictures.
+pub fn simulate(
+    a: &crate::args::SimulateArgs,
+    path: &Path,
+    rig: &RigDescription,
+) -> Result<ExitCode> {
+    use drillstab::distributed::simulate::{
+        WaveProblem, WaveSimConfig, WaveStop, simulate_waves, wave_measures,
+    };
+    no_top_drive(rig, a.top_drive.any())?;
+    if a.until_settled {
+        bail!(
+            "--until-settled applies to the lumped model only (the distributed run has no settle detection yet; give --seconds)"
+        );
+    }
+    let op = operating(rig, a.axial_boundary.as_deref())?;
+    let problem = WaveProblem::from_rig(rig, op)
+        .with_context(|| format!("{}: the distributed model", path.display()))?;
+    let t_u = time_unit(rig)?;
+    let seconds = match a.seconds {
+        Some(s) => s,
+        None => a.duration * t_u,
+    };
+    if !(seconds.is_finite() && seconds > 0.0) {
+        bail!(
+            "the distributed run's duration must be finite and > 0 s, got {seconds} s (--seconds, or --duration {} tau at omega_T = {:.6} rad/s)",
+            a.duration,
+            1.0 / t_u
+        );
+    }
+    let cfg = WaveSimConfig {
+        duration_s: seconds,
+        time_step_s: a.time_step,
+        depth_perturbation: a.perturb,
+        budget: crate::interrupt::cooperative(),
+        ..WaveSimConfig::default()
+    };
+    let run = simulate_waves(&problem, &cfg)?;
+    let m = wave_measures(&run);
+    if let Some(out) = &a.out {
+        crate::report::write_atomic(out, wave_csv(&run).as_bytes())?;
+    }
+    if let Some(plot) = &a.plot {
+        wave_plot(&run, plot, &path.display().to_string())?;
+    }
+    #[derive(serde::Serialize)]
+    struct Summary<'a> {
+        model: &'static str,
+        #[serde(flatten)]
+        measures: &'a drillstab::distributed::simulate::WaveMeasures,
+        stop: &'a WaveStop,
+        duration_s: f64,
+        time_step_s: f64,
+        steps: usize,
+        events: usize,
+        torsional_cells: Vec<usize>,
+        axial_cells: Option<Vec<usize>>,
+        travel_time_error: f64,
+        rotary_speed_rad_per_s: f64,
+        steady_depth_m: f64,
+        torsional_period_s: f64,
+        energy: drillstab::distributed::simulate::WaveEnergy,
+        energy_residual: f64,
+    }
+    let g = &run.grid;
+    let summary = Summary {
+        model: "distributed",
+        measures: &m,
+        stop: &run.stop,
+        duration_s: run.samples.last().map_or(0.0, |s| s.t),
+        time_step_s: g.time_step_s,
+        steps: run.steps,
+        events: run.events.len(),
+        torsional_cells: g.torsional.cells.clone(),
+        axial_cells: g.axial.as_ref().map(|x| x.cells.clone()),
+        travel_time_error: g
+            .torsional
+            .travel_time_error
+            .max(g.axial.as_ref().map_or(0.0, |x| x.travel_time_error)),
+        rotary_speed_rad_per_s: run.rotary_speed_rad_per_s,
+        steady_depth_m: run.steady_depth_m,
+        torsional_period_s: run.torsional_period_s,
+        energy: run.energy,
+        energy_residual: run.energy.relative_residual(),
+    };
+    let mut out = std::io::stdout().lock();
+    if a.json {
+        serde_json::to_writer_pretty(&mut out, &summary)?;
+        writeln!(out)?;
+        out.flush()?;
+        return Ok(ExitCode::SUCCESS);
+    }
+    let model = &problem.model;
+    for line in describe(path, rig, model, t_u).iter().take(1) {
+        writeln!(out, "{line}")?;
+    }
+    let f = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.6}"));
+    writeln!(
+        out,
+        "run to t = {:.3} s ({:?}), time step {:.4e} s ({} steps; cells torsional {:?}, axial {:?}; travel times quantised within {:.2e}), {} events",
+        summary.duration_s,
+        run.stop,
+        g.time_step_s,
+        run.steps,
+        g.torsional.cells,
+        g.axial.as_ref().map(|x| &x.cells),
+        summary.travel_time_error,
+        run.events.len()
+    )?;
+    writeln!(
+        out,
+        "SSI {}  speed drop (1 - min/Omega0) {}  stick fraction {:.4}  off-bottom fraction {:.4}  stick events {}  lift-offs {}  stick-slip period {} s (torsional period {:.4} s)",
+        f(m.ssi),
+        f(m.speed_drop),
+        m.stick_fraction,
+        m.off_bottom_fraction,
+        m.stick_events,
+        m.lift_off_events,
+        f(m.stick_slip_period_s),
+        run.torsional_period_s
+    )?;
+    writeln!(
+        out,
+        "bit speed/Omega0 in [{}, {}]; means over t >= {:.3} s: torque on bit {} N m, surface torque {} N m, weight on bit {} N",
+        f(m.min_bit_speed),
+        f(m.max_bit_speed),
+        m.window_start_s,
+        f(m.mean_torque_on_bit_n_m),
+        f(m.mean_surface_torque_n_m),
+        f(m.mean_weight_on_bit_n)
+    )?;
+    writeln!(
+        out,
+        "energy balance residual {:.2e} (relative; the damping loss by an independent quadrature)",
+        summary.energy_residual
+    )?;
+    if let Some(note) = &m.stick_slip_note {
+        writeln!(out, "note: {note}")?;
+    }
+    if let WaveStop::Stalled { onset, decided } = run.stop {
+        writeln!(
+            out,
+            "note: the bit stalled: stuck at t = {onset:.4} s and still at {decided:.4} s, with the contact's capacity growing at least as fast as the string winds up"
+        )?;
+    }
+    out.flush()?;
+    Ok(ExitCode::SUCCESS)
+}
+
+fn wave_csv(run: &drillstab::distributed::simulate::WaveTrajectory) -> String {
+    use drillstab::simulate::Regime;
+    let mut s = String::from(
+        "t_s,bit_speed_rad_per_s,bit_speed,bit_axial_speed_m_per_s,depth_of_cut_m,depth,weight_on_bit_n,torque_on_bit_n_m,surface_torque_n_m,top_speed_rad_per_s,regime\n",
+    );
+    let num = |v: f64| {
+        if v.is_finite() {
+            v.to_string()
+        } else {
+            String::new()
+        }
+    };
+    for x in &run.samples {
+        let regime = match x.regime {
+            Regime::Cutting => "cutting",
+            Regime::OffBottom => "off_bottom",
+            Regime::Stuck => "stuck",
+        };
+        s.push_str(&format!(
+            "{},{},{},{},{},{},{},{},{},{},{regime}\n",
+            num(x.t),
+            num(x.bit_speed_rad_per_s),
+            num(x.bit_speed),
+            num(x.bit_axial_speed_m_per_s),
+            num(x.depth_of_cut_m),
+            num(x.depth),
+            num(x.weight_on_bit_n),
+            num(x.torque_on_bit_n_m),
+            num(x.surface_torque_n_m),
+            num(x.top_speed_rad_per_s),
+        ));
+    }
+    s
+}
+
+fn wave_plot(
+    run: &drillstab::distributed::simulate::WaveTrajectory,
+    path: &Path,
+    title: &str,
+) -> Result<()> {
+    use plotters::prelude::*;
+    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
+    if ext != "svg" && ext != "png" {
+        bail!("plot must end in .svg or .png, got {}", path.display());
+    }
+    crate::report::register_font()?;
+    let size = (960, 900);
+    let title = format!("distributed model: {title}");
+    fn draw<DB: DrawingBackend>(
+        root: DrawingArea<DB, plotters::coord::Shift>,
+        run: &drillstab::distributed::simulate::WaveTrajectory,
+        title: &str,
+    ) -> Result<()>
+    where
+        DB::ErrorType: 'static,
+    {
+        let e = |x| anyhow::anyhow!("drawing failed: {x:?}");
+        root.fill(&WHITE).map_err(e)?;
+        let root = root.titled(title, ("sans-serif", 16)).map_err(e)?;
+        let panels = root.split_evenly((3, 1));
+        let s = &run.samples;
+        if s.len() < 2 {
+            return Ok(());
+        }
+        type Field = dyn Fn(&drillstab::distributed::simulate::WaveSample) -> f64;
+        let series: [(&str, &Field); 3] = [
+            ("bit speed Ω_b/Ω₀", &|x| x.bit_speed),
+            ("depth of cut d/d₀", &|x| x.depth),
+            ("surface torque (kN·m)", &|x| x.surface_torque_n_m / 1e3),
+        ];
+        let (t0, t1) = (s[0].t, s[s.len() - 1].t);
+        for (k, (label, f)) in series.iter().enumerate() {
+            let (lo, hi) = s
+                .iter()
+                .map(f)
+                .filter(|v| v.is_finite())
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                    (a.min(v), b.max(v))
+                });
+            let pad = 0.05 * (hi - lo).max(1e-9);
+            let mut chart = ChartBuilder::on(&panels[k])
+                .margin(10)
+                .x_label_area_size(35)
+                .y_label_area_size(60)
+                .build_cartesian_2d(t0..t1, (lo - pad)..(hi + pad))
+                .map_err(e)?;
+            chart
+                .configure_mesh()
+                .x_desc("t (s)")
+                .y_desc(*label)
+                .draw()
+                .map_err(e)?;
+            chart
+                .draw_series(LineSeries::new(
+                    s.iter().map(|x| (x.t, f(x))).filter(|p| p.1.is_finite()),
+                    BLUE.stroke_width(1),
+                ))
+                .map_err(e)?;
+        }
+        root.present().map_err(e)?;
+        Ok(())
+    }
+    if ext == "svg" {
+        let mut buf = String::new();
+        draw(
+            SVGBackend::with_string(&mut buf, size).into_drawing_area(),
+            run,
+            &title,
+        )?;
+        crate::report::write_atomic(path, buf.as_bytes())
+    } else {
+        crate::report::with_temp(path, |tmp| {
+            draw(
+                BitMapBackend::new(tmp, size).into_drawing_area(),
+                run,
+                &title,
+            )
+        })
+    }
+}

@@ -29,6 +29,16 @@ struct Summary<'a> {
 }
 
 pub fn run(a: &SimulateArgs) -> Result<ExitCode> {
+    if let Some(path) = &a.config
+        && let Some(rig) = crate::distributed::distributed_rig(path, a.model.as_deref())?
+    {
+        return crate::distributed::simulate(a, path, &rig);
+    }
+    if a.seconds.is_some() || a.time_step.is_some() {
+        bail!(
+            "--seconds and --time-step apply to the distributed model only (a rig file with model = \"distributed\" or --model distributed); the lumped run's length is --duration in tau = omega_T t"
+        );
+    }
     // the wear-flat shares: from the rig's steady state, or as given
     let (p, wf, tf, rig_boundary) = match &a.config {
         Some(path) => {

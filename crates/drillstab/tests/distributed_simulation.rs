@@ -340,3 +340,106 @@ fn energy_balance_damped_within_1e6() {
     }
     assert!(res.iter().all(|r| *r < 1e-6), "{res:?}");
 }
+
+/// A small seeded generator (splitmix64), uniform in [0, 1).
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.next()
+    }
+}
+
+#[test]
+fn seeded_grid_over_the_physical_range() {
+    // Well A's pipe, BHA, bit and rock; string length 500–6000 m (BHA 230 m), WOB from just
+    // above the wear-flat share (32.4 kN) to 150 kN, 30–200 RPM, damping 0–1 1/s, the top
+    // rigid or a reflection η ∈ [0, 1], coupled or torsion only; 20 s from the steady state
+    // with a 1e-3 d₀ offset. Outcomes: the run's regime at the end, or a failure.
+    let mut rng = Rng(11);
+    let mut counts = std::collections::BTreeMap::new();
+    let runs = 30;
+    for i in 0..runs {
+        let mut rig = well_a();
+        let length = rng.range(500.0, 6000.0);
+        rig.pipe.length_m = length - rig.collars.length_m;
+        let mut op = rig.operating.unwrap();
+        op.rpm = rng.range(30.0, 200.0);
+        op.weight_on_bit_n = Some(rng.range(33e3, 150e3));
+        rig.operating = Some(op);
+        let mut d = rig.distributed.unwrap();
+        d.torsional_damping_per_s = rng.range(0.0, 1.0);
+        d.axial_damping_per_s = rng.range(0.0, 1.0);
+        d.top_reflection = if rng.next() < 0.5 {
+            1.0
+        } else {
+            rng.range(0.0, 1.0)
+        };
+        d.axial = rng.next() < 0.7;
+        rig.distributed = Some(d);
+        let label = format!(
+            "#{i}: L {length:.0} m, {:.0} RPM, {:.1} kN, k_t {:.3}, k_a {:.3}, eta {:.3}, axial {}",
+            op.rpm,
+            op.weight_on_bit_n.unwrap() / 1e3,
+            d.torsional_damping_per_s,
+            d.axial_damping_per_s,
+            d.top_reflection,
+            d.axial
+        );
+        let p = match WaveProblem::from_rig(&rig, None) {
+            Ok(p) => p,
+            Err(e) => {
+                eprintln!("grid {label}: refused: {e}");
+                *counts.entry("refused".to_string()).or_insert(0) += 1;
+                continue;
+            }
+        };
+        let cfg = WaveSimConfig {
+            duration_s: 20.0,
+            depth_perturbation: 1e-3,
+            ..WaveSimConfig::default()
+        };
+        let outcome = match simulate_waves(&p, &cfg) {
+            Err(e) => format!("failed: {e}"),
+            Ok(run) => {
+                assert!(
+                    run.samples.iter().all(|s| s.bit_speed.is_finite()
+                        && s.depth.is_finite()
+                        && s.torque_on_bit_n_m.is_finite()
+                        && s.weight_on_bit_n.is_finite()
+                        && s.surface_torque_n_m.is_finite()),
+                    "{label}: NaN"
+                );
+                let m = wave_measures(&run);
+                match run.stop {
+                    drillstab::distributed::simulate::WaveStop::Stalled { .. } => {
+                        "stalled".to_string()
+                    }
+                    _ => match (m.stick_events > 0, m.lift_off_events > 0) {
+                        (true, true) => "stick-slip and bit bounce".to_string(),
+                        (true, false) => "stick-slip".to_string(),
+                        (false, true) => "bit bounce".to_string(),
+                        (false, false) => "smooth (no stick, no lift-off)".to_string(),
+                    },
+                }
+            }
+        };
+        eprintln!("grid {label}: {outcome}");
+        let key = if outcome.starts_with("failed") {
+            "failed".to_string()
+        } else {
+            outcome
+        };
+        *counts.entry(key).or_insert(0) += 1;
+    }
+    eprintln!("grid counts over {runs} runs: {counts:?}");
+    assert_eq!(counts.get("failed"), None, "{counts:?}");
+}
