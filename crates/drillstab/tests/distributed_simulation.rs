@@ -317,7 +317,7 @@ fn energy_balance_damped_within_1e6() {
     // coupled Well A-like commensurate string, damped, with stick-slip and bit bounce: the
     // independent quadrature ∫∫kρJΩ² differs from the scheme's dissipation by O(Δt²) on
     // smooth stretches; these runs are chaotic (the event counts differ with Δt), so the
-    // residual is not monotone in Δt (seen: 1.5e-8, 1.1e-10, 5.1e-10)
+    // residual is not monotone in Δt (seen: 1.5e-8, 1.0e-10, 4.8e-10)
     let mut res = Vec::new();
     for dt in [2e-3, 1e-3, 5e-4] {
         let p = commensurate(0.8, 0.08, true, 0.398);

@@ -104,6 +104,9 @@ use std::f64::consts::PI;
 /// Most grid nodes (both waves) a run may use.
 pub const MAX_GRID_NODES: usize = 2_000_000;
 
+/// Most time steps of a run.
+pub const MAX_STEPS: f64 = 2e9;
+
 /// Most stored samples of a run.
 pub const MAX_WAVE_SAMPLES: f64 = 1e7;
 
@@ -490,6 +493,13 @@ struct Line {
     next_force: Vec<f64>,
     /// ζ of cell j (between nodes j and j+1).
     zeta: Vec<f64>,
+    /// 1/ζ of cell j.
+    inv_zeta: Vec<f64>,
+    /// Per node j (1 ≤ j < n): 1/(1/ζ⁻ + 1/ζ⁺).
+    joint: Vec<f64>,
+    /// Per node: the trapezoidal weight ½(ζ_{j−1} + ζ_j) of the damping loss (one cell at
+    /// the ends).
+    loss_weight: Vec<f64>,
     /// kΔt/2.
     half_damp: f64,
     /// Damping rate k.
@@ -506,6 +516,9 @@ impl Line {
             next_speed: vec![0.0; n + 1],
             next_force: vec![0.0; n + 1],
             zeta: vec![0.0; n],
+            inv_zeta: vec![0.0; n],
+            joint: vec![0.0; n + 1],
+            loss_weight: vec![0.0; n + 1],
             half_damp: 0.5 * k * dt,
             k,
         }
@@ -520,8 +533,18 @@ impl Line {
                 j += 1;
             }
         }
-        // ρJΔx = ζΔt per cell: the damping force over a cell is kζΔt·v₀
         let n = self.zeta.len();
+        for j in 0..n {
+            self.inv_zeta[j] = 1.0 / self.zeta[j];
+        }
+        for j in 1..n {
+            self.joint[j] = 1.0 / (self.inv_zeta[j - 1] + self.inv_zeta[j]);
+        }
+        for j in 0..n {
+            self.loss_weight[j] += 0.5 * self.zeta[j];
+            self.loss_weight[j + 1] += 0.5 * self.zeta[j];
+        }
+        // ρJΔx = ζΔt per cell: the damping force over a cell is kζΔt·v₀
         self.force[n] = f_bit;
         for j in (0..n).rev() {
             self.force[j] = self.force[j + 1] + self.k * self.zeta[j] * dt * v0;
@@ -534,27 +557,26 @@ impl Line {
 
     /// Arriving downgoing relation at node j ≥ 1: A = w_d(j−1) − (kΔt/2)Ω(j−1), in cell j−1.
     fn arriving_down(&self, j: usize) -> f64 {
-        let z = self.zeta[j - 1];
-        self.speed[j - 1] + self.force[j - 1] / z - self.half_damp * self.speed[j - 1]
+        let w = self.speed[j - 1];
+        w + self.force[j - 1] * self.inv_zeta[j - 1] - self.half_damp * w
     }
 
     /// Arriving upgoing relation at node j < n: B = w_u(j+1) − (kΔt/2)Ω(j+1), in cell j.
     fn arriving_up(&self, j: usize) -> f64 {
-        let z = self.zeta[j];
-        self.speed[j + 1] - self.force[j + 1] / z - self.half_damp * self.speed[j + 1]
+        let w = self.speed[j + 1];
+        w - self.force[j + 1] * self.inv_zeta[j] - self.half_damp * w
     }
 
     /// Interior and joint nodes at the new time (into `next_*`).
     fn interior(&mut self) {
         let n = self.n();
-        let damp = 1.0 + self.half_damp;
+        let inv_damp = 1.0 / (1.0 + self.half_damp);
         for j in 1..n {
             let a = self.arriving_down(j);
             let b = self.arriving_up(j);
-            let (zm, zp) = (self.zeta[j - 1], self.zeta[j]);
-            let t = (a - b) / (1.0 / zm + 1.0 / zp);
+            let t = (a - b) * self.joint[j];
             self.next_force[j] = t;
-            self.next_speed[j] = (a - t / zm) / damp;
+            self.next_speed[j] = (a - t * self.inv_zeta[j - 1]) * inv_damp;
         }
     }
 
@@ -563,18 +585,30 @@ impl Line {
         std::mem::swap(&mut self.force, &mut self.next_force);
     }
 
-    /// Σ_cells ¼Δt [ζ(Ω_j² + Ω_{j+1}²) + (T_j² + T_{j+1}²)/ζ] and Σ_cells kζΔt·½(Ω_j² + Ω_{j+1}²).
-    fn energy(&self, dt: f64) -> (f64, f64) {
+    /// Σ_cells ¼Δt [ζ(Ω_j² + Ω_{j+1}²) + (T_j² + T_{j+1}²)/ζ].
+    fn energy(&self, dt: f64) -> f64 {
         let mut e = 0.0;
-        let mut loss = 0.0;
         for j in 0..self.n() {
             let z = self.zeta[j];
             let w2 = self.speed[j].powi(2) + self.speed[j + 1].powi(2);
             let t2 = self.force[j].powi(2) + self.force[j + 1].powi(2);
-            e += 0.25 * dt * (z * w2 + t2 / z);
-            loss += 0.5 * self.k * z * dt * w2;
+            e += 0.25 * dt * (z * w2 + t2 * self.inv_zeta[j]);
         }
-        (e, loss)
+        e
+    }
+
+    /// The damping loss rate Σ_cells kζΔt·½(Ω_j² + Ω_{j+1}²) (ρJΔx = ζΔt).
+    fn loss_rate(&self, dt: f64) -> f64 {
+        if self.k == 0.0 {
+            return 0.0;
+        }
+        let sum: f64 = self
+            .speed
+            .iter()
+            .zip(&self.loss_weight)
+            .map(|(w, c)| w * w * c)
+            .sum();
+        self.k * dt * sum
     }
 }
 
@@ -1086,7 +1120,19 @@ fn run(
         .time_step_s
         .unwrap_or_else(|| GridString::default_step(m, config.min_cells));
     let grid = GridString::new(m, dt)?;
-    let steps = (config.duration_s / dt).round() as usize;
+    let steps = (config.duration_s / dt).round();
+    if steps > MAX_STEPS {
+        return Err(Error::TooLarge {
+            name: "duration".into(),
+            value: config.duration_s,
+            estimate: steps,
+            limit: MAX_STEPS,
+            reason: format!(
+                "{steps:.3e} steps of {dt:.3e} s exceed {MAX_STEPS:e}: use a shorter run or a larger time step"
+            ),
+        });
+    }
+    let steps = steps as usize;
     let every = ((config.output_interval_s / dt).round() as usize).max(1);
     if (steps / every) as f64 > MAX_WAVE_SAMPLES {
         return Err(Error::TooLarge {
@@ -1174,13 +1220,12 @@ fn run(
 
     // the string's energy; the bit's lumps are on the far side of the bit work
     let stored = |tl: &Line, al: &Option<Line>| -> (f64, f64) {
-        let (mut e, mut loss) = tl.energy(dt);
-        if let Some(a) = al {
-            let (e2, l2) = a.energy(dt);
-            e += e2;
-            loss += l2;
-        }
+        let e = tl.energy(dt) + al.as_ref().map_or(0.0, |a| a.energy(dt));
+        let loss = tl.loss_rate(dt) + al.as_ref().map_or(0.0, |a| a.loss_rate(dt));
         (e, loss)
+    };
+    let loss_of = |tl: &Line, al: &Option<Line>| -> f64 {
+        tl.loss_rate(dt) + al.as_ref().map_or(0.0, |a| a.loss_rate(dt))
     };
     let mut energy = WaveEnergy::default();
     let (mut loss_rate, mut top_power, mut bit_power) = (0.0, 0.0, 0.0);
@@ -1334,7 +1379,7 @@ fn run(
             a.swap();
         }
         if config.energy {
-            let (_, l) = stored(&tline, &aline);
+            let l = loss_of(&tline, &aline);
             let tp = tline.force[0] * tline.speed[0]
                 + aline.as_ref().map_or(0.0, |a| a.force[0] * a.speed[0]);
             let bp = tline.force[nt] * bit_speed
