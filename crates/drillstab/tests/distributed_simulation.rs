@@ -443,3 +443,38 @@ fn seeded_grid_over_the_physical_range() {
     eprintln!("grid counts over {runs} runs: {counts:?}");
     assert_eq!(counts.get("failed"), None, "{counts:?}");
 }
+
+#[test]
+fn grid_string_root_converges_to_the_physical_root() {
+    // the travel-time quantisation is an O(Δt) change of the model (each section's travel
+    // time within Δt/2): the grid string's exact-form root approaches the physical string's
+    // (coupled Well A's rightmost root). Not strictly monotone: 16 and 64 cells happen to
+    // round every section to the same travel times (the same grid string, the same root)
+    let p = problem(&well_a());
+    let exact = p
+        .model
+        .exact_root(Complex64::new(1.480971, 23.915841), 1.0)
+        .unwrap();
+    let mut errors = Vec::new();
+    for cells in [16usize, 64, 256, 1024] {
+        let dt = drillstab::distributed::simulate::GridString::default_step(&p.model, cells);
+        let g = drillstab::distributed::simulate::GridString::new(&p.model, dt).unwrap();
+        let r = g.exact_root(&p.model, exact).unwrap();
+        errors.push((
+            cells,
+            (r - exact).norm() / exact.norm(),
+            g.torsional
+                .travel_time_error
+                .max(g.axial.as_ref().unwrap().travel_time_error),
+        ));
+    }
+    eprintln!("grid string root vs physical exact root {exact:.6}: {errors:?}");
+    for w in errors.windows(2) {
+        assert!(w[1].1 <= w[0].1, "{errors:?}");
+    }
+    for e in &errors {
+        // the root moves by less than the largest relative travel-time change
+        assert!(e.1 < e.2, "{errors:?}");
+    }
+    assert!(errors[3].1 < 1e-4, "{errors:?}");
+}
