@@ -218,11 +218,12 @@ pub struct SimulateArgs {
     /// then the longest run).
     #[arg(long)]
     pub until_settled: bool,
-    /// Relative tolerance of the integration (absolute: 1e-3 of it), in [1e-12, 1e-3]. The
-    /// default 1e-9 resolves the axial mode to the energy balance's 1e-6; 1e-6 is about 3x
-    /// faster and keeps the measures of a stick-slip run (benches/runs/).
-    #[arg(long, default_value_t = 1e-9)]
-    pub rtol: f64,
+    /// Relative tolerance of the integration (absolute: 1e-3 of it), in [1e-12, 1e-3]; default
+    /// 1e-9 (the energy balance to 1e-6). Lumped model only. At the paper's typical point 1e-6
+    /// takes about half the CPU time (a chaotic stick-slip: its measures move within their
+    /// spread, SSI 9.2 vs 10.0 over 1000 periods).
+    #[arg(long)]
+    pub rtol: Option<f64>,
     #[command(flatten)]
     pub top_drive: TopDriveArgs,
     /// With --config: the string model, lumped or distributed (default: the rig file's

@@ -333,6 +333,11 @@ pub fn simulate(
             "--until-settled applies to the lumped model only (the distributed run has no settle detection yet; give --seconds)"
         );
     }
+    if a.rtol.is_some() {
+        bail!(
+            "--rtol applies to the lumped model only (the distributed run steps on its characteristic grid; give --time-step)"
+        );
+    }
     let op = operating(rig, a.axial_boundary.as_deref())?;
     let problem = WaveProblem::from_rig(rig, op)
         .with_context(|| format!("{}: the distributed model", path.display()))?;

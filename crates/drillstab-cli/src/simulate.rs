@@ -65,13 +65,14 @@ pub fn run(a: &SimulateArgs) -> Result<ExitCode> {
         Some((rig, td)) => rig.top_boundary_at_operating(&td)?,
         None => drillstab::top_drive::linear::TopBoundary::Rigid,
     };
-    if !(1e-12..=1e-3).contains(&a.rtol) {
-        anyhow::bail!("rtol must be in [1e-12, 1e-3], got {}", a.rtol);
+    let rtol = a.rtol.unwrap_or(1e-9);
+    if !(1e-12..=1e-3).contains(&rtol) {
+        anyhow::bail!("rtol must be in [1e-12, 1e-3], got {rtol}");
     }
     let cfg = SimulationConfig {
         top_drive,
-        rtol: a.rtol,
-        atol: a.rtol * 1e-3,
+        rtol,
+        atol: rtol * 1e-3,
         duration: a.duration,
         perturbation: a.perturb,
         friction_weight_ratio: wf,
