@@ -478,3 +478,63 @@ fn grid_string_root_converges_to_the_physical_root() {
     }
     assert!(errors[3].1 < 1e-4, "{errors:?}");
 }
+
+#[test]
+fn growth_rate_with_a_pi_top_drive_follows_its_own_root() {
+    // torsion-only Well A at 50 kN with a PI top drive (I_TD = 2900 kg·m², K_p = 2ζ_p,
+    // K_i = 5 I_TD: Z = (K_i + K_p s + I s²)/s at the top): the simulated growth rate and
+    // frequency are the controlled closed loop's exact-form root (1 %), not the rigid top's
+    let rigid = torsion_only(50e3);
+    let mut p = torsion_only(50e3);
+    let zeta = p.model.sections[0].impedance(Wave::Torsional);
+    let i_td = 2900.0;
+    p.model.torsional_top = Impedance {
+        num: vec![5.0 * i_td, 2.0 * zeta, i_td],
+        den: vec![0.0, 1.0],
+    };
+    let r_rigid = rigid
+        .model
+        .exact_root(rightmost(&rigid.model, None), 1.0)
+        .unwrap();
+    let r_pi = p.model.exact_root(rightmost(&p.model, None), 1.0).unwrap();
+    eprintln!("rigid-top root {r_rigid:.6}, PI-top root {r_pi:.6}");
+    // the check can tell the two tops apart
+    assert!(
+        (r_pi.re - r_rigid.re).abs() > 0.05 * r_rigid.re.abs(),
+        "{r_pi} vs {r_rigid}"
+    );
+    // unperturbed, the top drive starts at the grid string's steady state (its steady torque
+    // taken from the initial profile, `TopSeam::start`): nothing grows from an offset
+    let still = WaveSimConfig {
+        duration_s: 40.0,
+        speed_perturbation: 0.0,
+        depth_perturbation: 0.0,
+        output_interval_s: 0.5,
+        ..WaveSimConfig::default()
+    };
+    let run = simulate_waves(&p, &still).unwrap();
+    let worst = run
+        .samples
+        .iter()
+        .map(|x| (x.bit_speed_rad_per_s - run.rotary_speed_rad_per_s).abs())
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-9, "unperturbed drift {worst} rad/s");
+    let window = if r_pi.re > 0.0 {
+        (15.0, 40.0)
+    } else {
+        (20.0, 60.0)
+    };
+    let cfg = WaveSimConfig {
+        duration_s: window.1,
+        speed_perturbation: 1e-9,
+        output_interval_s: 0.01,
+        ..WaveSimConfig::default()
+    };
+    growth_check(
+        "torsion-only Well A 50 kN, PI top drive",
+        &p,
+        None,
+        &cfg,
+        window,
+    );
+}

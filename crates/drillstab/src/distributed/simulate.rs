@@ -120,6 +120,12 @@ pub trait TopSeam: Send {
     /// (Ω, T) at the new time `t` (s) after a step `dt`, for the relation
     /// `damp·Ω − T/zeta = b`.
     fn resolve(&mut self, t: f64, dt: f64, b: f64, zeta: f64, damp: f64) -> (f64, f64);
+
+    /// The string's top torque (force) of the initial profile on the grid, before the first
+    /// step: a top holding a steady torque takes it (the grid string's damping line differs
+    /// from the physical one by the travel-time quantisation, so the physical steady torque
+    /// would start it off equilibrium).
+    fn start(&mut self, _torque: f64) {}
 }
 
 /// The built-in tops.
@@ -154,9 +160,40 @@ pub enum TopLaw {
         /// Its net torque now.
         net: f64,
     },
+    /// A top drive: inertia I driven by a PI speed controller about the steady state,
+    /// T(0) = T_ss − (I s + K_p + K_i/s)(Ω(0) − Ω₀) (the impedance I s + K_p + K_i/s of
+    /// [`crate::top_drive::TopDrive::impedance`]: I dΩ/dt = τ_m − T(0),
+    /// τ_m = T_ss − K_p e − K_i ∫e dt, e = Ω − Ω₀), by the trapezoidal rule on Ω and ∫e.
+    Pi {
+        /// I (kg·m²), ≥ 0.
+        inertia: f64,
+        /// K_p (N·m·s/rad), ≥ 0.
+        kp: f64,
+        /// K_i (N·m/rad), ≥ 0.
+        ki: f64,
+        /// T_ss.
+        steady: f64,
+        /// Ω₀, the set speed.
+        set: f64,
+        /// Its speed now.
+        speed: f64,
+        /// ∫(Ω − Ω₀) dt now.
+        integral: f64,
+        /// τ_m − T(0) now.
+        net: f64,
+    },
 }
 
 impl TopSeam for TopLaw {
+    fn start(&mut self, torque: f64) {
+        match self {
+            TopLaw::Speed { .. } => {}
+            TopLaw::Impedance { steady, .. }
+            | TopLaw::Inertia { steady, .. }
+            | TopLaw::Pi { steady, .. } => *steady = torque,
+        }
+    }
+
     fn resolve(&mut self, _t: f64, dt: f64, b: f64, zeta: f64, damp: f64) -> (f64, f64) {
         match self {
             TopLaw::Speed { speed } => (*speed, zeta * (damp * *speed - b)),
@@ -174,6 +211,34 @@ impl TopSeam for TopLaw {
                 let w = (a * *speed + *net + *steady + zeta * b) / (a + zeta * damp);
                 let t = zeta * (damp * w - b);
                 *net = *steady - t;
+                *speed = w;
+                (w, t)
+            }
+            TopLaw::Pi {
+                inertia,
+                kp,
+                ki,
+                steady,
+                set,
+                speed,
+                integral,
+                net,
+            } => {
+                // (2I/Δt)(Ω_n − Ω) = net + τ_m,n − T_n, linear in e_n = Ω_n − Ω₀ with
+                // ∫e_n = ∫e + Δt/2 (e + e_n), τ_m,n = T_ss − K_p e_n − K_i ∫e_n,
+                // T_n = ζ(damp Ω_n − b)
+                let a = 2.0 * *inertia / dt;
+                let e = *speed - *set;
+                let h = 0.5 * dt;
+                let en = (*net + *steady - *ki * (*integral + h * e) - zeta * damp * *set
+                    + zeta * b
+                    - a * (*set - *speed))
+                    / (a + *kp + *ki * h + zeta * damp);
+                let w = *set + en;
+                *integral += h * (e + en);
+                let t = zeta * (damp * w - b);
+                let motor = *steady - *kp * en - *ki * *integral;
+                *net = motor - t;
                 *speed = w;
                 (w, t)
             }
@@ -1081,8 +1146,26 @@ fn top_law(z: &Impedance, speed: f64, steady: f64, name: &str) -> Result<TopLaw>
             speed,
             net: 0.0,
         }),
+        // a PI top drive: (K_i + K_p s + I s²)/s
+        ([ki, kp, rest @ ..], [d0, d1])
+            if *d0 == 0.0
+                && *d1 > 0.0
+                && rest.len() <= 1
+                && [*ki, *kp].iter().chain(rest).all(|c| *c >= 0.0) =>
+        {
+            Ok(TopLaw::Pi {
+                inertia: rest.first().copied().unwrap_or(0.0) / d1,
+                kp: kp / d1,
+                ki: ki / d1,
+                steady,
+                set: speed,
+                speed,
+                integral: 0.0,
+                net: 0.0,
+            })
+        }
         _ => Err(Error::InvalidSystem(format!(
-            "{name}: the wave simulation takes a rigid, constant (reflection) or inertial top impedance, got num {:?} / den {:?}; give a TopSeam for a controller",
+            "{name}: the wave simulation takes a rigid, constant (reflection), inertial or PI top impedance ((K_i + K_p s + I s²)/s), got num {:?} / den {:?}; give a TopSeam for another controller",
             z.num, z.den
         ))),
     }
@@ -1171,6 +1254,10 @@ fn run(
         l.set_cells(g, Wave::Axial, v0, wb0, dt);
         l
     });
+    torsional_top.start(tline.force[0]);
+    if let (Some(l), Some(top)) = (aline.as_ref(), axial_top.as_mut()) {
+        top.start(l.force[0]);
+    }
     // perturbations
     let dw = config.speed_perturbation * omega0;
     let nodes = tline.speed.len() - 1;
