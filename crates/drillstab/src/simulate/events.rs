@@ -126,6 +126,41 @@ impl Reader<'_> {
     }
 }
 
+/// Points at which [`depth_stays_positive`] reads its cubic.
+const CERTIFY_POINTS: usize = 32;
+
+/// Whether the depth of a bit in contact certainly stays positive over the step: δ > 0 at
+/// both ends and the cubic Hermite of δ(s) from its values and rates there
+/// (δ′ = Z′ − G′(ℓ(Θ))·Θ′, the surface's slope under the bit) stays above half the smaller
+/// end depth at [`CERTIFY_POINTS`] points. Within a step G is smooth (steps end at its
+/// breaks, [`Surface::set_ceiling`]), so δ differs from that cubic by O(h⁴) of its fourth
+/// derivative, far below the margin; a step where the cubic comes near zero is probed at
+/// the [`SAMPLES`] points as before. Two surface lookups instead of eight.
+fn depth_stays_positive(m: &Model, surface: &Surface, v: &StepView) -> bool {
+    let end = |t: f64, y: &State| -> Option<(f64, f64)> {
+        let (g, slope) = surface.under(m.angle(t, y))?;
+        let d = m.position(t, y) - g;
+        let rate = m.axial_speed(y) - slope * m.bit_speed(y);
+        (d.is_finite() && rate.is_finite()).then_some((d, rate * v.h))
+    };
+    let (Some((d0, r0)), Some((d1, r1))) = (end(v.t, v.y0), end(v.t + v.h, v.y1)) else {
+        return false;
+    };
+    let floor = 0.5 * d0.min(d1);
+    if floor <= 0.0 {
+        return false;
+    }
+    (1..CERTIFY_POINTS).all(|k| {
+        let s = k as f64 / CERTIFY_POINTS as f64;
+        let (s2, s3) = (s * s, s * s * s);
+        let h00 = 2.0 * s3 - 3.0 * s2 + 1.0;
+        let h10 = s3 - 2.0 * s2 + s;
+        let h01 = -2.0 * s3 + 3.0 * s2;
+        let h11 = s3 - s2;
+        h00 * d0 + h10 * r0 + h01 * d1 + h11 * r1 >= floor
+    })
+}
+
 /// The earliest hit within the step, if any.
 pub(crate) fn locate(m: &Model, regime: Regime, surface: &Surface, v: &StepView) -> Option<Found> {
     let theta_a = m.angle(v.t, v.y0);
@@ -202,7 +237,10 @@ pub(crate) fn locate(m: &Model, regime: Regime, surface: &Surface, v: &StepView)
         view: v,
         fixed_height: (regime == Regime::Stuck).then(|| surface.under(theta_a).map(|(g, _)| g)),
     };
-    let depth_needed = candidates.iter().flatten().any(|(c, _)| c.needs_depth());
+    // in contact, a depth that certainly stays positive lets no depth predicate hold: the
+    // probes then read the state only (no surface lookups)
+    let depth_needed = candidates.iter().flatten().any(|(c, _)| c.needs_depth())
+        && !(regime == Regime::Cutting && depth_stays_positive(m, surface, v));
     // the first sample at which some predicate holds
     let mut prev = 0.0;
     for k in 1..=SAMPLES {
