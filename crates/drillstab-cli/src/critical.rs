@@ -48,7 +48,7 @@ pub fn run(a: &CriticalArgs) -> Result<ExitCode> {
     if let Some(path) = &a.config
         && let Some(rig) = crate::distributed::distributed_rig(path, a.model.as_deref())?
     {
-        crate::distributed::no_top_drive(&rig, a.top_drive.any())?;
+        let rig = crate::distributed::with_top_drive(&rig, &a.top_drive)?;
         return crate::distributed::critical(a, path, &rig);
     }
     if let Some((rig, td)) = crate::top_drive::resolve(&a.top_drive, a.config.as_deref())? {

@@ -2,7 +2,7 @@
 //! `--model distributed`): pipe and collars as wave sections (`drillstab::distributed`), the
 //! closed loop's quasi-polynomial through the quasi-polynomial root finder.
 
-use crate::args::{CriticalArgs, RootsArgs};
+use crate::args::{CriticalArgs, RootsArgs, TopDriveArgs};
 use crate::config;
 use crate::roots::{ModelJson, write_quasi};
 use anyhow::{Context, Result, bail};
@@ -14,24 +14,20 @@ use std::io::Write;
 use std::path::Path;
 use std::process::ExitCode;
 
-/// The rig of `path` when the distributed model is to be used: the file's `model`, unless
-/// `--model` says otherwise (`lumped` or `distributed`).
-/// The distributed model's top is `[distributed] top_reflection`; a top-drive controller
-/// (`--controller`, `[top_drive]`) is a model of the lumped string's top only, so it is
-/// refused here rather than dropped.
-pub fn no_top_drive(rig: &RigDescription, flags: bool) -> Result<()> {
-    let table = rig
-        .top_drive
-        .as_ref()
-        .is_some_and(|t| t.controller != drillstab::top_drive::Tuning::Rigid);
-    if flags || table {
-        bail!(
-            "a top-drive controller (--controller or [top_drive]) applies to the lumped model only; the distributed model's top is [distributed] top_reflection (use --model lumped for the controller)"
-        );
-    }
-    Ok(())
+/// The rig with the top-drive flags (`--controller`, `--td-inertia`, `--kp`, `--ki`,
+/// `--kp-factor`, `--fc-hz`) applied over its `[top_drive]` table, exactly as for the lumped
+/// model ([`crate::top_drive::spec`]); the distributed model then takes the top drive from the
+/// table (`DistributedModel::from_rig`: its impedance Z_td(s) as the torsional top, the soft
+/// tunings at the wave string's first torsional mode).
+pub fn with_top_drive(rig: &RigDescription, a: &TopDriveArgs) -> Result<RigDescription> {
+    let mut r = *rig;
+    r.top_drive = crate::top_drive::spec(a, rig)?;
+    r.validate()?;
+    Ok(r)
 }
 
+/// The rig of `path` when the distributed model is to be used: the file's `model`, unless
+/// `--model` says otherwise (`lumped` or `distributed`).
 pub fn distributed_rig(path: &Path, flag: Option<&str>) -> Result<Option<RigDescription>> {
     let forced = match flag {
         None => None,
@@ -74,13 +70,20 @@ fn describe(path: &Path, rig: &RigDescription, m: &DistributedModel, t_u: f64) -
         Some(z) if z.den == [0.0] => "axial top rigid (feed imposed)".to_string(),
         Some(_) => "axial top free (hook load)".to_string(),
     };
+    let top = match drillstab::distributed::top_drive::rig_top_drive(rig, None) {
+        Ok(Some(td)) => format!(
+            "torsional top: top drive ({}; |r(i 2 pi f)| = (Z_td - zeta_p)/(Z_td + zeta_p), zeta_p = {:.4} N m s)",
+            crate::top_drive::describe(&td),
+            m.sections[0].impedance(drillstab::distributed::Wave::Torsional)
+        ),
+        _ => format!("torsional top reflection eta = {}", d.top_reflection),
+    };
     vec![
         format!(
-            "model: distributed ({}): pipe {} m + collars {} m as wave sections; torsional top reflection eta = {}, {axial}; damping k_t = {} 1/s, k_a = {} 1/s; bit lumps I_b = {} kg m^2, m_b = {} kg",
+            "model: distributed ({}): pipe {} m + collars {} m as wave sections; {top}, {axial}; damping k_t = {} 1/s, k_a = {} 1/s; bit lumps I_b = {} kg m^2, m_b = {} kg",
             path.display(),
             rig.pipe.length_m,
             rig.collars.length_m,
-            d.top_reflection,
             m.torsional_damping_per_s,
             m.axial_damping_per_s,
             m.bit.inertia_kg_m2,
@@ -141,6 +144,7 @@ pub fn roots(a: &RootsArgs, path: &Path, rig: &RigDescription) -> Result<ExitCod
                     })
                     .collect()
             }),
+            top_drive: drillstab::distributed::top_drive::rig_top_drive(rig, None)?,
         }),
     )
 }
@@ -272,8 +276,22 @@ pub fn map(a: &crate::args::MapArgs, rig: &RigDescription) -> Result<ExitCode> {
         marginal_tolerance: 1e-9,
         budget: crate::interrupt::cooperative(),
     };
+    // --td-inertia replaces the inertia of the file's own top drive (the cells' top)
+    let mut rig = *rig;
+    if let Some(i) = a.td_inertia {
+        match rig.top_drive.as_mut() {
+            Some(t) => t.inertia_kg_m2 = Some(i),
+            None if a.controllers.is_empty() => {
+                bail!("--td-inertia needs --controllers or a [top_drive] table in the rig file")
+            }
+            None => {}
+        }
+        rig.validate()?;
+    }
+    let rig = &rig;
     let m = distributed_map(rig, &spec)
         .with_context(|| format!("{}: the distributed map", a.config.display()))?;
+    let controllers = controller_onsets(a, rig, rpm, wob.1)?;
     let nx = m.rpm.len();
     if let Some(path) = &a.csv {
         let mut csv = String::from("rpm,wob_kn,state,count\n");
@@ -290,7 +308,13 @@ pub fn map(a: &crate::args::MapArgs, rig: &RigDescription) -> Result<ExitCode> {
         crate::report::write_atomic(path, csv.as_bytes())?;
     }
     if let Some(path) = &a.json {
-        let v = serde_json::json!({ "model": "distributed", "map": m });
+        let mut v = serde_json::json!({ "model": "distributed", "map": m });
+        if let Some(td) = drillstab::distributed::top_drive::rig_top_drive(rig, None)? {
+            v["top_drive"] = serde_json::to_value(td)?;
+        }
+        if !controllers.is_empty() {
+            v["controllers"] = serde_json::to_value(&controllers)?;
+        }
         crate::report::write_atomic(path, serde_json::to_string_pretty(&v)?.as_bytes())?;
     }
     if !a.quiet {
@@ -313,6 +337,101 @@ pub fn map(a: &crate::args::MapArgs, rig: &RigDescription) -> Result<ExitCode> {
             count(Verdict::Marginal),
             m.essential_abscissa
         );
+        for c in &controllers {
+            println!("{}", c.caption);
+        }
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// One controller's stick-slip onset along the map's RPM axis (distributed model).
+#[derive(serde::Serialize)]
+struct ControllerOnset {
+    controller: String,
+    /// `null` for `rigid` (the `[distributed] top_reflection` top).
+    top_drive: Option<drillstab::top_drive::TopDrive>,
+    rpm: Vec<f64>,
+    /// The onset WOB (kN) at each RPM, `null` where the string is unstable from the bottom of
+    /// the line or stable to its top.
+    wob_kn: Vec<Option<f64>>,
+    operating_rpm: Option<f64>,
+    operating_wob_kn: Option<f64>,
+    #[serde(skip)]
+    caption: String,
+}
+
+/// RPM samples of a `--controllers` line on the distributed map.
+const ONSET_RPM_SAMPLES: usize = 24;
+
+/// `map --controllers` on the distributed model: each named top drive (the file's own options
+/// when it names the same tuning, `--td-inertia` over the inertia) in the closed loop, its
+/// onset WOB along the RPM axis (`drillstab::distributed::top_drive::onset_wob_along_rpm`).
+fn controller_onsets(
+    a: &crate::args::MapArgs,
+    rig: &RigDescription,
+    (lo, hi): (f64, f64),
+    wob_max: f64,
+) -> Result<Vec<ControllerOnset>> {
+    use drillstab::distributed::top_drive::{onset_wob_along_rpm, rig_top_drive};
+    use drillstab::quasi::chart::CriticalConfig;
+    use drillstab::top_drive::{TopDriveSpec, Tuning};
+    let n = ONSET_RPM_SAMPLES;
+    let rpms: Vec<f64> = (0..=n)
+        .map(|k| lo + (hi - lo) * k as f64 / n as f64)
+        .collect();
+    let op_rpm = rig.operating.map(|o| o.rpm);
+    let config = CriticalConfig {
+        scan: 17,
+        tolerance: 1e-6,
+        budget: crate::interrupt::cooperative(),
+        ..CriticalConfig::default()
+    };
+    let mut out = Vec::new();
+    for name in &a.controllers {
+        let t = Tuning::from_name(name.trim())?;
+        let inertia = a.td_inertia.or(rig.top_drive.and_then(|f| f.inertia_kg_m2));
+        let spec = match rig.top_drive.filter(|f| f.controller == t) {
+            Some(f) => TopDriveSpec {
+                inertia_kg_m2: inertia,
+                ..f
+            },
+            None => TopDriveSpec::of(t, inertia),
+        };
+        let r = RigDescription {
+            top_drive: Some(spec),
+            ..*rig
+        };
+        r.validate()
+            .with_context(|| format!("{}: controller {name}", a.config.display()))?;
+        let td = rig_top_drive(&r, None)?;
+        let wob = onset_wob_along_rpm(&r, &rpms, wob_max, &config)
+            .with_context(|| format!("{}: controller {name}", a.config.display()))?;
+        let at_op = match op_rpm {
+            Some(x) => onset_wob_along_rpm(&r, &[x], wob_max, &config)?[0],
+            None => None,
+        };
+        let caption = match (op_rpm, at_op) {
+            (Some(x), Some(w)) => format!(
+                "{}: stick-slip onset at {x:.0} RPM: {:.2} kN (distributed, high-frequency damping form).",
+                t.name(),
+                w / 1e3
+            ),
+            (Some(x), None) => format!(
+                "{}: no onset below {:.0} kN at {x:.0} RPM.",
+                t.name(),
+                wob_max / 1e3
+            ),
+            _ => format!("{}: onset line computed.", t.name()),
+        };
+        out.push(ControllerOnset {
+            controller: t.name().to_string(),
+            top_drive: td,
+            rpm: rpms.clone(),
+            wob_kn: wob.iter().map(|w| w.map(|w| w / 1e3)).collect(),
+            operating_rpm: op_rpm,
+            operating_wob_kn: at_op.map(|w| w / 1e3),
+            caption,
+        });
+    }
+    Ok(out)
 }

@@ -96,10 +96,6 @@ pub fn spec(a: &MapArgs) -> Result<(drillstab::params::rig::RigDescription, MapS
 
 pub fn run(a: &MapArgs) -> Result<ExitCode> {
     if let Some(rig) = crate::distributed::distributed_rig(&a.config, a.model.as_deref())? {
-        crate::distributed::no_top_drive(
-            &rig,
-            !a.controllers.is_empty() || a.td_inertia.is_some(),
-        )?;
         return crate::distributed::map(a, &rig);
     }
     if a.nonlinear {

@@ -95,7 +95,7 @@ pub fn run(a: &RootsArgs) -> Result<ExitCode> {
         && let Some(path) = &a.config
         && let Some(rig) = crate::distributed::distributed_rig(path, a.model.as_deref())?
     {
-        crate::distributed::no_top_drive(&rig, a.top_drive.any())?;
+        let rig = crate::distributed::with_top_drive(&rig, &a.top_drive)?;
         return crate::distributed::roots(a, path, &rig);
     }
     if let Some((rig, td)) = crate::top_drive::resolve(&a.top_drive, a.config.as_deref())? {
@@ -316,6 +316,9 @@ pub struct ModelJson {
     /// where Newton did not converge).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub exact_damping_roots: Option<Vec<Option<ExactRoot>>>,
+    /// The top drive on the distributed string's top (`null`: `[distributed] top_reflection`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub top_drive: Option<drillstab::top_drive::TopDrive>,
 }
 
 /// A root of the exact damping form.

@@ -117,7 +117,7 @@ struct RootsJson<'a> {
     torsional_onset: Option<OnsetOut>,
 }
 
-fn describe(td: &TopDrive) -> String {
+pub fn describe(td: &TopDrive) -> String {
     match td.controller {
         Controller::Rigid => "rigid".into(),
         Controller::Pi { kp, ki, .. } => format!(

@@ -255,3 +255,151 @@ fn exact_damping_polishes_every_root_nearby() {
     ]);
     assert_eq!(out.status.code(), Some(2));
 }
+
+/// Well A torsion only (the bit axially rigid), with an optional `[top_drive]` table.
+fn well_a_torsion(top_drive: &str) -> PathBuf {
+    let text = std::fs::read_to_string(well_a()).unwrap().replace(
+        "axial_damping_per_s = 0.398",
+        "axial_damping_per_s = 0.398\naxial = false",
+    );
+    let name = format!("well_a_torsion_{}.toml", top_drive.len());
+    file(&name, &format!("{text}\n{top_drive}"))
+}
+
+#[test]
+fn top_drive_on_the_distributed_string_from_flags_or_the_table() {
+    let plain = well_a_torsion("");
+    let p = plain.to_str().unwrap();
+    // `--controller rigid` is the rigid top: the same roots as without a controller
+    let base = json(&["roots", "--config", p, "--json"]);
+    let rigid = json(&["roots", "--config", p, "--controller", "rigid", "--json"]);
+    assert_eq!(base["roots"], rigid["roots"]);
+    assert!(rigid.get("top_drive").is_none());
+    // the flags and the table give the same top drive and the same answer
+    let flags = json(&[
+        "roots",
+        "--config",
+        p,
+        "--controller",
+        "soft_torque",
+        "--td-inertia",
+        "2900",
+        "--json",
+    ]);
+    let table =
+        well_a_torsion("[top_drive]\ncontroller = \"soft_torque\"\ninertia_kg_m2 = 2900.0\n");
+    let from_table = json(&["roots", "--config", table.to_str().unwrap(), "--json"]);
+    assert_eq!(flags["top_drive"], from_table["top_drive"]);
+    assert_eq!(flags["roots"], from_table["roots"]);
+    assert_eq!(flags["model"], "distributed");
+    // K_p = 4ζ_p, K_i = (2π f₁)² I_TD with f₁ the wave string's fixed-top fundamental
+    // (0.2261 Hz, deep_strings.md §1.4(a)), not the lumped ω_T/2π = 0.2287 Hz
+    let kp = flags["top_drive"]["controller"]["kp"].as_f64().unwrap();
+    let ki = flags["top_drive"]["controller"]["ki"].as_f64().unwrap();
+    let zeta = 61e9f64.sqrt()
+        * 7850f64.sqrt()
+        * std::f64::consts::PI
+        * (0.146529f64.powi(4) - 0.123024f64.powi(4))
+        / 32.0;
+    assert!((kp / (4.0 * zeta) - 1.0).abs() < 1e-12, "{kp}");
+    let f1 = (ki / 2900.0).sqrt() / (2.0 * std::f64::consts::PI);
+    assert_eq!(format!("{f1:.4}"), "0.2261");
+    // a table's top drive and a top_reflection other than 1 both set the top: refused
+    let both = file(
+        "both.toml",
+        &std::fs::read_to_string(&table)
+            .unwrap()
+            .replace("top_reflection = 1.0", "top_reflection = 0.5"),
+    );
+    let out = drillstab(&["roots", "--config", both.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("both set the torsional top"),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // bad flags name the key and the range
+    let out = drillstab(&[
+        "roots",
+        "--config",
+        p,
+        "--controller",
+        "soft_torque",
+        "--td-inertia",
+        "2900",
+        "--kp",
+        "-3",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert_eq!(
+        String::from_utf8_lossy(&out.stderr).trim(),
+        "error: top_drive.kp must be in [0, 1e12], got -3"
+    );
+}
+
+#[test]
+fn map_controller_lines_equal_the_critical_weight_on_the_distributed_string() {
+    let plain = well_a_torsion("");
+    let p = plain.to_str().unwrap();
+    // critical: the first instability along the weight at the file's 60 RPM
+    let crit = json(&[
+        "critical",
+        "--config",
+        p,
+        "--controller",
+        "soft_torque",
+        "--td-inertia",
+        "2900",
+        "--vary",
+        "wob",
+        "--from",
+        "33e3",
+        "--to",
+        "80e3",
+        "--scan",
+        "17",
+        "--json",
+    ]);
+    let first = crit["first_instability"].as_f64().unwrap();
+    let rigid = json(&[
+        "critical", "--config", p, "--vary", "wob", "--from", "33e3", "--to", "80e3", "--scan",
+        "17", "--json",
+    ])["first_instability"]
+        .as_f64()
+        .unwrap();
+    // the soft top raises the onset (library test: 41.35 -> 48.37 kN in this damping form)
+    assert!(first > rigid * 1.1, "{rigid} -> {first}");
+    // map --controllers: the same onset at the operating RPM through the map's line search
+    let out = file("map.json", "");
+    text(&[
+        "map",
+        "--config",
+        p,
+        "--rpm",
+        "40:80",
+        "--wob",
+        "33:80kN",
+        "--cells",
+        "2x2",
+        "--controllers",
+        "rigid,soft_torque",
+        "--td-inertia",
+        "2900",
+        "--json",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    let lines = m["controllers"].as_array().unwrap();
+    assert_eq!(lines.len(), 2);
+    for (line, want) in lines.iter().zip([rigid, first]) {
+        let got = line["operating_wob_kn"].as_f64().unwrap() * 1e3;
+        assert!(
+            (got / want - 1.0).abs() < 1e-5,
+            "{}: {got} vs {want}",
+            line["controller"]
+        );
+        assert_eq!(line["rpm"].as_array().unwrap().len(), 25);
+    }
+}

@@ -153,7 +153,10 @@ fn chain(
 impl DistributedModel {
     /// The distributed model of a rig file at an operating point (the file's own when `op`
     /// is `None`): pipe and collars as wave sections of the rig's material, the torsional top
-    /// of `[distributed] top_reflection` (η relative to the pipe's ζ_t), the axial top
+    /// of `[distributed] top_reflection` (η relative to the pipe's ζ_t) or, when the file has a
+    /// `[top_drive]` table with a controller other than `rigid`, that top drive's impedance
+    /// Z_td(s) ([`super::top_drive`]; soft tunings at the wave string's first torsional mode;
+    /// refused together with a top_reflection other than 1), the axial top
     /// rigid under an imposed feed and free under a hook load (`operating.axial_boundary`),
     /// the bit lumps and damping rates of `[distributed]` (the lumped damping ratios are not
     /// used: the string's damping is distributed), and the same bit–rock law as the lumped
@@ -178,9 +181,26 @@ impl DistributedModel {
             crate::params::AxialBoundary::ImposedFeed => Impedance::rigid(),
             crate::params::AxialBoundary::HookLoad => Impedance::free(),
         });
+        let torsional_top = match super::top_drive::rig_top_drive(rig, None)? {
+            None => Impedance::reflection(opts.top_reflection, zeta)?,
+            Some(td) => {
+                if opts.top_reflection != 1.0 {
+                    return Err(Error::InvalidTopDrive(format!(
+                        "[top_drive] controller = \"{}\" and distributed.top_reflection = {} both set the torsional top: keep one (top_reflection = 1 with a controller)",
+                        rig.top_drive.map_or("", |t| t.controller.name()),
+                        opts.top_reflection
+                    )));
+                }
+                super::top_drive::check_static(
+                    &td,
+                    opts.axial && boundary == crate::params::AxialBoundary::HookLoad,
+                )?;
+                Impedance::top_drive(&td)?
+            }
+        };
         let model = Self {
             sections,
-            torsional_top: Impedance::reflection(opts.top_reflection, zeta)?,
+            torsional_top,
             axial_top,
             torsional_damping_per_s: opts.torsional_damping_per_s,
             axial_damping_per_s: opts.axial_damping_per_s,

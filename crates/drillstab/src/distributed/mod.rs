@@ -44,6 +44,7 @@
 pub mod expo;
 pub mod linear;
 pub mod map;
+pub mod top_drive;
 
 use crate::error::{Error, Result};
 use crate::params::rig::{Material, Section};
