@@ -282,6 +282,49 @@ pub struct ChartArgs {
     /// The axial boundary of the runs with --nonlinear: feed or hook_load.
     #[arg(long, default_value = "feed")]
     pub axial_boundary: String,
+    #[command(flatten)]
+    pub top_drive: ChartTopDriveArgs,
+}
+
+/// A top drive on the chart's lumped string in dimensionless groups (docs/top_drive.md §3):
+/// all three of --td-j, --td-gp, --td-gi give a PI; adding --td-gamma, --td-z and --td-theta
+/// gives Z-torque. Without them the top is rigid (today's chart).
+#[derive(Debug, Clone, Args, Default)]
+pub struct ChartTopDriveArgs {
+    /// j = I_TD/I, the top-drive inertia over the lumped string's, in (0, 1e12].
+    #[arg(long, value_name = "J", allow_negative_numbers = true)]
+    pub td_j: Option<f64>,
+    /// g_p = K_p/sqrt(k_T I), the proportional gain over the string's impedance, in [0, 1e12].
+    #[arg(long, value_name = "G_P", allow_negative_numbers = true)]
+    pub td_gp: Option<f64>,
+    /// g_i = K_i/k_T, the integral gain over the string's stiffness, in [0, 1e12].
+    #[arg(long, value_name = "G_I", allow_negative_numbers = true)]
+    pub td_gi: Option<f64>,
+    /// Z-torque's tuning factor gamma on the pipe-torque correction, in [0, 10].
+    #[arg(long, value_name = "GAMMA", allow_negative_numbers = true)]
+    pub td_gamma: Option<f64>,
+    /// Z-torque's z = zeta_p/sqrt(k_T I), the pipe impedance of the correction, in (0, 1e6].
+    #[arg(long, value_name = "Z", allow_negative_numbers = true)]
+    pub td_z: Option<f64>,
+    /// Z-torque's theta = omega_T t_hp, the high-pass time constant, in (0, 1e6].
+    #[arg(long, value_name = "THETA", allow_negative_numbers = true)]
+    pub td_theta: Option<f64>,
+}
+
+impl ChartTopDriveArgs {
+    /// Whether any of the flags was given.
+    pub fn any(&self) -> bool {
+        [
+            self.td_j,
+            self.td_gp,
+            self.td_gi,
+            self.td_gamma,
+            self.td_z,
+            self.td_theta,
+        ]
+        .iter()
+        .any(Option::is_some)
+    }
 }
 
 /// Which crossings count.

@@ -88,12 +88,21 @@ pub fn write_outputs(
 
 pub fn run(a: &ChartArgs) -> Result<ExitCode> {
     if let Some(path) = &a.quasi_polynomial {
+        if a.top_drive.any() {
+            bail!("the --td-* groups apply to the drill string, not to --quasi-polynomial");
+        }
         if a.nonlinear {
             bail!("--nonlinear simulates the drill string; it does not take --quasi-polynomial");
         }
         return run_quasi(a, path);
     }
+    let top = top_boundary(&a.top_drive)?;
     if a.nonlinear {
+        if top.is_some() {
+            bail!(
+                "--nonlinear takes no --td-* groups (the envelope is checked against the rigid chart)"
+            );
+        }
         return crate::envelope::run(a);
     }
     let x = parse_axis(&a.x, 160)?;
@@ -115,7 +124,15 @@ pub fn run(a: &ChartArgs) -> Result<ExitCode> {
     let chart = {
         let label = format!("chart {} x {} cells", x.cells, y.cells);
         let _progress = crate::progress::Progress::start(&label, &budget, !a.quiet);
-        compute_chart(&base, x, y, &config)?
+        match &top {
+            None => compute_chart(&base, x, y, &config)?,
+            Some(t) => {
+                if a.abscissa {
+                    bail!("--abscissa is not available with a top drive (--td-*)");
+                }
+                drillstab::top_drive::chart::top_drive_chart(&base, t, &x, &y, &budget)?
+            }
+        }
     };
     let what = if a.torsional_only {
         "torsional-mode boundary"
@@ -128,7 +145,7 @@ pub fn run(a: &ChartArgs) -> Result<ExitCode> {
         y.parameter.symbol(),
         report::fixed_parameters(&chart)
     );
-    let caption = vec![
+    let mut caption = vec![
         format!(
             "Shading: verdict of every cell (argument-principle count); {} of {} cells disagree with the curves.",
             chart.disagreements,
@@ -136,7 +153,19 @@ pub fn run(a: &ChartArgs) -> Result<ExitCode> {
         ),
         "Curves: D-subdivision boundaries (a root pair on the imaginary axis); k = lobe, U = ωΔτ/2π in [k−1, k).".into(),
     ];
-    let mut caption = caption;
+    if let Some(drillstab::top_drive::linear::TopBoundary::Controlled(g)) = &top {
+        caption[1] = "Curves: count changes bisected along y, each checked as a root on the imaginary axis; k = lobe.".into();
+        caption.push(match g.z_torque {
+            None => format!(
+                "Top drive: PI, j = {}, g_p = {}, g_i = {}.",
+                g.inertia_ratio, g.kp, g.ki
+            ),
+            Some(z) => format!(
+                "Top drive: Z-torque, j = {}, g_p = {}, g_i = {}, γ = {}, z = {}, θ = {}.",
+                g.inertia_ratio, g.kp, g.ki, z.gain, z.impedance, z.highpass
+            ),
+        });
+    }
     if chart.abscissa.is_some() {
         caption.push(format!(
             "Colour: spectral abscissa max Re λ (green < 0 < red); {} cells where it contradicts the count.",
@@ -172,6 +201,54 @@ pub fn run(a: &ChartArgs) -> Result<ExitCode> {
         );
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The `--td-*` groups as a controlled top (`None`: none given, the rigid top). Each flag is
+/// checked against its documented range by name.
+fn top_boundary(
+    t: &crate::args::ChartTopDriveArgs,
+) -> Result<Option<drillstab::top_drive::linear::TopBoundary>> {
+    use drillstab::top_drive::linear::{ControllerGroups, TopBoundary, ZTorqueGroups};
+    if !t.any() {
+        return Ok(None);
+    }
+    let check = |name: &str, v: Option<f64>, lo: f64, open: bool, hi: f64| -> Result<f64> {
+        let hi_text = if hi >= 1e3 {
+            format!("{hi:e}")
+        } else {
+            format!("{hi}")
+        };
+        let Some(v) = v else {
+            bail!(
+                "--{name} is needed with a top drive: give --td-j, --td-gp and --td-gi (and --td-gamma, --td-z, --td-theta for Z-torque)"
+            );
+        };
+        let ok = v.is_finite() && (if open { v > lo } else { v >= lo }) && v <= hi;
+        if !ok {
+            let l = if open { "(" } else { "[" };
+            bail!("--{name} must be in {l}{lo}, {hi_text}], got {v}");
+        }
+        Ok(v)
+    };
+    let j = check("td-j", t.td_j, 0.0, true, 1e12)?;
+    let gp = check("td-gp", t.td_gp, 0.0, false, 1e12)?;
+    let gi = check("td-gi", t.td_gi, 0.0, false, 1e12)?;
+    let z_torque = if t.td_gamma.is_some() || t.td_z.is_some() || t.td_theta.is_some() {
+        Some(ZTorqueGroups {
+            gain: check("td-gamma", t.td_gamma, 0.0, false, 10.0)?,
+            impedance: check("td-z", t.td_z, 0.0, true, 1e6)?,
+            highpass: check("td-theta", t.td_theta, 0.0, true, 1e6)?,
+        })
+    } else {
+        None
+    };
+    Ok(Some(TopBoundary::Controlled(ControllerGroups {
+        inertia_ratio: j,
+        kp: gp,
+        ki: gi,
+        z_torque,
+        torque_limit: None,
+    })))
 }
 
 /// Parse NAME:LO:HI[:CELLS] for a quasi-polynomial's named parameter.

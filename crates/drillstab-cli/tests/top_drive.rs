@@ -307,3 +307,90 @@ fn roots_notes_a_steady_torque_beyond_the_motor_limit() {
     assert!(!inside.iter().any(|n| n.as_str().unwrap().contains("limit")));
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `chart ... --json FILE` and the file's JSON.
+fn chart_json(extra: &[&str]) -> serde_json::Value {
+    let path = std::env::temp_dir().join(format!(
+        "drillstab-td-chart-{}-{}.json",
+        std::process::id(),
+        extra.len()
+    ));
+    let mut args = vec![
+        "chart",
+        "--x",
+        "omega:0.6:2.6:4",
+        "--y",
+        "psi:0.02:0.62:24",
+        "--kappa",
+        "1",
+        "--quiet",
+        "--json",
+    ];
+    let p = path.to_str().unwrap().to_string();
+    args.push(&p);
+    args.extend_from_slice(extra);
+    let out = drillstab(&args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap()
+}
+
+#[test]
+fn chart_with_a_very_stiff_top_drive_has_the_rigid_boundary() {
+    // today's rigid chart (D-subdivision on the closed-form D along each column) against the
+    // top-drive chart (count changes bisected) of n = G(λ² + 1.4λ + 1), G = 1e10
+    let rigid = chart_json(&[]);
+    let stiff = chart_json(&["--td-j", "1e10", "--td-gp", "1.4e10", "--td-gi", "1e10"]);
+    let pts = |v: &serde_json::Value| -> Vec<(f64, f64)> {
+        v["chart"]["column_crossings"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|p| (p[0].as_f64().unwrap(), p[1].as_f64().unwrap()))
+            .collect()
+    };
+    let (a, b) = (pts(&rigid), pts(&stiff));
+    assert!(a.len() >= 4 && a.len() == b.len(), "{a:?} vs {b:?}");
+    for ((xa, ya), (xb, yb)) in a.iter().zip(&b) {
+        assert_eq!(xa, xb);
+        assert!((ya / yb - 1.0).abs() <= 1e-8, "Ω = {xa}: {ya} vs {yb}");
+    }
+    assert_eq!(rigid["chart"]["states"], stiff["chart"]["states"]);
+    // a soft top moves it, and the caption names the groups
+    let soft = chart_json(&["--td-j", "25", "--td-gp", "3.72", "--td-gi", "25"]);
+    assert!(
+        soft["caption"][2]
+            .as_str()
+            .unwrap()
+            .starts_with("Top drive: PI, j = 25")
+    );
+    assert_ne!(pts(&soft)[0].1, a[0].1);
+    // bad groups: the flag and its range
+    let out = drillstab(&[
+        "chart",
+        "--x",
+        "omega:0.6:2.6:4",
+        "--y",
+        "psi:0.02:0.62:6",
+        "--td-j",
+        "2",
+        "--td-gp",
+        "1",
+        "--td-gi",
+        "1",
+        "--td-gamma",
+        "20",
+        "--td-z",
+        "1",
+        "--td-theta",
+        "5",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert_eq!(
+        String::from_utf8_lossy(&out.stderr).trim(),
+        "error: --td-gamma must be in [0, 10], got 20"
+    );
+}

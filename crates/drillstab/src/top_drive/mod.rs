@@ -43,6 +43,7 @@
 //! The torque limit is a nonlinear clamp of τ_m: it does not enter the linear analysis
 //! ([`linear`]), which is valid while the steady torque lies inside it.
 
+pub mod chart;
 pub mod linear;
 pub mod tune;
 
