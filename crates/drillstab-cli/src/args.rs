@@ -128,7 +128,7 @@ pub struct MapArgs {
     #[arg(long)]
     pub quiet: bool,
     /// The string model, lumped or distributed (default: the rig file's `model`, else
-    /// lumped). The distributed map writes --csv and --json (no picture yet).
+    /// lumped). The distributed map writes --csv, --json and --out (its cells shaded, the --controllers onset lines).
     #[arg(long)]
     pub model: Option<String>,
 }

@@ -250,9 +250,6 @@ pub fn map(a: &crate::args::MapArgs, rig: &RigDescription) -> Result<ExitCode> {
     if a.rop.is_some() {
         bail!("--rop is not available for the distributed model (map over --wob)");
     }
-    if a.out.is_some() {
-        bail!("the distributed map has no picture yet: write --csv or --json");
-    }
     if a.axial_boundary.is_some() {
         bail!(
             "--axial-boundary: the distributed map takes the rig file's operating.axial_boundary"
@@ -293,6 +290,9 @@ pub fn map(a: &crate::args::MapArgs, rig: &RigDescription) -> Result<ExitCode> {
         .with_context(|| format!("{}: the distributed map", a.config.display()))?;
     let controllers = controller_onsets(a, rig, rpm, wob.1)?;
     let nx = m.rpm.len();
+    if let Some(path) = &a.out {
+        crate::report::write_picture(&picture(a, rig, &m, &controllers)?.as_picture(), path)?;
+    }
     if let Some(path) = &a.csv {
         let mut csv = String::from("rpm,wob_kn,state,count\n");
         for (k, s) in m.states.iter().enumerate() {
@@ -434,4 +434,139 @@ fn controller_onsets(
         });
     }
     Ok(out)
+}
+
+/// What the distributed map's picture draws: the cells as a chart in display units (RPM, kN),
+/// the controllers' onset lines and the operating point.
+struct MapPicture {
+    display: drillstab::chart::StabilityChart,
+    title: String,
+    caption: Vec<String>,
+    lines: Vec<crate::report::Line>,
+    markers: Vec<(String, (f64, f64))>,
+}
+
+impl MapPicture {
+    fn as_picture(&self) -> crate::report::Picture<'_> {
+        crate::report::Picture {
+            title: self.title.clone(),
+            caption: self.caption.clone(),
+            x_label: Some("rotary speed (RPM)".into()),
+            y_label: Some("weight on bit (kN)".into()),
+            shade: Some(&self.display),
+            guides: Vec::new(),
+            markers: self.markers.clone(),
+            tiles: Vec::new(),
+            lines: self.lines.clone(),
+            layers: vec![crate::report::Layer {
+                chart: &self.display,
+                curves: crate::report::CurveSet::All,
+                family: None,
+            }],
+        }
+    }
+}
+
+/// The distributed map's verdicts as a `StabilityChart` whose axes carry RPM and kN (the
+/// lumped map's display convention), so `report` shades it like the lumped map; no curves
+/// (the cells are the closed loop's counts; marginal cells shown undetermined).
+fn picture(
+    a: &crate::args::MapArgs,
+    rig: &RigDescription,
+    m: &drillstab::distributed::map::DistributedMap,
+    controllers: &[ControllerOnset],
+) -> Result<MapPicture> {
+    use drillstab::Parameter;
+    use drillstab::chart::{Axis, CellState, StabilityChart};
+    use drillstab::spectrum::Verdict;
+    let (nx, ny) = (m.rpm.len(), m.wob_n.len());
+    let step = |v: &[f64]| if v.len() > 1 { v[1] - v[0] } else { 1.0 };
+    let (dx, dy) = (step(&m.rpm), step(&m.wob_n) / 1e3);
+    let axis = |parameter, first: f64, d: f64, cells| Axis {
+        parameter,
+        lo: first - 0.5 * d,
+        hi: first + (cells as f64 - 0.5) * d,
+        cells,
+    };
+    let base = rig
+        .physical(Some(Operating {
+            rpm: m.rpm[0],
+            weight_on_bit_n: Some(m.wob_n[0]),
+            rate_of_penetration_m_per_h: None,
+            axial_boundary: rig.operating.and_then(|o| o.axial_boundary),
+        }))?
+        .to_dimensionless()?;
+    let states: Vec<CellState> = m
+        .states
+        .iter()
+        .map(|v| match v {
+            Verdict::Stable => CellState::Stable,
+            Verdict::Unstable => CellState::Unstable,
+            Verdict::Marginal => CellState::Undetermined,
+        })
+        .collect();
+    let marginal = states
+        .iter()
+        .filter(|s| **s == CellState::Undetermined)
+        .count();
+    let display = StabilityChart {
+        base,
+        x: axis(Parameter::Omega, m.rpm[0], dx, nx),
+        y: axis(Parameter::Psi, m.wob_n[0] / 1e3, dy, ny),
+        states,
+        counts: m.counts.clone(),
+        implied: m.counts.clone(),
+        disagreements: marginal,
+        abscissa: None,
+        abscissa_disagreements: 0,
+        curves: Vec::new(),
+        column_crossings: Vec::new(),
+    };
+    let top = match drillstab::distributed::top_drive::rig_top_drive(rig, None)? {
+        Some(td) => format!("top drive {}", crate::top_drive::describe(&td)),
+        None => format!(
+            "top reflection eta = {}",
+            rig.distributed.unwrap_or_default().top_reflection
+        ),
+    };
+    let mut caption = vec![
+        format!(
+            "Shading: the distributed closed loop's verdict per cell (argument-principle count right of 0, high-frequency damping form); {marginal} of {} cells marginal (grey).",
+            nx * ny
+        ),
+        format!(
+            "Wave string: pipe {} m + collars {} m; {top}; essential spectrum c_D = {:.4e} (units of 1/omega_T).",
+            rig.pipe.length_m, rig.collars.length_m, m.essential_abscissa
+        ),
+    ];
+    let mut lines = Vec::new();
+    for (k, c) in controllers.iter().enumerate() {
+        let color = crate::report::PALETTE[k % crate::report::PALETTE.len()];
+        let pts = c
+            .rpm
+            .iter()
+            .zip(&c.wob_kn)
+            .map(|(&r, w)| (r, w.unwrap_or(f64::NAN)))
+            .collect();
+        lines.push((format!("stick-slip onset, {}", c.controller), color, pts));
+        caption.push(c.caption.clone());
+    }
+    let markers = rig
+        .operating
+        .and_then(|o| o.weight_on_bit_n.map(|w| (o.rpm, w / 1e3)))
+        .map(|p| ("operating point".to_string(), p))
+        .into_iter()
+        .collect();
+    Ok(MapPicture {
+        display,
+        title: format!(
+            "Distributed (wave) stick-slip map of {}",
+            a.config
+                .file_name()
+                .map_or("rig".into(), |n| n.to_string_lossy().to_string())
+        ),
+        caption,
+        lines,
+        markers,
+    })
 }

@@ -198,18 +198,27 @@ fn distributed_map_writes_cells_that_follow_the_closed_form() {
         n += 1;
     }
     assert_eq!(n, 120);
-    // the picture is not done for the distributed model: refused, not silently lumped
-    let out = drillstab(&[
+    // the picture: the same cells shaded (one <rect> fill per state colour at least)
+    let svg = file("map.svg", "");
+    text(&[
         "map",
         "--config",
         p.to_str().unwrap(),
         "--wob",
         "33:200kN",
+        "--cells",
+        "12x10",
         "--out",
-        "x.svg",
+        svg.to_str().unwrap(),
+        "--quiet",
     ]);
-    assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("no picture yet"));
+    let picture = std::fs::read_to_string(&svg).unwrap();
+    assert!(
+        picture.starts_with("<svg") || picture.starts_with("<?xml"),
+        "{}",
+        &picture[..60]
+    );
+    assert!(picture.contains("Distributed (wave) stick-slip map"));
 }
 
 #[test]
