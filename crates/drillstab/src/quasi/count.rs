@@ -178,6 +178,29 @@ fn essential_refusal(qp: &QuasiPolynomial, name: &str, sigma: f64) -> Error {
     )
 }
 
+/// ln z with ln|z| = ½ ln(x² + y²) when x² + y² is a normal number (no `hypot`, the count's
+/// hottest call; the two forms differ by an ulp), else the library's overflow-safe form.
+#[inline]
+fn fast_ln(z: Complex64) -> Complex64 {
+    let n2 = z.norm_sqr();
+    if n2 > 1e-300 && n2 < 1e300 {
+        Complex64::new(0.5 * n2.ln(), z.im.atan2(z.re))
+    } else {
+        z.ln()
+    }
+}
+
+/// |z| by √(x² + y²) when x² + y² is normal, else `hypot`.
+#[inline]
+fn fast_norm(z: Complex64) -> f64 {
+    let n2 = z.norm_sqr();
+    if n2 > 1e-300 && n2 < 1e300 {
+        n2.sqrt()
+    } else {
+        z.norm()
+    }
+}
+
 /// Count the roots with Re λ > σ (λ = 0 excluded when deflated).
 ///
 /// Refused: σ not right of the essential spectrum ([`Error::InvalidParameter`] `sigma`);
@@ -219,8 +242,8 @@ pub fn count_right_of(qp: &QuasiPolynomial, sigma: f64, budget: &Budget) -> Resu
     let eval = |w: f64| -> [(Complex64, Complex64); 2] {
         let [g, dg, a, da] = qp.eval_with_operator(Complex64::new(sigma, w));
         [
-            (g.ln(), Complex64::i() * dg / g),
-            (a.ln(), Complex64::i() * da / a),
+            (fast_ln(g), Complex64::i() * dg / g),
+            (fast_ln(a), Complex64::i() * da / a),
         ]
     };
     let mut here = eval(0.0);
@@ -235,8 +258,9 @@ pub fn count_right_of(qp: &QuasiPolynomial, sigma: f64, budget: &Budget) -> Resu
     let min_step = 1e-13 * omega_max.max(1.0);
     let max_step = (0.25 / tau.max(1e-12)).min(0.05 * omega_max.max(1.0));
     while w < omega_max {
-        let rate = here[0].1.norm() + here[1].1.norm();
-        closest = closest.min(1.0 / here[0].1.norm().max(1e-300));
+        let rate_g = fast_norm(here[0].1);
+        let rate = rate_g + fast_norm(here[1].1);
+        closest = closest.min(1.0 / rate_g.max(1e-300));
         let remaining = omega_max - w;
         let mut step = (MAX_ARG_STEP / rate).min(max_step).min(remaining);
         loop {

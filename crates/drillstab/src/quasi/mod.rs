@@ -408,7 +408,7 @@ impl QuasiPolynomial {
             if t.p0 != 0.0 && t.tau != 0.0 {
                 // φ₁ from e away from 0 (one exponential per term)
                 let z = -lambda * t.tau;
-                let (f, df) = if z.norm() < 0.5 {
+                let (f, df) = if z.norm_sqr() < 0.25 {
                     phi1(z)
                 } else {
                     let f = (e - 1.0) / z;
@@ -459,19 +459,39 @@ impl QuasiPolynomial {
         let mut dg = g;
         let mut a = g;
         let mut da = g;
+        // e^{−λτ} of a delay that is exactly the sum of two earlier ones (e.g. 2 + t_N of the
+        // wave models) as the product of theirs: one sin/cos and exp fewer, the same value to
+        // rounding (few-term equations only, where the search is cheap)
+        const SHARED: usize = 8;
+        let share = self.terms.len() <= SHARED;
+        let mut seen = [(0.0f64, Complex64::new(0.0, 0.0)); SHARED];
+        let mut n_seen = 0;
         for t in &self.terms {
             let e = if t.tau == 0.0 {
                 Complex64::new(1.0, 0.0)
             } else {
-                (-lambda * t.tau).exp()
+                let mut product = None;
+                'pairs: for i in 0..n_seen {
+                    for j in i..n_seen {
+                        if seen[i].0 != 0.0 && seen[j].0 != 0.0 && seen[i].0 + seen[j].0 == t.tau {
+                            product = Some(seen[i].1 * seen[j].1);
+                            break 'pairs;
+                        }
+                    }
+                }
+                product.unwrap_or_else(|| (-lambda * t.tau).exp())
             };
+            if share {
+                seen[n_seen] = (t.tau, e);
+                n_seen += 1;
+            }
             if self.deflate_zero {
                 let (q, dq) = t.q.eval2(lambda);
                 g += q * e;
                 dg += (dq - t.tau * q) * e;
                 if t.tau != 0.0 && t.p0 != 0.0 {
                     let z = -lambda * t.tau;
-                    let (f, df) = if z.norm() < 0.5 {
+                    let (f, df) = if z.norm_sqr() < 0.25 {
                         phi1(z)
                     } else {
                         let f = (e - 1.0) / z;
