@@ -113,3 +113,43 @@ fn bad_input_is_refused_with_the_parameter() {
         assert!(out.stdout.is_empty() || !String::from_utf8_lossy(&out.stdout).contains("NaN"));
     }
 }
+
+#[test]
+fn a_pi_top_drive_runs_on_the_wave_string_and_z_torque_is_refused() {
+    // the soft-torque PI at the top of Well A's wave string (its impedance
+    // (K_i + K_p s + I s²)/s): the run's lab-frame energy balance, which books the top's work
+    // from T·Ω at the top, closes with the motor in it
+    let rig = format!(
+        "{}/../../examples/well_a_distributed.toml",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let soft = json(&[
+        "simulate",
+        "--config",
+        &rig,
+        "--controller",
+        "soft_torque",
+        "--td-inertia",
+        "2900",
+        "--seconds",
+        "10",
+        "--json",
+    ]);
+    let rigid = json(&["simulate", "--config", &rig, "--seconds", "10", "--json"]);
+    assert_eq!(soft["model"], "distributed");
+    assert!(soft["energy_residual"].as_f64().unwrap() <= 1e-6, "{soft}");
+    assert_ne!(soft["ssi"], rigid["ssi"]);
+    let out = drillstab(&[
+        "simulate",
+        "--config",
+        &rig,
+        "--controller",
+        "z_torque",
+        "--td-inertia",
+        "2900",
+        "--seconds",
+        "10",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("not z_torque yet"));
+}
