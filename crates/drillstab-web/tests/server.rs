@@ -5,9 +5,6 @@
 use axum::Router;
 use axum::body::Body;
 use axum::http::{Request, StatusCode};
-use drillstab::Parameter;
-use drillstab::boundary::{CrossingConfig, crossings_along};
-use drillstab::characteristic::Mode;
 use drillstab::params::rig::RigDescription;
 use drillstab_web::{EXAMPLE_RIG, example_rig};
 use http_body_util::BodyExt;
@@ -18,7 +15,7 @@ use std::time::Duration;
 use tower::ServiceExt;
 
 mod common;
-use common::{app, call, rig_json};
+use common::{app, call, critical_wob_kn, rig_json};
 
 fn point_request(seq: u64, wob_kn: f64, cells: [usize; 2]) -> String {
     json!({
@@ -166,20 +163,6 @@ async fn an_uploaded_rig_file_is_refused_with_the_cli_message() {
     let (status, back) = call(&r, "POST", "/api/rig?name=export.toml", text).await;
     assert_eq!(status, StatusCode::OK);
     assert_eq!(back, v);
-}
-
-/// The first torsional crossing along Ψ at the operating RPM, by the D-subdivision (the
-/// `critical` command's method), as a WOB in kN.
-fn critical_wob_kn() -> f64 {
-    let rig = example_rig();
-    let p = rig.physical(None).unwrap().to_dimensionless().unwrap();
-    let line = crossings_along(&p, Parameter::Psi, 0.0, 20.0, &CrossingConfig::default()).unwrap();
-    let first = line
-        .transitions
-        .iter()
-        .find(|t| t.mode == Mode::Torsional)
-        .expect("a torsional crossing below Psi = 20");
-    rig.wob_of_psi(first.value).unwrap() / 1e3
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]

@@ -3,28 +3,12 @@
 //! process, apart from the memory count of `server.rs`'s rapid-request test.
 
 use axum::http::StatusCode;
-use drillstab::Parameter;
-use drillstab::boundary::{CrossingConfig, crossings_along};
-use drillstab::characteristic::Mode;
 use drillstab::params::rig::RigDescription;
 use drillstab_web::example_rig;
 use serde_json::{Value, json};
 
 mod common;
-use common::{app, call, rig_json};
-
-/// The rigid top's first torsional crossing along Ψ at the operating RPM (kN).
-fn critical_wob_kn() -> f64 {
-    let rig = example_rig();
-    let p = rig.physical(None).unwrap().to_dimensionless().unwrap();
-    let line = crossings_along(&p, Parameter::Psi, 0.0, 20.0, &CrossingConfig::default()).unwrap();
-    let first = line
-        .transitions
-        .iter()
-        .find(|t| t.mode == Mode::Torsional)
-        .expect("a torsional crossing below Psi = 20");
-    rig.wob_of_psi(first.value).unwrap() / 1e3
-}
+use common::{app, call, critical_wob_kn, rig_json};
 
 fn soft_rig_json(wob_kn: f64) -> Value {
     let mut rig = rig_json(wob_kn);
