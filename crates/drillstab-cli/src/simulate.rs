@@ -65,14 +65,18 @@ pub fn run(a: &SimulateArgs) -> Result<ExitCode> {
         Some((rig, td)) => rig.top_boundary_at_operating(&td)?,
         None => drillstab::top_drive::linear::TopBoundary::Rigid,
     };
-    let rtol = a.rtol.unwrap_or(1e-9);
-    if !(1e-12..=1e-3).contains(&rtol) {
-        anyhow::bail!("rtol must be in [1e-12, 1e-3], got {rtol}");
-    }
+    // --rtol replaces the library's tolerances (atol 1e-3 of it); without it the defaults
+    // stand exactly (the Python package's runs are the same numbers)
+    let defaults = SimulationConfig::default();
+    let (rtol, atol) = match a.rtol {
+        None => (defaults.rtol, defaults.atol),
+        Some(r) if (1e-12..=1e-3).contains(&r) => (r, r * 1e-3),
+        Some(r) => anyhow::bail!("rtol must be in [1e-12, 1e-3], got {r}"),
+    };
     let cfg = SimulationConfig {
         top_drive,
         rtol,
-        atol: rtol * 1e-3,
+        atol,
         duration: a.duration,
         perturbation: a.perturb,
         friction_weight_ratio: wf,
