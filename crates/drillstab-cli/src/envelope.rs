@@ -190,7 +190,8 @@ pub fn run_map(a: &MapArgs) -> Result<ExitCode> {
     let rop_map = m.vertical == Vertical::RateOfPenetration;
     // a controlled top: its linear stick-slip onset over the tiles (the curves are the rigid
     // top's)
-    let (lines, controllers) = crate::map::controller_lines(a, &rig, &spec, rop_map)?;
+    let (lines, controllers) =
+        crate::map::controller_lines(a, &rig, &spec, rop_map, m.top_drive_onset.as_ref())?;
     let mut caption = caption(&e);
     if !controllers.is_empty() {
         caption.push(

@@ -159,7 +159,8 @@ pub fn run(a: &MapArgs) -> Result<ExitCode> {
         base.c_axial,
         base.c_torsional
     );
-    let (lines, controllers) = controller_lines(a, &rig, &spec, rop_map)?;
+    let (lines, controllers) =
+        controller_lines(a, &rig, &spec, rop_map, m.top_drive_onset.as_ref())?;
     if !controllers.is_empty() {
         caption.push(
             "Shading and the mode boundaries: rigid top; coloured lines: the stick-slip onset with each top drive."
@@ -236,6 +237,7 @@ pub(crate) fn controller_lines(
     rig: &drillstab::params::rig::RigDescription,
     spec: &MapSpec,
     rop_map: bool,
+    own: Option<&drillstab::map::OnsetLine>,
 ) -> Result<(Lines, Vec<ControllerLine>)> {
     use drillstab::map::onset_line;
     use drillstab::top_drive::{TopDriveSpec, Tuning};
@@ -256,6 +258,9 @@ pub(crate) fn controller_lines(
     let op_rpm = rig.operating.map(|o| o.rpm);
     let mut lines = Vec::new();
     let mut out = Vec::new();
+    // the rig file's own line as `rig_map` computed it (`RigMap::top_drive_onset`), unless a
+    // flag changes that top drive
+    let own = own.filter(|_| a.controllers.is_empty() && a.td_inertia.is_none());
     for name in &names {
         let t = Tuning::from_name(name.trim())?;
         let file = rig.top_drive.filter(|f| f.controller == t);
@@ -267,10 +272,15 @@ pub(crate) fn controller_lines(
             },
             None => TopDriveSpec::of(t, inertia),
         };
-        let td = rig
-            .top_drive(Some(&s))
-            .with_context(|| format!("{}: controller {name}", a.config.display()))?;
-        let line = onset_line(rig, &td, t.name(), spec.rpm, spec.axial_boundary)?;
+        let line = match own {
+            Some(l) => l.clone(),
+            None => {
+                let td = rig
+                    .top_drive(Some(&s))
+                    .with_context(|| format!("{}: controller {name}", a.config.display()))?;
+                onset_line(rig, &td, t.name(), spec.rpm, spec.axial_boundary)?
+            }
+        };
         // one colour per tuning on every picture (rigid: the torsional boundary's blue)
         let color = report::PALETTE[match t {
             Tuning::Rigid => 0,
