@@ -11,6 +11,9 @@ use drillstab::quasi::presets::torsional_wave;
 use drillstab::quasi::roots::{QuasiConfig, quasi_spectrum};
 use drillstab::spectrum::{SpectrumConfig, Verdict, drill_string_spectrum};
 use num_complex::Complex64;
+
+mod common;
+use common::newton_on;
 use std::f64::consts::PI;
 
 fn section(length: f64, j: f64, g: f64) -> WaveSection {
@@ -435,24 +438,6 @@ fn short_strings_converge_to_the_lumped_roots_at_second_order() {
         errors[3] < 10.0 * ratio && errors[3] > 0.01 * ratio,
         "{errors:?} vs {ratio}"
     );
-}
-
-/// Newton on D(s) of `form` (complex transfer matrices, central-difference derivative)
-/// from `start` (1/s).
-fn newton_on(model: &DistributedModel, form: DampingForm, start: Complex64) -> Complex64 {
-    let mut s = start;
-    for _ in 0..100 {
-        let h = 1e-6 * s.norm().max(1e-3);
-        let v = model.characteristic(s, form);
-        let dv =
-            (model.characteristic(s + h, form) - model.characteristic(s - h, form)) / (2.0 * h);
-        let step = v / dv;
-        s -= step;
-        if step.norm() <= 1e-11 * s.norm().max(1e-3) {
-            return s;
-        }
-    }
-    panic!("Newton from {start} did not converge (at {s})");
 }
 
 /// Well A at 2500 m (pipe + BHA sections), rigid top, k = 0.398 s⁻¹ (30 % per round trip at

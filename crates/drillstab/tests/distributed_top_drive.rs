@@ -10,6 +10,9 @@ use drillstab::quasi::roots::{QuasiConfig, quasi_spectrum};
 use drillstab::spectrum::Verdict;
 use drillstab::top_drive::{TopDrive, TopDriveSpec, Tuning};
 use num_complex::Complex64;
+
+mod common;
+use common::newton_on;
 use std::f64::consts::PI;
 
 fn well_a(axial: bool) -> RigDescription {
@@ -64,22 +67,6 @@ fn section_2_4(rpm: f64, r: f64, top: Impedance) -> DistributedModel {
             delay_s: 2.0 * PI / (n * omega0),
         },
     }
-}
-
-fn newton_on(model: &DistributedModel, form: DampingForm, start: Complex64) -> Complex64 {
-    let mut s = start;
-    for _ in 0..100 {
-        let h = 1e-6 * s.norm().max(1e-3);
-        let v = model.characteristic(s, form);
-        let dv =
-            (model.characteristic(s + h, form) - model.characteristic(s - h, form)) / (2.0 * h);
-        let step = v / dv;
-        s -= step;
-        if step.norm() <= 1e-11 * s.norm().max(1e-3) {
-            return s;
-        }
-    }
-    panic!("Newton from {start} did not converge (at {s})");
 }
 
 /// Newton on the quasi-polynomial from `start` (|step| ≤ 1e-11 |λ|).
