@@ -595,11 +595,14 @@ fn a_run_settles_on_its_limit_cycle() {
 }
 
 #[test]
-fn an_event_on_a_jump_of_the_previous_track_moves_past_it() {
-    // Regression (the one failure of the dense seeded hook-load grid): at τ ≈ 200.2 the bit,
-    // turning forward at 25 Ω, lifts off on a drop of the previous blade's track and used to
-    // land again at once, reading the jump's near side: the events alternated without time
-    // passing. Now the blade is put on the far side and the run goes on to τ = 300.
+fn a_long_stick_under_a_hook_load_converges_without_bounce() {
+    // The one failure of the dense seeded hook-load grid (session 3): at τ ≈ 200 the bit spun
+    // up to 25–60 Ω, lifted off and landed in turn without time passing. The cause was not
+    // the jump it sat on but the stuck phase before it: the angle Θ = Ωτ + ψφ of the bit,
+    // stuck 97 % of the run, drifted by rounding onto its own fresh track, which it then
+    // read as the rock ahead. With the stuck angle held, the run is the same at two
+    // tolerances: two sticks, no lift-off at all, the same SSI. (The earlier code failed at
+    // an explicit rtol of 1e-9 and of 1e-11 on this point.)
     let p = DimensionlessParams {
         n_blades: 2,
         nu: 0.09428446285531626,
@@ -609,20 +612,71 @@ fn an_event_on_a_jump_of_the_previous_track_moves_past_it() {
         psi: 18.75557303790991,
         omega: 6.227643188787862,
     };
-    let cfg = SimulationConfig {
+    let run_at = |rtol: f64| {
+        let cfg = SimulationConfig {
+            duration: 300.0,
+            perturbation: 1e-3,
+            axial_boundary: drillstab::AxialBoundary::HookLoad,
+            rtol,
+            atol: 1e-3 * rtol,
+            ..SimulationConfig::default()
+        };
+        let run = simulate(&p, &cfg).unwrap();
+        assert_eq!(run.stop, StopReason::Finished);
+        let e = run.energy.relative_residual();
+        assert!(e < 1e-6, "energy residual {e:e}");
+        let count = |k: EventKind| run.events.iter().filter(|e| e.kind == k).count();
+        let m = measures(&run, p.psi, advance(&p));
+        (
+            count(EventKind::StickStart),
+            count(EventKind::LiftOff),
+            m.ssi,
+        )
+    };
+    let (coarse, fine) = (run_at(1e-9), run_at(1e-11));
+    assert_eq!((coarse.0, coarse.1), (2, 0), "{coarse:?}");
+    assert_eq!((fine.0, fine.1), (2, 0), "{fine:?}");
+    let (a, b) = (coarse.2.unwrap(), fine.2.unwrap());
+    assert!((a - b).abs() < 1e-6 * b, "SSI {a} vs {b}");
+}
+
+#[test]
+fn a_stuck_bit_holds_its_angle_exactly_through_long_sticks() {
+    // A stuck bit does not turn, but its angle Θ = Ωτ + ψφ is a sum of two growing terms:
+    // summed step by step over a long stick their roundings carried the bit of this
+    // dense-grid point 7.5e-12 rad behind the front (beyond the front tolerance), where it
+    // read its own fresh cut and the run failed ("step size fell below rounding"). Every
+    // stuck sample of a stick phase is now at the angle the bit stuck at, to the rounding of
+    // the sum, and the run reaches its end.
+    let p = DimensionlessParams {
+        n_blades: 8,
+        nu: 0.014171282376121313,
+        kappa: 0.032969401573279655,
+        c_axial: 0.15209111087056712,
+        c_torsional: 0.22958573319720046,
+        psi: 17.190724613385775,
+        omega: 0.17718132605286005,
+    };
+    let config = SimulationConfig {
         duration: 300.0,
         perturbation: 1e-3,
-        axial_boundary: drillstab::AxialBoundary::HookLoad,
         ..SimulationConfig::default()
     };
-    let run = simulate(&p, &cfg).unwrap();
+    let run = simulate(&p, &config).unwrap();
     assert_eq!(run.stop, StopReason::Finished);
-    let e = run.energy.relative_residual();
-    assert!(e < 1e-6, "energy residual {e:e}");
-    let lift = run
-        .events
-        .iter()
-        .filter(|e| e.kind == EventKind::LiftOff)
-        .count();
-    assert!(lift > 0, "the bit leaves the rock ({lift} lift-offs)");
+    let psi_s = 2.0 * PI * p.psi / f64::from(p.n_blades);
+    let angle = |s: &drillstab::simulate::Sample| p.omega * s.t + psi_s * s.phi;
+    let (mut phases, mut held, mut worst) = (0, None, 0.0f64);
+    for s in &run.samples {
+        match (s.regime, held) {
+            (Regime::Stuck, None) => {
+                phases += 1;
+                held = Some(angle(s));
+            }
+            (Regime::Stuck, Some(a)) => worst = worst.max((angle(s) - a).abs() / a.abs()),
+            _ => held = None,
+        }
+    }
+    assert!(phases > 20, "{phases} stick phases");
+    assert!(worst < 1e-14, "angle drift {worst:e} relative");
 }

@@ -24,7 +24,7 @@
 //! shows in it.
 
 use super::contact::Regime;
-use super::integrator::{State, dense};
+use super::integrator::State;
 use super::model::Model;
 use super::surface::Surface;
 use crate::top_drive::linear::TopBoundary;
@@ -107,22 +107,21 @@ const GAUSS: [(f64, f64); 4] = [
 ];
 
 impl EnergyBalance {
-    /// Add the works of one step [t, t + h] in `regime` (before the step's cut is written).
-    #[allow(clippy::too_many_arguments)]
+    /// Add the works of one step [t, t + h] in `regime` (before the step's cut is written),
+    /// its path read at fractions s ∈ [0, 1] from `path` (a Runge–Kutta step's continuous
+    /// extension [`super::integrator::dense`], or a closed-form stuck phase).
     pub(crate) fn add_step(
         &mut self,
         m: &Model,
         regime: Regime,
         surface: &Surface,
-        t: f64,
-        h: f64,
-        ends: (&State, &State, &State, &State, &State),
+        (t, h): (f64, f64),
+        path: &dyn Fn(f64) -> State,
     ) {
         let p = &m.p;
-        let (y0, f0, y1, f1, r) = ends;
         for (s, w) in GAUSS {
             let ts = t + s * h;
-            let y = dense(y0, f0, y1, f1, r, h, s);
+            let y = path(s);
             let depth = match regime {
                 Regime::OffBottom => 0.0,
                 _ => m.depth(ts, &y, surface).unwrap_or(0.0),

@@ -8,6 +8,7 @@
 //! - [`surface`]: the bottom-hole surface over the bit's cumulative angle (ERRATA §6), so the
 //!   state-dependent delay never has to be solved for, backward rotation included;
 //! - `events`: where in a step the regime changes (located on the dense output);
+//! - `stuck`: the stuck phase in closed form;
 //! - [`integrator`]: Dormand–Prince 5(4) with error control and Hermite dense output;
 //! - [`energy`]: the lab-frame energy balance from the trajectory and the force laws;
 //! - [`settle`]: limit cycles (Poincaré returns) and the return to the steady state;
@@ -16,8 +17,10 @@
 //! [`Simulator`] is the stepping loop (one accepted step per [`Simulator::step`]); [`simulate`]
 //! runs it to the end. Steps are capped to a quarter blade spacing of rotation so that lookups
 //! stay in the stored surface, end at every event and at every breaking point of the delay
-//! equation (a surface kink or jump reaching the lookup angle, followed to level 4), and the
-//! step size restarts small after a change of regime.
+//! equation that matters to a fifth-order method (a surface jump or kink reaching the lookup
+//! angle, and the node it leaves behind; [`surface::LAST_LEVEL`]), and the step size restarts
+//! from Hairer's starting-step estimate after a change of regime or a jump of the surface. A
+//! stuck bit under a rigid top moves in closed form (`stuck`).
 
 pub mod contact;
 pub mod energy;
@@ -26,6 +29,7 @@ pub mod integrator;
 pub mod measures;
 pub(crate) mod model;
 pub mod settle;
+mod stuck;
 pub mod surface;
 pub mod sweep;
 
@@ -37,11 +41,21 @@ pub use settle::{SettleConfig, Settled};
 use crate::error::{Error, Result};
 use crate::params::DimensionlessParams;
 use events::{Found, Hit, StepView};
-use integrator::{State, dp5_step, hermite};
+use integrator::{State, dense, dp5_step, hermite};
 use model::Model;
 use serde::Serialize;
 use std::collections::VecDeque;
+use stuck::StuckMotion;
 use surface::{Pin, SMOOTH, Surface};
+
+/// The continuous path of an accepted step.
+#[derive(Clone, Copy)]
+enum Path<'a> {
+    /// A Dormand–Prince step, with its dense coefficient.
+    RungeKutta(&'a State),
+    /// A piece of a stuck phase in closed form.
+    Stuck(&'a StuckMotion),
+}
 
 /// Tuning of [`simulate`]. Pub fields; [`Default`] is documented per field.
 #[derive(Debug, Clone, PartialEq)]
@@ -399,6 +413,9 @@ pub struct Simulator {
     /// The lookup angle of the break the last step ended on (the next step's lookups stay on
     /// its far side); `None` after any other step.
     break_floor: Option<f64>,
+    /// How the lookups of a stuck bit are held and the angle it is held at, from the first
+    /// step of its stuck phase on.
+    stuck: Option<(Pin, f64)>,
     tracker: settle::Tracker,
     settled: Option<Settled>,
     stop: Option<StopReason>,
@@ -480,6 +497,7 @@ impl Simulator {
             recut_path: Vec::new(),
             zero_steps: 0,
             break_floor: None,
+            stuck: None,
             settled: None,
             stop: None,
         })
@@ -546,6 +564,20 @@ impl Simulator {
                     .map_or_else(|| self.surface.lookup_angle(theta), |n| n.0),
             ),
         };
+        // a stuck bit does not turn: its lookup is the one it had when it stuck (its angle,
+        // Ωτ + ψφ, wobbles by rounding, which must not move it between the front's new ground
+        // and its own track)
+        let pin = match (self.regime, self.stuck) {
+            (Regime::Stuck, Some((held, _))) => held,
+            (Regime::Stuck, None) => {
+                self.stuck = Some((pin, theta));
+                pin
+            }
+            _ => {
+                self.stuck = None;
+                pin
+            }
+        };
         self.surface.set_pin(pin);
         // a bit in contact reads up to the next break ahead, the segment before it continued
         let ceiling = match self.regime {
@@ -556,6 +588,14 @@ impl Simulator {
             _ => None,
         };
         self.surface.set_ceiling(ceiling);
+        // a stuck bit under a rigid top moves in closed form
+        if self.regime == Regime::Stuck && m.stuck_in_closed_form() {
+            let (height, _) = self
+                .surface
+                .under(theta)
+                .ok_or_else(|| self.failure("surface lookup outside the stored blade spacing"))?;
+            return self.step_stuck(height);
+        }
         // after a rejection the step may not grow (Hairer–Nørsett–Wanner II.4, facmax = 1):
         // a step that just failed at a larger size would fail again
         let mut rejected_here = false;
@@ -572,14 +612,10 @@ impl Simulator {
                 self.reject(0.5 * h_try)?;
                 continue;
             };
-            let err_norm = (0..integrator::DIM)
-                .map(|i| {
-                    err[i].abs()
-                        / (self.config.atol + self.config.rtol * self.y[i].abs().max(y1[i].abs()))
-                })
-                .fold(0.0, f64::max);
+            let err_norm = self.error_norm(&err, &y1);
             // f64::max drops NaN: a step that produced one is rejected explicitly
             let finite = y1.iter().chain(f1.iter()).all(|v| v.is_finite());
+
             if (self.config.fixed_step.is_none() && err_norm > 1.0) || !finite {
                 rejected_here = true;
                 self.reject(h_try * (0.9 * err_norm.powf(-0.2)).max(0.2))?;
@@ -594,6 +630,7 @@ impl Simulator {
                 f1: &f1,
             };
             let found = events::locate(&m, regime, surface, &view);
+
             let (h_acc, y_new, f_new, r_new) = match found {
                 Some(Found { s, .. }) => {
                     let he = s * h_try;
@@ -607,30 +644,132 @@ impl Simulator {
                 }
                 None => (h_try, y1, f1, r1),
             };
-            // events that keep coming back without time passing (a blade on a jump of the
-            // rock surface, landing and lifting off in turn): a stated failure, not a hang
-            if found.is_some() && h_acc <= 1e-13 * self.t.abs().max(1.0) {
-                self.zero_steps += 1;
-                if self.zero_steps > 1000 {
-                    return Err(self.failure(
-                        "events alternate without time passing (the blade sits on a jump of the rock surface)",
-                    ));
-                }
-            } else {
-                self.zero_steps = 0;
-            }
-            let outcome = self.accept(h_acc, (y_new, f_new, r_new), found.map(|f| f.hit))?;
+            self.count_zero_steps(found.is_some(), h_acc)?;
+            let outcome = self.accept(
+                h_acc,
+                (y_new, f_new),
+                Path::RungeKutta(&r_new),
+                found.map(|f| f.hit),
+            )?;
             if self.config.fixed_step.is_none() {
-                self.h = match outcome {
-                    StepOutcome::Event(_) => RESTART_STEP.min(self.h),
-                    _ => {
-                        let grow = if rejected_here { 1.0 } else { 5.0 };
-                        h_try * (0.9 * err_norm.max(1e-10).powf(-0.2)).clamp(0.2, grow)
-                    }
-                };
+                let grow = if rejected_here { 1.0 } else { 5.0 };
+                self.h = h_try * (0.9 * err_norm.max(1e-10).powf(-0.2)).clamp(0.2, grow);
+                if restarts(outcome, found) {
+                    self.h = self.starting_step();
+                }
             }
             return Ok(outcome);
         }
+    }
+
+    /// The step's error relative to the tolerance (≤ 1: accepted), see [`Self::tolerances`].
+    fn error_norm(&self, err: &State, y1: &State) -> f64 {
+        weighted_max(err, &self.tolerances(&self.y, y1))
+    }
+
+    /// The tolerance of each component over a step from `a` to `b`: atol + rtol·(the
+    /// amplitude of its oscillator in phase space at either end), the axial max(|u|, ν|u′|)
+    /// (u′ scaled back by 1/ν), the torsional max(|φ|, |φ′|) and the top drive's
+    /// max(|φ_t|, |φ_t′|), |w|. A velocity passing zero while its position is at an extreme is
+    /// held to the oscillation's size, not to its own vanishing value (which would force
+    /// steps far below what the motion needs at every turning point).
+    fn tolerances(&self, a: &State, b: &State) -> State {
+        let nu = self.m.p.nu;
+        let amp = |y: &State| {
+            [
+                y[0].abs().max(nu * y[1].abs()),
+                y[2].abs().max(y[3].abs()),
+                y[4].abs().max(y[5].abs()),
+                y[6].abs(),
+            ]
+        };
+        let (a, b) = (amp(a), amp(b));
+        let scale = |k: usize| a[k].max(b[k]);
+        let (atol, rtol) = (self.config.atol, self.config.rtol);
+        [
+            atol + rtol * scale(0),
+            atol + rtol * scale(0) / nu,
+            atol + rtol * scale(1),
+            atol + rtol * scale(1),
+            atol + rtol * scale(2),
+            atol + rtol * scale(2),
+            atol + rtol * scale(3),
+        ]
+    }
+
+    /// The first step after a change of regime or a jump of the surface under the bit
+    /// (Hairer, Nørsett & Wanner, *Solving ODEs I*, §II.4, "starting step size"): from the
+    /// sizes of y and y′ and an explicit Euler probe of y″, the step whose local error
+    /// would be about the tolerance for a method of order 5; never above the step in use.
+    fn starting_step(&self) -> f64 {
+        let (t, y, f0) = (self.t, &self.y, &self.f0);
+        let sk = self.tolerances(y, y);
+        let (d0, d1) = (weighted_max(y, &sk), weighted_max(f0, &sk));
+        let h0 = if d0 < 1e-5 || d1 < 1e-5 {
+            1e-6
+        } else {
+            0.01 * d0 / d1
+        }
+        .min(self.h);
+        let mut probe = *y;
+        for i in 0..integrator::DIM {
+            probe[i] += h0 * f0[i];
+        }
+        let Some(f1) = self.m.rhs(t + h0, &probe, self.regime, &self.surface) else {
+            return RESTART_STEP.min(self.h);
+        };
+        let mut df = [0.0; integrator::DIM];
+        for i in 0..integrator::DIM {
+            df[i] = (f1[i] - f0[i]) / h0;
+        }
+        let d2 = weighted_max(&df, &sk);
+        let h1 = if d1.max(d2) <= 1e-15 {
+            (h0 * 1e-3).max(1e-6)
+        } else {
+            (0.01 / d1.max(d2)).powf(1.0 / 6.0)
+        };
+        (100.0 * h0).min(h1).min(self.h)
+    }
+
+    /// Events that keep coming back without time passing (a blade on a jump of the rock
+    /// surface, landing and lifting off in turn): a stated failure, not a hang.
+    fn count_zero_steps(&mut self, event: bool, h: f64) -> Result<()> {
+        if event && h <= 1e-13 * self.t.abs().max(1.0) {
+            self.zero_steps += 1;
+            if self.zero_steps > 1000 {
+                return Err(self.failure(
+                    "events alternate without time passing (the blade sits on a jump of the rock surface)",
+                ));
+            }
+        } else {
+            self.zero_steps = 0;
+        }
+        Ok(())
+    }
+
+    /// One closed-form piece of a stuck phase ([`stuck`]): to the slip or lift-off if it comes
+    /// within the piece, else a piece further.
+    fn step_stuck(&mut self, height: f64) -> Result<StepOutcome> {
+        let m = self.m;
+        let motion = StuckMotion::new(&m, self.t, &self.y, height);
+        let len = motion.piece().min(self.config.duration - self.t);
+        let found = motion.first_event(&m, len);
+        let h = found.map_or(len, |(s, _)| s);
+        self.count_zero_steps(found.is_some(), h)?;
+        let y1 = motion.state(h);
+        let f1 = motion.derivative(h, &y1);
+        let hit = found.map(|(_, lifted)| {
+            Hit::Event(if lifted {
+                EventKind::LiftOff
+            } else {
+                EventKind::StickEnd
+            })
+        });
+        let outcome = self.accept(h, (y1, f1), Path::Stuck(&motion), hit)?;
+        if matches!(outcome, StepOutcome::Event(_)) && self.config.fixed_step.is_none() {
+            self.h = self.starting_step();
+        }
+        Ok(outcome)
     }
 
     fn reject(&mut self, h: f64) -> Result<()> {
@@ -647,19 +786,40 @@ impl Simulator {
     fn accept(
         &mut self,
         h: f64,
-        (y1, f1, r1): (State, State, State),
+        (y1, f1): (State, State),
+        path: Path,
         hit: Option<Hit>,
     ) -> Result<StepOutcome> {
         let m = self.m;
         let (t0, y0, f0) = (self.t, self.y, self.f0);
         let t1 = t0 + h;
         let regime = self.regime;
+        // the step's path at fractions of it: for the works the continuous extension, for
+        // the samples and the section crossings the cubic Hermite of the ends; a closed-form
+        // stuck phase is read exactly by all three
+        let continuous = |s: f64| match path {
+            Path::RungeKutta(r) => dense(&y0, &f0, &y1, &f1, r, h, s),
+            Path::Stuck(motion) => motion.state(s * h),
+        };
+        let interpolated = |s: f64| match path {
+            Path::RungeKutta(_) => hermite(&y0, &f0, &y1, &f1, h, s),
+            Path::Stuck(motion) => motion.state(s * h),
+        };
         // works and samples over the step, on the surface as it was during the step
         self.energy
-            .add_step(&m, regime, &self.surface, t0, h, (&y0, &f0, &y1, &f1, &r1));
-        self.record_samples(t0, h, (&y0, &f0, &y1, &f1));
+            .add_step(&m, regime, &self.surface, (t0, h), &continuous);
+        self.record_samples(t0, h, &interpolated);
+        let observed = self.tracker.observe((t0, h), &y0, &y1, &interpolated);
         self.surface.set_ceiling(None);
         let mut y1 = y1;
+        // a stuck bit is where it stuck: Θ = Ωτ + ψφ held exactly, not drifting by the
+        // rounding of τ and φ summed over the steps of a long stick (which would carry it off
+        // the front, onto its own track)
+        if let (Regime::Stuck, Some((_, angle))) = (regime, self.stuck)
+            && m.psi_s > 0.0
+        {
+            y1[2] = (angle - m.p.omega * t1) / m.psi_s;
+        }
         let mut jump_floor = None;
         // land exactly on the event or on the far side of the breaking point
         match hit {
@@ -724,7 +884,7 @@ impl Simulator {
         let level = match hit {
             Some(Hit::Event(_)) => 0,
             Some(Hit::Wrap { .. }) => 1,
-            Some(Hit::Break { level, .. }) if level < 4 => level + 1,
+            Some(Hit::Break { level, .. }) if level < surface::LAST_LEVEL => level + 1,
             _ => SMOOTH,
         };
         let (theta_a, theta_b) = (m.angle(t0, &y0), m.angle(t1, &y1));
@@ -773,7 +933,7 @@ impl Simulator {
         self.t = t1;
         self.y = y1;
         self.steps += 1;
-        if let Some(s) = self.tracker.observe(t0, h, &y0, &f0, &y1, &f1)
+        if let Some(s) = observed
             && self.settled.is_none()
         {
             self.settled = Some(s);
@@ -788,9 +948,15 @@ impl Simulator {
             Regime::OffBottom => None,
             _ => self.break_floor,
         });
-        self.f0 = m
-            .rhs(self.t, &self.y, self.regime, &self.surface)
-            .ok_or_else(|| self.failure("surface lookup outside the stored blade spacing"))?;
+        // a Runge–Kutta step that ended on no hit ends where its last stage was evaluated, on
+        // the surface as it is now (the cut is written at the front or kept aside, and the
+        // regime is the same): that stage is y′ there (first same as last)
+        self.f0 = match (hit, path) {
+            (None, Path::RungeKutta(_)) => f1,
+            _ => m
+                .rhs(self.t, &self.y, self.regime, &self.surface)
+                .ok_or_else(|| self.failure("surface lookup outside the stored blade spacing"))?,
+        };
         if self.regime == Regime::Stuck
             && m.stall_certificate_applies()
             && let Some(depth) = m.depth(self.t, &self.y, &self.surface)
@@ -890,14 +1056,13 @@ impl Simulator {
         }
     }
 
-    fn record_samples(&mut self, t0: f64, h: f64, ends: (&State, &State, &State, &State)) {
+    fn record_samples(&mut self, t0: f64, h: f64, path: &dyn Fn(f64) -> State) {
         let m = self.m;
-        let (y0, f0, y1, f1) = ends;
         let t1 = t0 + h;
         while self.next_sample <= t1 + 1e-15 && self.next_sample <= self.config.duration {
             let ts = self.next_sample;
             let s = ((ts - t0) / h).clamp(0.0, 1.0);
-            let y = hermite(y0, f0, y1, f1, h, s);
+            let y = path(s);
             let depth = m.depth(ts, &y, &self.surface).unwrap_or(0.0);
             let contact_depth = if self.regime == Regime::OffBottom {
                 0.0
@@ -1019,6 +1184,27 @@ fn lookup_error_with(
                 .map_or("undefined".into(), |d| format!("{d:.6e}")),
         ),
     }
+}
+
+/// max |v_i|/sk_i.
+fn weighted_max(v: &State, sk: &State) -> f64 {
+    (0..integrator::DIM)
+        .map(|i| v[i].abs() / sk[i])
+        .fold(0.0, f64::max)
+}
+
+/// Whether the step after this one starts afresh ([`Simulator::starting_step`]): after a
+/// change of regime, and after a jump or kink of the surface under the bit (a break of
+/// level 0), where the motion's time scale may have changed at once.
+fn restarts(outcome: StepOutcome, found: Option<Found>) -> bool {
+    matches!(outcome, StepOutcome::Event(_))
+        || matches!(
+            found,
+            Some(Found {
+                hit: Hit::Break { level: 0, .. },
+                ..
+            })
+        )
 }
 
 /// Time since the bit was at angle `past` (linear interpolation of the angle log).

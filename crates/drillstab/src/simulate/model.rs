@@ -79,6 +79,12 @@ impl Model {
     pub fn stall_certificate_applies(&self) -> bool {
         matches!(self.top, TopBoundary::Rigid)
     }
+    /// Whether a stuck bit moves in closed form (`simulate::stuck`): under a rigid top the
+    /// stuck phase is linear with constant coefficients; a top drive adds its own dynamics
+    /// (and a torque limit makes it nonlinear), so it is integrated like the other regimes.
+    pub fn stuck_in_closed_form(&self) -> bool {
+        matches!(self.top, TopBoundary::Rigid)
+    }
     /// Θ_t′, the top's angular speed.
     pub fn top_speed(&self, y: &State) -> f64 {
         match self.top {

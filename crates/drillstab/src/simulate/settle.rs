@@ -9,7 +9,7 @@
 //! max(|u|, ν|u′|, Ψ|φ|, Ψ|φ′|) over the last torsional period 2π is below `steady_amplitude`
 //! and below 10⁻³ of where it started.
 
-use super::integrator::{State, hermite};
+use super::integrator::State;
 use serde::Serialize;
 use std::f64::consts::PI;
 
@@ -86,16 +86,14 @@ impl Tracker {
             .fold(0.0, f64::max)
     }
 
-    /// Take one accepted step [t, t + h]; returns the settledness when it is first reached.
-    #[allow(clippy::too_many_arguments)]
+    /// Take one accepted step [t, t + h] from `y0` to `y1`, its path at fractions s ∈ [0, 1]
+    /// read from `path`; returns the settledness when it is first reached.
     pub fn observe(
         &mut self,
-        t: f64,
-        h: f64,
+        (t, h): (f64, f64),
         y0: &State,
-        f0: &State,
         y1: &State,
-        f1: &State,
+        path: &dyn Fn(f64) -> State,
     ) -> Option<Settled> {
         for i in 0..4 {
             self.interval_max[i] = self.interval_max[i].max(y1[i].abs());
@@ -123,13 +121,13 @@ impl Tracker {
         let (mut lo, mut hi) = (0.0, 1.0);
         for _ in 0..52 {
             let mid = 0.5 * (lo + hi);
-            if hermite(y0, f0, y1, f1, h, mid)[k] >= 0.0 {
+            if path(mid)[k] >= 0.0 {
                 hi = mid;
             } else {
                 lo = mid;
             }
         }
-        let y = hermite(y0, f0, y1, f1, h, hi);
+        let y = path(hi);
         self.returns.push((t + hi * h, y, self.interval_max));
         self.interval_max = [0.0; super::integrator::DIM];
         self.check()

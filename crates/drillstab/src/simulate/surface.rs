@@ -23,13 +23,25 @@
 //! Nodes carry a *break level*: 0 for a jump in G or G′ (a lift-off, a landing, a stick, the
 //! start of the run), L + 1 for the node cut when the lookup passed a break of level L (the
 //! breaking points of a delay equation), [`SMOOTH`] otherwise. The stepper ends steps at
-//! breaks up to level 4, the order of the method.
+//! breaks up to [`LAST_LEVEL`] = 1. G enters the accelerations (δ = Z − G) and each new cut is
+//! the blade's position, two integrations of them, so every pass smooths by two orders: a jump
+//! of G (level 0) is a jump of u″, the node cut across it (level 1) a jump of G″ and so of
+//! u⁗, the next (level 2) a jump of u⁽⁶⁾ (of u⁽⁵⁾ after a kink), which a step of a
+//! fifth-order method straddles at no loss of order (its local error is O(h⁶) either way).
 
 use std::collections::VecDeque;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// Break level of a node where G is smooth.
 pub const SMOOTH: u8 = u8::MAX;
+
+/// The highest break level a step ends at (module doc: from level 2 on a straddled break is
+/// below the order of Dormand–Prince 5(4)).
+pub const LAST_LEVEL: u8 = 1;
+
+/// Relative rounding of a lookup angle: a lookup this close outside the stored nodes reads
+/// the nearest one.
+const ANGLE_ROUNDING: f64 = 64.0 * f64::EPSILON;
 
 /// Relative distance below the front still taken as on the front (rounding of Θ).
 const FRONT_TOLERANCE: f64 = 1e-13;
@@ -59,6 +71,8 @@ pub struct Surface {
     /// break ahead (a jump or kink of G), so that the right-hand side is smooth within every
     /// trial step and the break is met as an event, never inside the error estimate.
     ceiling: f64,
+    /// The tangent continued beyond the ceiling, found when the ceiling is set.
+    tangent: Option<(f64, f64, f64)>,
     /// Where the last lookup landed: the next one is usually in the same or a neighbouring
     /// segment (stages and samples of one step), so it starts there.
     hint: Hint,
@@ -121,6 +135,7 @@ impl Surface {
             pin: Pin::None,
             floor: f64::NEG_INFINITY,
             ceiling: f64::INFINITY,
+            tangent: None,
             hint: Hint::default(),
         }
     }
@@ -135,6 +150,7 @@ impl Surface {
     /// to the break; cleared when the step is booked.
     pub fn set_ceiling(&mut self, ceiling: Option<f64>) {
         self.ceiling = ceiling.unwrap_or(f64::INFINITY);
+        self.tangent = ceiling.and_then(|c| self.tangent_before(c));
     }
 
     /// Keep the lookups of the next step at or above the lookup angle `floor` (the break the
@@ -222,9 +238,19 @@ impl Surface {
     /// segment would explode). Only trial stages see it: a step that reaches the break is
     /// cut there, and the stages of the cut step stay below it.
     fn continued_before(&self, at: f64, theta: f64) -> Option<(f64, f64)> {
+        debug_assert!(self.tangent.is_none_or(|(b, _, _)| b >= at));
+        match self.tangent {
+            Some((b, value, slope)) => Some((value + slope * (theta - b), slope)),
+            None => self.value_and_slope(theta),
+        }
+    }
+
+    /// The tangent (θ_b, G, dG/dθ) at the left limit of the node at `at`, which
+    /// [`Self::continued_before`] continues (`None` if `at` is not inside the stored range).
+    fn tangent_before(&self, at: f64) -> Option<(f64, f64, f64)> {
         let i = self.nodes.partition_point(|n| n.theta < at);
         if i == 0 || i >= self.nodes.len() {
-            return self.value_and_slope(theta);
+            return None;
         }
         let (a, b) = (&self.nodes[i - 1], &self.nodes[i]);
         let slope = if b.slope.is_finite() {
@@ -234,14 +260,28 @@ impl Surface {
         } else {
             0.0
         };
-        Some((b.value + slope * (theta - b.theta), slope))
+        Some((b.theta, b.value, slope))
     }
 
     /// G(θ) and dG/dθ at a lookup angle (right limit at a jump); `None` outside the stored
     /// range.
     pub fn value_and_slope(&self, theta: f64) -> Option<(f64, f64)> {
         let n = self.nodes.len();
-        if n == 0 || !(theta >= self.nodes[0].theta && theta <= self.nodes[n - 1].theta) {
+        if n == 0 {
+            return None;
+        }
+        // a lookup angle θ + k·2π/N (k up to the turns the bit went back) carries the rounding
+        // of that sum: within it of the stored range it reads the end node
+        let (first, last) = (self.nodes[0].theta, self.nodes[n - 1].theta);
+        let tol = ANGLE_ROUNDING * theta.abs().max(1.0);
+        let theta = if theta < first && theta >= first - tol {
+            first
+        } else if theta > last && theta <= last + tol {
+            last
+        } else {
+            theta
+        };
+        if !(theta >= first && theta <= last) {
             return None;
         }
         let lo = self.last_at_or_below(theta);
@@ -531,6 +571,7 @@ impl Surface {
             pin: Pin::None,
             floor: f64::NEG_INFINITY,
             ceiling: f64::INFINITY,
+            tangent: None,
             hint: Hint::default(),
         }
     }
@@ -585,6 +626,18 @@ mod tests {
         s.forget();
         assert!(s.len() <= 20 && s.value_and_slope(9.5).is_some());
         assert!(s.value_and_slope(8.0).is_none());
+    }
+
+    #[test]
+    fn a_lookup_within_rounding_outside_the_stored_range_reads_the_end_node() {
+        // a lookup angle θ + k·2π/N after the bit went back k spacings carries k roundings
+        let s = Surface::steady(SP, 500.0, 3.0, 0.5);
+        let lo = 500.0 - 2.0 * SP;
+        let below = lo - 1e-12;
+        assert_eq!(s.value_and_slope(below), s.value_and_slope(lo));
+        assert_eq!(s.value_and_slope(500.0 + 1e-12), s.value_and_slope(500.0));
+        assert!(s.value_and_slope(lo - 1e-9).is_none());
+        assert!(s.value_and_slope(500.0 + 1e-9).is_none());
     }
 
     #[test]
