@@ -287,6 +287,16 @@ impl DistributedModel {
         time_unit_s: f64,
         reference: Option<&QuasiPolynomial>,
     ) -> Result<QuasiPolynomial> {
+        Ok(self.quasi_polynomial_sized(time_unit_s, reference)?.0)
+    }
+
+    /// [`Self::quasi_polynomial_like`] and the overall factor 1/`size` it was scaled by (its
+    /// largest coefficient made 1), which the exact damping form ([`super::exact`]) repeats.
+    pub(crate) fn quasi_polynomial_sized(
+        &self,
+        time_unit_s: f64,
+        reference: Option<&QuasiPolynomial>,
+    ) -> Result<(QuasiPolynomial, f64)> {
         self.validate()?;
         if !(time_unit_s.is_finite() && time_unit_s > 0.0) {
             return Err(Error::invalid("time unit", time_unit_s, "finite and > 0"));
@@ -391,10 +401,11 @@ impl DistributedModel {
             .fold(0.0f64, |m, c| m.max(c.abs()));
         let d = d.scale(1.0 / size);
         let qp = d.to_quasi(&h, true)?;
-        match reference {
+        let qp = match reference {
             Some(r) => qp.with_factored_operator_of(r),
             None => qp.with_factored_operator(&factors),
-        }
+        }?;
+        Ok((qp, size))
     }
 
     /// The root of the exact damped D(s) ([`DampingForm::Exact`]) nearest a root `lambda` of

@@ -41,6 +41,7 @@
 //! transfer-matrix element that must vanish at a free bit end (T(L) = 0), for a fixed, free
 //! or inertial top, found by a scan and bisection of a real function of ω.
 
+pub mod exact;
 pub mod expo;
 pub mod linear;
 pub mod map;
@@ -210,19 +211,29 @@ pub fn transfer_matrix(
 ) -> [[Complex64; 2]; 2] {
     let t = section.travel_time(wave);
     let z0 = section.impedance(wave);
-    let (gamma, z) = match form {
-        DampingForm::HighFrequency => (t * (s + 0.5 * damping_rate), Complex64::new(z0, 0.0)),
-        DampingForm::Exact => {
-            if damping_rate == 0.0 {
-                (t * s, Complex64::new(z0, 0.0))
-            } else {
-                let r = (s * (s + damping_rate)).sqrt();
-                (t * r, z0 * ((s + damping_rate) / s).sqrt())
-            }
+    match form {
+        DampingForm::HighFrequency => {
+            let gamma = t * (s + 0.5 * damping_rate);
+            let (c, sh) = (gamma.cosh(), gamma.sinh());
+            [[c, -z0 * sh], [-sh / z0, c]]
         }
-    };
-    let (c, sh) = (gamma.cosh(), gamma.sinh());
-    [[c, -z * sh], [-sh / z, c]]
+        DampingForm::Exact => {
+            // ζ(s) sinh γ = ζ T (s+k) sinhc γ and sinh γ/ζ(s) = T s sinhc γ/ζ: entire in s and
+            // even in γ, so no branch of the square roots is chosen (principal roots of
+            // s(s+k) and (s+k)/s taken apart disagree in sign for Re s < −k/2)
+            let gamma = t * (s * (s + damping_rate)).sqrt();
+            let sinhc = if gamma.norm() < 1e-4 {
+                1.0 + gamma * gamma / 6.0
+            } else {
+                gamma.sinh() / gamma
+            };
+            let c = gamma.cosh();
+            [
+                [c, -z0 * t * (s + damping_rate) * sinhc],
+                [-t * s * sinhc / z0, c],
+            ]
+        }
+    }
 }
 
 /// A boundary impedance Z(s) = num(s)/den(s) in SI (N·m·s/rad torsional, N·s/m axial), the

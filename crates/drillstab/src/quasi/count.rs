@@ -138,6 +138,14 @@ pub(crate) fn frequency_below(bound: impl Fn(f64) -> f64, level: f64) -> f64 {
 
 /// The tail frequency Ω*(σ) of the line count (module doc), given m_A(σ).
 pub fn tail_frequency(qp: &QuasiPolynomial, sigma: f64, m_a: f64) -> f64 {
+    tail_frequency_at(qp, sigma, m_a, TAIL_LEVEL)
+}
+
+/// The smallest Ω beyond which the module doc's bound of |h − 1| on the line Re λ = σ is at
+/// most `level` (< 1); [`tail_frequency`] is `level` = [`TAIL_LEVEL`]. A caller counting a
+/// function that differs from this one by a bounded amount in the tail (the exact damping
+/// form of [`crate::distributed`]) takes a lower level and adds its own bound.
+pub fn tail_frequency_at(qp: &QuasiPolynomial, sigma: f64, m_a: f64, level: f64) -> f64 {
     let m = qp.reduced_degree() as i32;
     let (lower, phi) = qp.lower_bound_parts(sigma);
     let a_sum: f64 = qp
@@ -151,7 +159,7 @@ pub fn tail_frequency(qp: &QuasiPolynomial, sigma: f64, m_a: f64) -> f64 {
         let binom = (r + shift).powi(m) - r.powi(m);
         (lower.abs_sum(r) + phi / w + binom * a_sum) / (w.powi(m) * m_a)
     };
-    frequency_below(bound, TAIL_LEVEL)
+    frequency_below(bound, level)
 }
 
 /// Evaluations a line count at σ needs (about 4τ_max per unit of frequency, at least a few
@@ -165,7 +173,7 @@ pub fn count_work(qp: &QuasiPolynomial, sigma: f64) -> Option<(f64, f64)> {
     Some((top * (4.0 * tau + 20.0) + 200.0, roots))
 }
 
-fn essential_refusal(qp: &QuasiPolynomial, name: &str, sigma: f64) -> Error {
+pub(crate) fn essential_refusal(qp: &QuasiPolynomial, name: &str, sigma: f64) -> Error {
     let e = qp.essential_spectrum();
     Error::invalid(
         name,
@@ -211,9 +219,31 @@ pub fn count_right_of(qp: &QuasiPolynomial, sigma: f64, budget: &Budget) -> Resu
     if !sigma.is_finite() {
         return Err(Error::invalid("sigma", sigma, "finite"));
     }
-    let fail = |reason: String| Error::CountFailed { sigma, reason };
     let m_a = line_lower_bound(qp, sigma).ok_or_else(|| essential_refusal(qp, "sigma", sigma))?;
     let omega_max = tail_frequency(qp, sigma, m_a);
+    let tau = qp.max_delay();
+    check_tail(qp, sigma, omega_max, m_a)?;
+    // The pieces of log h tracked apart: g (roots right of the line wind it) and A (zeros
+    // left of the line, as close as the essential abscissa): near the essential line a root
+    // of g and a zero of A can sit within 1e-5 of each other, their swings of arg cancel in
+    // h and a step over both would lose one of them. (1 + iω)ᵐ turns by less than π/2.
+    let eval = |w: f64| -> [(Complex64, Complex64); 2] {
+        let [g, dg, a, da] = qp.eval_with_operator(Complex64::new(sigma, w));
+        log_pair(g, dg, a, da)
+    };
+    wind_on_line(
+        sigma,
+        qp.reduced_degree(),
+        omega_max,
+        tau,
+        &eval,
+        budget,
+    )
+}
+
+/// The refusal of a line count whose long-delay estimate (τ_max/π)·Ω*·max(n, 1) of the
+/// roots near the line exceeds [`MAX_COUNTED_ROOTS`] or whose tail Ω* is infinite.
+pub(crate) fn check_tail(qp: &QuasiPolynomial, sigma: f64, omega_max: f64, m_a: f64) -> Result<()> {
     let tau = qp.max_delay();
     let estimate = tau / PI * omega_max * qp.degree().max(1) as f64;
     // an infinite tail (e^{−στ} overflows far left of the axis) is too large, not a failure
@@ -234,18 +264,39 @@ pub fn count_right_of(qp: &QuasiPolynomial, sigma: f64, budget: &Budget) -> Resu
             ),
         });
     }
-    let m = qp.reduced_degree() as f64;
-    // The pieces of log h tracked apart: g (roots right of the line wind it) and A (zeros
-    // left of the line, as close as the essential abscissa): near the essential line a root
-    // of g and a zero of A can sit within 1e-5 of each other, their swings of arg cancel in
-    // h and a step over both would lose one of them. (1 + iω)ᵐ turns by less than π/2.
-    let eval = |w: f64| -> [(Complex64, Complex64); 2] {
-        let [g, dg, a, da] = qp.eval_with_operator(Complex64::new(sigma, w));
-        [
-            (fast_ln(g), Complex64::i() * dg / g),
-            (fast_ln(a), Complex64::i() * da / a),
-        ]
-    };
+    Ok(())
+}
+
+/// (log g, i g′/g) and (log A, i A′/A): the two pieces of log h that
+/// [`wind_on_line`] tracks apart, from g, g′, A, A′ at a point of the line.
+#[inline]
+pub(crate) fn log_pair(
+    g: Complex64,
+    dg: Complex64,
+    a: Complex64,
+    da: Complex64,
+) -> [(Complex64, Complex64); 2] {
+    [
+        (fast_ln(g), Complex64::i() * dg / g),
+        (fast_ln(a), Complex64::i() * da / a),
+    ]
+}
+
+/// The count of the module doc from arg h = arg g − m·arg(1 + iω) − arg A tracked on
+/// [0, `omega_max`] (`eval(ω)` gives [`log_pair`] at σ + iω), the tail beyond `omega_max`
+/// adding −Arg h(Ω*): the caller guarantees |h − 1| < 1 on the line beyond it. `tau` (the
+/// largest delay) limits the step. Used by [`count_right_of`] and by the exact damping
+/// form's count ([`crate::distributed::exact`]).
+pub(crate) fn wind_on_line(
+    sigma: f64,
+    reduced_degree: usize,
+    omega_max: f64,
+    tau: f64,
+    eval: &dyn Fn(f64) -> [(Complex64, Complex64); 2],
+    budget: &Budget,
+) -> Result<RootCount> {
+    let fail = |reason: String| Error::CountFailed { sigma, reason };
+    let m = reduced_degree as f64;
     let mut here = eval(0.0);
     if !here[0].0.re.is_finite() {
         return Err(fail("a root lies on the line at omega = 0".into()));
