@@ -131,6 +131,11 @@ pub struct MapArgs {
     /// lumped). The distributed map writes --csv, --json and --out (its cells shaded, the --controllers onset lines).
     #[arg(long)]
     pub model: Option<String>,
+    /// Distributed model: the damping form of the verdict, roots and onsets: `exact` (the
+    /// default: the model as written, sqrt(s(s+k)), roots continued from the quasi-polynomial's
+    /// and counted on the exact closed loop) or `high-frequency` (the quasi-polynomial alone).
+    #[arg(long, value_name = "FORM")]
+    pub damping: Option<String>,
 }
 
 #[derive(Debug, Clone, Args)]
@@ -397,6 +402,11 @@ pub struct CriticalArgs {
     /// torsional_damping_per_s or axial_damping_per_s.
     #[arg(long, requires = "config")]
     pub model: Option<String>,
+    /// Distributed model: the damping form of the verdict, roots and onsets: `exact` (the
+    /// default: the model as written, sqrt(s(s+k)), roots continued from the quasi-polynomial's
+    /// and counted on the exact closed loop) or `high-frequency` (the quasi-polynomial alone).
+    #[arg(long, value_name = "FORM", requires = "config")]
+    pub damping: Option<String>,
 }
 
 /// The top drive on a rig file's string (issue 12): the named tuning and overrides. Without
@@ -500,8 +510,14 @@ pub struct RootsArgs {
     /// `model`, else lumped).
     #[arg(long, requires = "config")]
     pub model: Option<String>,
-    /// Distributed model: also Newton-polish every listed root on the exact sqrt(s(s+k))
-    /// damping form (the list, count and verdict are the high-frequency form's).
+    /// Distributed model: the damping form of the verdict, roots and onsets: `exact` (the
+    /// default: the model as written, sqrt(s(s+k)), roots continued from the quasi-polynomial's
+    /// and counted on the exact closed loop) or `high-frequency` (the quasi-polynomial alone).
+    #[arg(long, value_name = "FORM", requires = "config")]
+    pub damping: Option<String>,
+    /// Distributed model: the exact damping form (the default, as `--damping exact`), and list
+    /// the exact root each high-frequency root was continued to (JSON
+    /// `exact_damping_roots`, paired with `high_frequency.roots`).
     #[arg(long, requires = "config")]
     pub exact_damping: bool,
 }

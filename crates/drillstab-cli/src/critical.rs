@@ -43,6 +43,11 @@ pub fn run(a: &CriticalArgs) -> Result<ExitCode> {
                 "the top-drive flags apply to a rig (--config), not to --quasi-polynomial"
             );
         }
+        if a.damping.is_some() {
+            anyhow::bail!(
+                "--damping applies to the distributed model (model = \"distributed\" in the rig file, or --model distributed)"
+            );
+        }
         return run_quasi(a, path);
     }
     if let Some(path) = &a.config
@@ -50,6 +55,11 @@ pub fn run(a: &CriticalArgs) -> Result<ExitCode> {
     {
         let rig = crate::distributed::with_top_drive(&rig, &a.top_drive)?;
         return crate::distributed::critical(a, path, &rig);
+    }
+    if a.damping.is_some() {
+        anyhow::bail!(
+            "--damping applies to the distributed model (model = \"distributed\" in the rig file, or --model distributed)"
+        );
     }
     if let Some((rig, td)) = crate::top_drive::resolve(&a.top_drive, a.config.as_deref())? {
         for (name, v) in [("from", a.from), ("to", a.to)] {

@@ -6,6 +6,8 @@ use crate::args::{CriticalArgs, RootsArgs, TopDriveArgs};
 use crate::config;
 use crate::roots::{ModelJson, write_quasi};
 use anyhow::{Context, Result, bail};
+use drillstab::distributed::DampingForm;
+use drillstab::distributed::exact::ExactLoop;
 use drillstab::distributed::linear::DistributedModel;
 use drillstab::params::AxialBoundary;
 use drillstab::params::rig::{Operating, RigDescription, StringModel};
@@ -63,6 +65,28 @@ fn time_unit(rig: &RigDescription) -> Result<f64> {
     Ok(1.0 / rig.torsional_frequency()?)
 }
 
+/// The damping form of `--damping` (default exact) and `--exact-damping` (the same as
+/// `--damping exact`).
+pub fn damping_form(flag: Option<&str>, exact_flag: bool) -> Result<DampingForm> {
+    let form = match flag {
+        None | Some("exact") => DampingForm::Exact,
+        Some("high-frequency" | "high_frequency") => DampingForm::HighFrequency,
+        Some(other) => bail!("damping must be exact or high-frequency, got {other}"),
+    };
+    if exact_flag && form != DampingForm::Exact {
+        bail!("--exact-damping and --damping high-frequency contradict each other: keep one");
+    }
+    Ok(form)
+}
+
+/// The header line naming the damping form.
+fn damping_line(form: DampingForm) -> String {
+    match form {
+        DampingForm::Exact => "damping: exact sqrt(s(s+k)) form (the model as written): roots continued from the high-frequency quasi-polynomial's, counted by the argument principle on the exact closed loop (--damping high-frequency for the quasi-polynomial alone)".into(),
+        DampingForm::HighFrequency => "damping: high-frequency form gamma = T(s + k/2) (the quasi-polynomial alone; it overstates the onset near low speed, --damping exact for the model as written)".into(),
+    }
+}
+
 fn describe(path: &Path, rig: &RigDescription, m: &DistributedModel, t_u: f64) -> Vec<String> {
     let d = rig.distributed.unwrap_or_default();
     let axial = match &m.axial_top {
@@ -98,22 +122,24 @@ fn describe(path: &Path, rig: &RigDescription, m: &DistributedModel, t_u: f64) -
     ]
 }
 
-/// `roots --config rig.toml` with the distributed model.
+/// `roots --config rig.toml` with the distributed model: the exact damping form by default
+/// (`drillstab::distributed::exact`), or the quasi-polynomial alone with
+/// `--damping high-frequency`.
 pub fn roots(a: &RootsArgs, path: &Path, rig: &RigDescription) -> Result<ExitCode> {
     use drillstab::quasi::roots::{QuasiConfig, quasi_spectrum};
+    let form = damping_form(a.damping.as_deref(), a.exact_damping)?;
     let op = operating(rig, a.axial_boundary_flag())?;
     let model = DistributedModel::from_rig(rig, op)
         .with_context(|| format!("{}: the distributed model", path.display()))?;
     let t_u = time_unit(rig)?;
-    let qp = model
-        .quasi_polynomial(t_u)
+    let exact = ExactLoop::new(&model, t_u, None)
         .with_context(|| format!("{}: the distributed model", path.display()))?;
+    let qp = exact.quasi_polynomial();
     let cfg = QuasiConfig {
         floor: a.floor,
         budget: crate::interrupt::cooperative(),
         ..QuasiConfig::default()
     };
-    let s = quasi_spectrum(&qp, &cfg)?;
     let mut header = describe(path, rig, &model, t_u);
     header.push(format!(
         "quasi-polynomial: degree {}, {} ({} terms)",
@@ -125,28 +151,61 @@ pub fn roots(a: &RootsArgs, path: &Path, rig: &RigDescription) -> Result<ExitCod
         },
         qp.terms().len()
     ));
-    write_quasi(
-        a,
-        &header,
-        &qp,
-        &s,
-        Default::default(),
-        Some(ModelJson {
-            model: "distributed",
-            time_unit_s: t_u,
-            exact_damping_roots: a.exact_damping.then(|| {
-                s.roots
-                    .iter()
-                    .map(|r| {
-                        model
-                            .exact_root(r.lambda(), t_u)
-                            .map(|z| crate::roots::ExactRoot { re: z.re, im: z.im })
-                    })
-                    .collect()
-            }),
-            top_drive: drillstab::distributed::top_drive::rig_top_drive(rig, None)?,
-        }),
-    )
+    header.push(damping_line(form));
+    let top_drive = drillstab::distributed::top_drive::rig_top_drive(rig, None)?;
+    match form {
+        DampingForm::HighFrequency => {
+            let s = quasi_spectrum(qp, &cfg)?;
+            write_quasi(
+                a,
+                &header,
+                qp,
+                &s,
+                Default::default(),
+                Some(ModelJson {
+                    model: "distributed",
+                    time_unit_s: t_u,
+                    damping: form.as_str(),
+                    high_frequency: None,
+                    exact_damping_roots: None,
+                    top_drive,
+                }),
+            )
+        }
+        DampingForm::Exact => {
+            let s = exact.spectrum(&cfg)?;
+            let hf = &s.high_frequency;
+            write_quasi(
+                a,
+                &header,
+                qp,
+                &s.exact,
+                Default::default(),
+                Some(ModelJson {
+                    model: "distributed",
+                    time_unit_s: t_u,
+                    damping: form.as_str(),
+                    high_frequency: Some(crate::roots::HighFrequencyJson {
+                        verdict: hf.verdict.as_str(),
+                        unstable_count: hf.unstable_count,
+                        spectral_abscissa: hf
+                            .spectral_abscissa
+                            .is_finite()
+                            .then_some(hf.spectral_abscissa),
+                        complete: hf.complete,
+                        roots: hf.roots.clone(),
+                    }),
+                    exact_damping_roots: a.exact_damping.then(|| {
+                        s.continued
+                            .iter()
+                            .map(|z| z.map(|z| crate::roots::ExactRoot { re: z.re, im: z.im }))
+                            .collect()
+                    }),
+                    top_drive,
+                }),
+            )
+        }
+    }
 }
 
 /// The names `critical --config` varies for the distributed model.
@@ -186,7 +245,7 @@ fn varied(rig: &RigDescription, name: &str, v: f64) -> drillstab::Result<RigDesc
 /// `critical --config rig.toml --vary NAME` with the distributed model: every change of the
 /// count right of 0 along one physical parameter.
 pub fn critical(a: &CriticalArgs, path: &Path, rig: &RigDescription) -> Result<ExitCode> {
-    use drillstab::quasi::chart::{CriticalConfig, critical_values_of};
+    use drillstab::quasi::chart::{CriticalConfig, critical_values_by, critical_values_of};
     if !VARY.contains(&a.vary.as_str()) {
         bail!(
             "vary must be one of {} for the distributed model, got {}",
@@ -197,6 +256,7 @@ pub fn critical(a: &CriticalArgs, path: &Path, rig: &RigDescription) -> Result<E
     if a.mode != crate::args::ModeArg::All {
         bail!("--mode applies to the lumped model, not to the distributed one");
     }
+    let form = damping_form(a.damping.as_deref(), false)?;
     let t_u = time_unit(rig)?;
     let name = a.vary.clone();
     let family = |v: f64| -> drillstab::Result<QuasiPolynomial> {
@@ -209,14 +269,26 @@ pub fn critical(a: &CriticalArgs, path: &Path, rig: &RigDescription) -> Result<E
         budget: crate::interrupt::cooperative(),
         ..CriticalConfig::default()
     };
-    let found = critical_values_of(&family, &a.vary, a.from, a.to, &config)
-        .with_context(|| format!("{}", path.display()))?;
+    let found = match form {
+        DampingForm::HighFrequency => critical_values_of(&family, &a.vary, a.from, a.to, &config),
+        DampingForm::Exact => {
+            let state = |v: f64| {
+                let r = varied(rig, &name, v)?;
+                let m = DistributedModel::from_rig(&r, None)?;
+                ExactLoop::new(&m, t_u, None)?
+                    .stability(config.marginal_tolerance, &config.budget.silent())
+            };
+            critical_values_by(&state, &a.vary, a.from, a.to, &config)
+        }
+    }
+    .with_context(|| format!("{}", path.display()))?;
     let model = DistributedModel::from_rig(rig, None)?;
     let mut out = std::io::stdout().lock();
     if a.json {
         let j = serde_json::json!({
             "model": "distributed",
             "time_unit_s": t_u,
+            "damping": form.as_str(),
             "parameter": a.vary,
             "from": a.from,
             "to": a.to,
@@ -230,6 +302,7 @@ pub fn critical(a: &CriticalArgs, path: &Path, rig: &RigDescription) -> Result<E
         for h in describe(path, rig, &model, t_u) {
             writeln!(out, "{h}")?;
         }
+        writeln!(out, "{}", damping_line(form))?;
         writeln!(
             out,
             "{} from {} to {} ({} scan points, then bisection)",
@@ -266,11 +339,13 @@ pub fn map(a: &crate::args::MapArgs, rig: &RigDescription) -> Result<ExitCode> {
         .split_once('x')
         .and_then(|(x, y)| Some((x.parse::<usize>().ok()?, y.parse::<usize>().ok()?)))
         .with_context(|| format!("cells must be NXxNY, got {}", a.cells))?;
+    let form = damping_form(a.damping.as_deref(), false)?;
     let spec = DistributedMapSpec {
         rpm,
         wob_n: wob,
         cells,
         marginal_tolerance: 1e-9,
+        damping: form,
         budget: crate::interrupt::cooperative(),
     };
     // --td-inertia replaces the inertia of the file's own top drive (the cells' top)
@@ -288,7 +363,7 @@ pub fn map(a: &crate::args::MapArgs, rig: &RigDescription) -> Result<ExitCode> {
     let rig = &rig;
     let m = distributed_map(rig, &spec)
         .with_context(|| format!("{}: the distributed map", a.config.display()))?;
-    let controllers = controller_onsets(a, rig, rpm, wob.1)?;
+    let controllers = controller_onsets(a, rig, rpm, wob.1, form)?;
     let nx = m.rpm.len();
     if let Some(path) = &a.out {
         crate::report::write_picture(&picture(a, rig, &m, &controllers)?.as_picture(), path)?;
@@ -324,6 +399,7 @@ pub fn map(a: &crate::args::MapArgs, rig: &RigDescription) -> Result<ExitCode> {
         for h in describe(&a.config, rig, &model, m.time_unit_s) {
             println!("{h}");
         }
+        println!("{}", damping_line(form));
         println!(
             "map {}x{} over {}..{} RPM, {}..{} kN: {} stable, {} unstable, {} marginal cells; essential abscissa c_D = {:.6e}",
             cells.0,
@@ -337,6 +413,12 @@ pub fn map(a: &crate::args::MapArgs, rig: &RigDescription) -> Result<ExitCode> {
             count(Verdict::Marginal),
             m.essential_abscissa
         );
+        if let Some(n) = m.high_frequency_disagreements {
+            println!(
+                "the high-frequency damping form gives another verdict or count in {n} of {} cells (near the boundary)",
+                m.states.len()
+            );
+        }
         for c in &controllers {
             println!("{}", c.caption);
         }
@@ -662,6 +744,7 @@ fn controller_onsets(
     rig: &RigDescription,
     (lo, hi): (f64, f64),
     wob_max: f64,
+    form: DampingForm,
 ) -> Result<Vec<ControllerOnset>> {
     use drillstab::distributed::top_drive::{onset_wob_along_rpm, rig_top_drive};
     use drillstab::quasi::chart::CriticalConfig;
@@ -695,17 +778,21 @@ fn controller_onsets(
         r.validate()
             .with_context(|| format!("{}: controller {name}", a.config.display()))?;
         let td = rig_top_drive(&r, None)?;
-        let wob = onset_wob_along_rpm(&r, &rpms, wob_max, &config)
+        let wob = onset_wob_along_rpm(&r, &rpms, wob_max, &config, form)
             .with_context(|| format!("{}: controller {name}", a.config.display()))?;
         let at_op = match op_rpm {
-            Some(x) => onset_wob_along_rpm(&r, &[x], wob_max, &config)?[0],
+            Some(x) => onset_wob_along_rpm(&r, &[x], wob_max, &config, form)?[0],
             None => None,
         };
         let caption = match (op_rpm, at_op) {
             (Some(x), Some(w)) => format!(
-                "{}: stick-slip onset at {x:.0} RPM: {:.2} kN (distributed, high-frequency damping form).",
+                "{}: stick-slip onset at {x:.0} RPM: {:.2} kN (distributed, {} damping form).",
                 t.name(),
-                w / 1e3
+                w / 1e3,
+                match form {
+                    DampingForm::Exact => "exact",
+                    DampingForm::HighFrequency => "high-frequency",
+                }
             ),
             (Some(x), None) => format!(
                 "{}: no onset below {:.0} kN at {x:.0} RPM.",
@@ -822,7 +909,12 @@ fn picture(
     };
     let mut caption = vec![
         format!(
-            "Shading: the distributed closed loop's verdict per cell (argument-principle count right of 0, high-frequency damping form); {marginal} of {} cells marginal (grey).",
+            "Shading: the distributed closed loop's verdict per cell (argument-principle count right of 0, {}); {marginal} of {} cells marginal (grey).",
+            match m.high_frequency_disagreements {
+                Some(n) =>
+                    format!("exact damping form; the high-frequency form differs in {n} cells"),
+                None => "high-frequency damping form".to_string(),
+            },
             nx * ny
         ),
         format!(

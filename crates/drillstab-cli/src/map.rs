@@ -98,6 +98,11 @@ pub fn run(a: &MapArgs) -> Result<ExitCode> {
     if let Some(rig) = crate::distributed::distributed_rig(&a.config, a.model.as_deref())? {
         return crate::distributed::map(a, &rig);
     }
+    if a.damping.is_some() {
+        anyhow::bail!(
+            "--damping applies to the distributed model (model = \"distributed\" in the rig file, or --model distributed)"
+        );
+    }
     if a.nonlinear {
         return crate::envelope::run_map(a);
     }

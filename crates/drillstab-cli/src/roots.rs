@@ -98,6 +98,11 @@ pub fn run(a: &RootsArgs) -> Result<ExitCode> {
         let rig = crate::distributed::with_top_drive(&rig, &a.top_drive)?;
         return crate::distributed::roots(a, path, &rig);
     }
+    if a.damping.is_some() {
+        anyhow::bail!(
+            "--damping applies to the distributed model (model = \"distributed\" in the rig file, or --model distributed)"
+        );
+    }
     if let Some((rig, td)) = crate::top_drive::resolve(&a.top_drive, a.config.as_deref())? {
         return crate::top_drive::run_roots(a, a.config.as_deref().expect("resolved"), &rig, &td);
     }
@@ -312,13 +317,33 @@ pub struct ModelJson {
     pub model: &'static str,
     /// The time unit of λ (s): 1/ω_T of the rig's lumped model.
     pub time_unit_s: f64,
-    /// With --exact-damping: each listed root polished on the exact damping form (`null`
-    /// where Newton did not converge).
+    /// The damping form of `verdict`, `roots` and the counts: `exact` or `high_frequency`.
+    pub damping: &'static str,
+    /// In the exact form: the high-frequency quasi-polynomial's own answer to the same floor.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub high_frequency: Option<HighFrequencyJson>,
+    /// With --exact-damping: the exact root each of `high_frequency.roots` was continued to
+    /// (`null` where the continuation failed).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub exact_damping_roots: Option<Vec<Option<ExactRoot>>>,
     /// The top drive on the distributed string's top (`null`: `[distributed] top_reflection`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub top_drive: Option<drillstab::top_drive::TopDrive>,
+}
+
+/// The high-frequency form's verdict, count and roots beside the exact form's.
+#[derive(Serialize)]
+pub struct HighFrequencyJson {
+    /// stable, unstable or marginal.
+    pub verdict: &'static str,
+    /// Roots with Re > 0 by its argument principle.
+    pub unstable_count: Option<usize>,
+    /// Its spectral abscissa.
+    pub spectral_abscissa: Option<f64>,
+    /// Whether its list is confirmed by its count on the floor's line.
+    pub complete: bool,
+    /// Its roots right of the floor.
+    pub roots: Vec<drillstab::spectrum::Root>,
 }
 
 /// A root of the exact damping form.
@@ -432,27 +457,51 @@ pub fn write_quasi(
         for n in &s.notes {
             writeln!(out, "note: {n}")?;
         }
-        if let Some(exact) = model.as_ref().and_then(|m| m.exact_damping_roots.as_ref()) {
+        if let Some(hf) = model.as_ref().and_then(|m| m.high_frequency.as_ref()) {
             writeln!(
                 out,
-                "exact sqrt(s(s+k)) damping, Newton from each root above (the count and verdict are the high-frequency form's):"
+                "high-frequency damping form (the quasi-polynomial alone): verdict {} ({}), spectral abscissa {}",
+                hf.verdict,
+                hf.unstable_count
+                    .map_or("not counted".to_string(), |c| format!(
+                        "{c} roots with Re > 0"
+                    )),
+                hf.spectral_abscissa
+                    .map_or("-".to_string(), |x| format!("{x:+.12e}"))
             )?;
-            writeln!(
-                out,
-                "{:>4}  {:>20}  {:>20}  {:>9}",
-                "#", "Re lambda", "Im lambda", "shift"
-            )?;
-            for (k, (e, r)) in exact.iter().zip(&s.roots).take(shown).enumerate() {
-                match e {
-                    Some(e) => writeln!(
-                        out,
-                        "{:>4}  {:>+20.12e}  {:>+20.12e}  {:>9.1e}",
-                        k + 1,
-                        e.re,
-                        e.im,
-                        (e.re - r.re).hypot(e.im - r.im)
-                    )?,
-                    None => writeln!(out, "{:>4}  Newton did not converge", k + 1)?,
+            if let Some(exact) = model.as_ref().and_then(|m| m.exact_damping_roots.as_ref()) {
+                writeln!(
+                    out,
+                    "exact sqrt(s(s+k)) damping: each high-frequency root continued to the exact form:"
+                )?;
+                writeln!(
+                    out,
+                    "{:>4}  {:>20}  {:>20}  {:>20}  {:>20}",
+                    "#",
+                    "Re lambda (hf)",
+                    "Im lambda (hf)",
+                    "Re lambda (exact)",
+                    "Im lambda (exact)"
+                )?;
+                for (k, (e, r)) in exact.iter().zip(&hf.roots).take(shown).enumerate() {
+                    match e {
+                        Some(e) => writeln!(
+                            out,
+                            "{:>4}  {:>+20.12e}  {:>+20.12e}  {:>+20.12e}  {:>+20.12e}",
+                            k + 1,
+                            r.re,
+                            r.im,
+                            e.re,
+                            e.im
+                        )?,
+                        None => writeln!(
+                            out,
+                            "{:>4}  {:>+20.12e}  {:>+20.12e}  continuation failed",
+                            k + 1,
+                            r.re,
+                            r.im
+                        )?,
+                    }
                 }
             }
         }

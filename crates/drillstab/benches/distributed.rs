@@ -1,7 +1,8 @@
 //! The distributed string (issue 11 part 2) on synthetic Well A at 2500 m (pipe + BHA wave
 //! sections, rigid top, k = 0.398 1/s): one point of the torsional model (build with the
 //! torus search, build reusing the string's factors, verdict, roots), one verdict of the
-//! coupled axial–torsional model, and a 200 × 200 RPM × WOB map of the torsional model.
+//! coupled axial–torsional model, and a 200 × 200 RPM × WOB map of the torsional model;
+//! the verdict and the map in both damping forms (the exact form is the default of the CLI).
 //! Targets (issue 11): a point ≤ 2 ms, the chart ≤ 5 s on 2 cores.
 //!
 //! `cargo bench -p drillstab --bench distributed`
@@ -9,6 +10,8 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use drillstab::Budget;
+use drillstab::distributed::DampingForm;
+use drillstab::distributed::exact::ExactLoop;
 use drillstab::distributed::linear::DistributedModel;
 use drillstab::distributed::map::{DistributedMapSpec, distributed_map};
 use drillstab::params::rig::{RigDescription, parse_rig_toml};
@@ -53,6 +56,17 @@ fn point(c: &mut Criterion) {
     c.bench_function("Well A torsional: roots + verdict", |b| {
         b.iter(|| quasi_spectrum(black_box(&reference), &QuasiConfig::default()).unwrap())
     });
+    let exact = ExactLoop::new(&model, t_u, Some(&reference)).unwrap();
+    c.bench_function("Well A torsional: exact form verdict (count at 0)", |b| {
+        b.iter(|| {
+            black_box(&exact)
+                .stability(1e-9, &Budget::unlimited())
+                .unwrap()
+        })
+    });
+    c.bench_function("Well A torsional: exact form roots + verdict", |b| {
+        b.iter(|| black_box(&exact).spectrum(&QuasiConfig::default()).unwrap())
+    });
     let rig = well_a(true);
     let coupled = DistributedModel::from_rig(&rig, None)
         .unwrap()
@@ -76,6 +90,7 @@ fn chart(c: &mut Criterion) {
         wob_n: (w_f + 1e3, 80e3),
         cells: (200, 200),
         marginal_tolerance: 1e-9,
+        damping: DampingForm::HighFrequency,
         budget: Budget::unlimited(),
     };
     let mut g = c.benchmark_group("Well A torsional map 200x200");
@@ -83,6 +98,14 @@ fn chart(c: &mut Criterion) {
     g.bench_function("rpm 20..200 x wob W_f..80 kN", |b| {
         b.iter(|| distributed_map(black_box(&rig), &spec).unwrap())
     });
+    let exact = DistributedMapSpec {
+        damping: DampingForm::Exact,
+        ..spec.clone()
+    };
+    g.bench_function(
+        "rpm 20..200 x wob W_f..80 kN, exact form (and high-frequency)",
+        |b| b.iter(|| distributed_map(black_box(&rig), &exact).unwrap()),
+    );
     g.finish();
 }
 

@@ -606,6 +606,7 @@ fn distributed_map_cells_follow_the_matched_top_closed_form() {
         wob_n: (w_f + 1e3, w_f + 2.0e5),
         cells: (24, 20),
         marginal_tolerance: 1e-9,
+        damping: drillstab::distributed::DampingForm::Exact,
         budget: drillstab::Budget::unlimited(),
     };
     let m = distributed_map(&rig, &spec).unwrap();

@@ -390,15 +390,10 @@ impl ExactLoop {
         let g = match &m.axial_top {
             None => f_t - (phi * dn_t).scale(t_u * gk),
             Some(top) => {
-                let (n_a, dn_a) =
-                    self.chain(Wave::Axial, top, m.axial_damping_per_s, lambda, form);
-                let f_a = f_of(
-                    n_a,
-                    dn_a,
-                    m.bit.mass_kg,
-                    m.bit.axial_damping_n_s_per_m,
-                );
-                let cross = (f_t * dn_a).scale(b.cutting_stiffness_n_per_m) - (f_a * dn_t).scale(gk);
+                let (n_a, dn_a) = self.chain(Wave::Axial, top, m.axial_damping_per_s, lambda, form);
+                let f_a = f_of(n_a, dn_a, m.bit.mass_kg, m.bit.axial_damping_n_s_per_m);
+                let cross =
+                    (f_t * dn_a).scale(b.cutting_stiffness_n_per_m) - (f_a * dn_t).scale(gk);
                 f_a * f_t + (phi * cross).scale(t_u)
             }
         };
@@ -642,7 +637,12 @@ impl ExactLoop {
     /// The exact-form root continued from a root `start` of the quasi-polynomial (module doc),
     /// steps limited by `spacing` (the distance to the nearest other root); `None` when the
     /// continuation or the final Newton fails.
-    pub fn continue_root(&self, start: Complex64, spacing: f64, config: &QuasiConfig) -> Option<Root> {
+    pub fn continue_root(
+        &self,
+        start: Complex64,
+        spacing: f64,
+        config: &QuasiConfig,
+    ) -> Option<Root> {
         let guard = 0.25 * spacing.max(1e-9 * start.norm().max(1.0));
         let blend = |t: f64, l: Complex64| {
             let h = self.qp.eval_reduced(l);

@@ -1,8 +1,13 @@
 //! The distributed string's stability map over rotary speed × weight on bit (drilling units,
-//! like [`crate::map`]): each cell's verdict and count right of 0 from the closed loop's
-//! quasi-polynomial ([`super::linear`]), not a rescaled dimensionless chart — the wave
-//! model has no two-parameter dimensionless form.
+//! like [`crate::map`]): each cell's verdict and count right of 0 from the closed loop
+//! ([`super::linear`]), not a rescaled dimensionless chart — the wave model has no
+//! two-parameter dimensionless form. In the exact damping form (the default,
+//! [`super::exact::ExactLoop::stability`]) every cell is also judged on the high-frequency
+//! quasi-polynomial, and the cells where the two forms disagree are counted
+//! ([`DistributedMap::high_frequency_disagreements`]).
 
+use super::DampingForm;
+use super::exact::ExactLoop;
 use super::linear::DistributedModel;
 use crate::budget::{Budget, MAX_AXIS_CELLS, MAX_CHART_CELLS};
 use crate::error::{Error, Result};
@@ -23,6 +28,8 @@ pub struct DistributedMapSpec {
     pub cells: (usize, usize),
     /// Classification tolerance (as [`quasi_stability`]; default 1e-9).
     pub marginal_tolerance: f64,
+    /// The damping form the cells are judged in ([`DampingForm::Exact`]: the model as written).
+    pub damping: DampingForm,
     /// Cancellation.
     pub budget: Budget,
 }
@@ -43,6 +50,11 @@ pub struct DistributedMap {
     pub essential_abscissa: f64,
     /// The time unit of λ (s): 1/ω_T of the rig's lumped model.
     pub time_unit_s: f64,
+    /// The damping form of `states` and `counts`.
+    pub damping: DampingForm,
+    /// In the exact form: the cells whose verdict or count in the high-frequency form differs
+    /// (`None` when the map is the high-frequency form's).
+    pub high_frequency_disagreements: Option<usize>,
 }
 
 fn centres(name: &str, (lo, hi): (f64, f64), n: usize) -> Result<Vec<f64>> {
@@ -117,16 +129,37 @@ pub fn distributed_map(rig: &RigDescription, spec: &DistributedMapSpec) -> Resul
     // the string's factors (and c_D) are computed once
     let reference = at(rpm[0], wob[0])?.quasi_polynomial(t_u)?;
     let essential_abscissa = reference.essential_spectrum().abscissa;
-    let cells: Vec<(Verdict, Option<usize>)> = (0..nx * ny)
+    type Cell = ((Verdict, Option<usize>), bool);
+    let cells: Vec<Cell> = (0..nx * ny)
         .into_par_iter()
-        .map(|k| {
+        .map(|k| -> Result<Cell> {
             spec.budget.check()?;
             let (i, j) = (k % nx, k / nx);
-            let qp = at(rpm[i], wob[j])?.quasi_polynomial_like(t_u, Some(&reference))?;
-            quasi_stability(&qp, spec.marginal_tolerance, &spec.budget.silent())
+            let model = at(rpm[i], wob[j])?;
+            let budget = spec.budget.silent();
+            match spec.damping {
+                DampingForm::HighFrequency => {
+                    let qp = model.quasi_polynomial_like(t_u, Some(&reference))?;
+                    Ok((
+                        quasi_stability(&qp, spec.marginal_tolerance, &budget)?,
+                        false,
+                    ))
+                }
+                DampingForm::Exact => {
+                    let exact = ExactLoop::new(&model, t_u, Some(&reference))?;
+                    let state = exact.stability(spec.marginal_tolerance, &budget)?;
+                    let hf = quasi_stability(
+                        exact.quasi_polynomial(),
+                        spec.marginal_tolerance,
+                        &budget,
+                    )?;
+                    Ok((state, hf != state))
+                }
+            }
         })
         .collect::<Result<_>>()?;
-    let (states, counts) = cells.into_iter().unzip();
+    let disagreements = cells.iter().filter(|c| c.1).count();
+    let (states, counts) = cells.into_iter().map(|c| c.0).unzip();
     Ok(DistributedMap {
         rpm,
         wob_n: wob,
@@ -134,5 +167,7 @@ pub fn distributed_map(rig: &RigDescription, spec: &DistributedMapSpec) -> Resul
         counts,
         essential_abscissa,
         time_unit_s: t_u,
+        damping: spec.damping,
+        high_frequency_disagreements: (spec.damping == DampingForm::Exact).then_some(disagreements),
     })
 }

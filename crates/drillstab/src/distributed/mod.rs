@@ -192,12 +192,23 @@ pub fn merge_sections(sections: &[WaveSection]) -> Result<WaveSection> {
 
 /// Whether the transfer matrix uses the exact damped form or the high-frequency form
 /// (module doc).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum DampingForm {
     /// γ = T√(s(s+k)), ζ(s) = ζ√((s+k)/s).
     Exact,
     /// γ = T(s + k/2), ζ(s) = ζ (the quasi-polynomial's form).
     HighFrequency,
+}
+
+impl DampingForm {
+    /// `exact` or `high_frequency` (the JSON spelling).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            DampingForm::Exact => "exact",
+            DampingForm::HighFrequency => "high_frequency",
+        }
+    }
 }
 
 /// The transfer matrix of one section at complex s (1/s) for damping rate k (1/s), from the

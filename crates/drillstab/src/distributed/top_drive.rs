@@ -50,12 +50,13 @@
 //! torsional mode, fixed top and free bit (with the `[distributed]` bit inertia), from
 //! [`super::natural_frequencies`]: 0.2261 Hz for synthetic Well A, not the lumped ω_T/2π.
 
+use super::exact::ExactLoop;
 use super::linear::DistributedModel;
-use super::{Impedance, NaturalTop, Wave, WaveSection, natural_frequencies};
+use super::{DampingForm, Impedance, NaturalTop, Wave, WaveSection, natural_frequencies};
 use crate::error::{Error, Result};
 use crate::params::rig::{Operating, RigDescription};
-use crate::quasi::QuasiPolynomial;
-use crate::quasi::chart::{CriticalConfig, critical_values_of};
+use crate::quasi::chart::{CriticalConfig, critical_values_by};
+use crate::quasi::roots::quasi_stability;
 use crate::spectrum::Verdict;
 use crate::top_drive::{Controller, TopDrive, TopDriveSpec, Tuning};
 use num_complex::Complex64;
@@ -182,9 +183,10 @@ pub(crate) fn check_static(td: &TopDrive, hook_load: bool) -> Result<()> {
 }
 
 /// The stick-slip onset weight on bit (N) of the rig's distributed model at each of `rpms`:
-/// the first weight in (W_f, `wob_max_n`] where the closed loop turns from stable (no root
-/// right of 0) to unstable, by [`critical_values_of`] along the weight (scan of
-/// `config.scan` points from W_f + 10⁻³(W_max − W_f), then bisection); `None` where the
+/// the first weight in (W_f, `wob_max_n`] where the closed loop in the damping form `form`
+/// turns from stable (no root right of 0) to unstable, by [`critical_values_by`] along the
+/// weight (scan of `config.scan` points from W_f + 10⁻³(W_max − W_f), then bisection; the
+/// exact form's verdicts by [`super::exact::ExactLoop::stability`]); `None` where the
 /// string is already unstable at the bottom of the line or stays stable to `wob_max_n`.
 /// The rig's own top (`[top_drive]` or `[distributed] top_reflection`) is used, so one call
 /// per controller draws its onset line (`map --controllers`).
@@ -193,6 +195,7 @@ pub fn onset_wob_along_rpm(
     rpms: &[f64],
     wob_max_n: f64,
     config: &CriticalConfig,
+    form: DampingForm,
 ) -> Result<Vec<Option<f64>>> {
     let w_f = rig.friction_weight_n();
     if !(wob_max_n.is_finite() && wob_max_n > w_f) {
@@ -207,16 +210,30 @@ pub fn onset_wob_along_rpm(
     let lo = w_f + 1e-3 * (wob_max_n - w_f);
     rpms.iter()
         .map(|&rpm| {
-            let at = |w: f64| -> Result<QuasiPolynomial> {
+            let model = |w: f64| -> Result<DistributedModel> {
                 let op = Operating {
                     rpm,
                     weight_on_bit_n: Some(w),
                     rate_of_penetration_m_per_h: None,
                     axial_boundary: rig.operating.and_then(|o| o.axial_boundary),
                 };
-                DistributedModel::from_rig(rig, Some(op))?.quasi_polynomial(t_u)
+                DistributedModel::from_rig(rig, Some(op))
             };
-            let found = critical_values_of(&at, "wob", lo, wob_max_n, config)?;
+            let state = |w: f64| -> Result<(Verdict, Option<usize>)> {
+                let m = model(w)?;
+                let budget = config.budget.silent();
+                match form {
+                    DampingForm::HighFrequency => quasi_stability(
+                        &m.quasi_polynomial(t_u)?,
+                        config.marginal_tolerance,
+                        &budget,
+                    ),
+                    DampingForm::Exact => {
+                        ExactLoop::new(&m, t_u, None)?.stability(config.marginal_tolerance, &budget)
+                    }
+                }
+            };
+            let found = critical_values_by(&state, "wob", lo, wob_max_n, config)?;
             Ok(found
                 .first()
                 .filter(|c| c.before == (Verdict::Stable, Some(0)))

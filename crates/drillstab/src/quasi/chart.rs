@@ -248,14 +248,28 @@ pub fn critical_values_with(
     to: f64,
     config: &CriticalConfig,
 ) -> Result<Vec<Critical>> {
-    check_line(name, from, to)?;
-    if config.scan < 2 {
-        return Err(Error::invalid("scan", config.scan as f64, ">= 2"));
-    }
     let state = |v: f64| -> Result<(Verdict, Option<usize>)> {
         let qp = build(v)?;
         quasi_stability(&qp, config.marginal_tolerance, &config.budget.silent())
     };
+    critical_values_by(&state, name, from, to, config)
+}
+
+/// [`critical_values`] for any verdict-and-count function `state(value)` along a line (the
+/// distributed string's exact damping form, [`crate::distributed::exact::ExactLoop::stability`],
+/// whose closed loop is not a quasi-polynomial); `config.marginal_tolerance` is the caller's
+/// to apply inside `state`.
+pub fn critical_values_by(
+    state: &(dyn Fn(f64) -> Result<(Verdict, Option<usize>)> + Sync),
+    name: &str,
+    from: f64,
+    to: f64,
+    config: &CriticalConfig,
+) -> Result<Vec<Critical>> {
+    check_line(name, from, to)?;
+    if config.scan < 2 {
+        return Err(Error::invalid("scan", config.scan as f64, ">= 2"));
+    }
     let n = config.scan;
     let values: Vec<f64> = (0..n)
         .map(|k| from + (to - from) * k as f64 / (n - 1) as f64)

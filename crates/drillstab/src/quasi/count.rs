@@ -231,14 +231,7 @@ pub fn count_right_of(qp: &QuasiPolynomial, sigma: f64, budget: &Budget) -> Resu
         let [g, dg, a, da] = qp.eval_with_operator(Complex64::new(sigma, w));
         log_pair(g, dg, a, da)
     };
-    wind_on_line(
-        sigma,
-        qp.reduced_degree(),
-        omega_max,
-        tau,
-        &eval,
-        budget,
-    )
+    wind_on_line(sigma, qp.reduced_degree(), omega_max, tau, &eval, budget)
 }
 
 /// The refusal of a line count whose long-delay estimate (τ_max/π)·Ω*·max(n, 1) of the
