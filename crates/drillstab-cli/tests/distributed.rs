@@ -222,7 +222,7 @@ fn distributed_map_writes_cells_that_follow_the_closed_form() {
 }
 
 #[test]
-fn exact_damping_polishes_every_root_nearby() {
+fn exact_damping_is_the_default_and_the_high_frequency_form_is_shown_beside_it() {
     // Well A torsion only, k = 0.398 1/s: the exact form moves the roots by O(k/|s|)
     let body = std::fs::read_to_string(well_a()).unwrap().replace(
         "axial_damping_per_s = 0.398",
@@ -239,30 +239,87 @@ fn exact_damping_polishes_every_root_nearby() {
         "--floor",
         "-0.1",
     ]);
+    assert_eq!(v["damping"], "exact");
     let roots = v["roots"].as_array().unwrap();
+    let hf = v["high_frequency"]["roots"].as_array().unwrap();
     let exact = v["exact_damping_roots"].as_array().unwrap();
-    assert_eq!(roots.len(), exact.len());
+    assert_eq!(hf.len(), exact.len());
     assert!(!roots.is_empty());
-    for (r, e) in roots.iter().zip(exact) {
-        let (a, b) = (
-            (r["re"].as_f64().unwrap(), r["im"].as_f64().unwrap()),
-            (e["re"].as_f64().unwrap(), e["im"].as_f64().unwrap()),
-        );
+    let pair = |r: &serde_json::Value| (r["re"].as_f64().unwrap(), r["im"].as_f64().unwrap());
+    for (r, e) in hf.iter().zip(exact) {
+        let (a, b) = (pair(r), pair(e));
         let shift = (a.0 - b.0).hypot(a.1 - b.1);
         assert!(shift > 0.0 && shift < 0.02 * a.0.hypot(a.1), "{r} vs {e}");
+        // each continued root right of the floor is one of the listed exact roots
+        if b.0 > -0.1 {
+            assert!(roots.iter().any(|x| pair(x) == b), "{e} not listed");
+        }
     }
-    let t = text(&["roots", "--config", p, "--exact-damping"]);
-    assert!(t.contains("exact sqrt(s(s+k)) damping"), "{t}");
-    // the lumped model has no distributed damping to polish
-    let out = drillstab(&[
+    // without the flag the same exact answer; --damping high-frequency is the
+    // quasi-polynomial alone, the default run's `high_frequency` block
+    let plain = json(&["roots", "--config", p, "--json", "--floor", "-0.1"]);
+    assert_eq!(plain["roots"], v["roots"]);
+    assert_eq!(plain["verdict"], v["verdict"]);
+    assert!(plain.get("exact_damping_roots").is_none());
+    let quasi = json(&[
         "roots",
         "--config",
         p,
-        "--model",
-        "lumped",
-        "--exact-damping",
+        "--json",
+        "--floor",
+        "-0.1",
+        "--damping",
+        "high-frequency",
     ]);
-    assert_eq!(out.status.code(), Some(2));
+    assert_eq!(quasi["damping"], "high_frequency");
+    assert_eq!(quasi["roots"], v["high_frequency"]["roots"]);
+    assert_eq!(quasi["verdict"], v["high_frequency"]["verdict"]);
+    assert!(quasi.get("high_frequency").is_none());
+    let t = text(&["roots", "--config", p, "--exact-damping"]);
+    assert!(t.contains("damping: exact sqrt(s(s+k)) form"), "{t}");
+    assert!(
+        t.contains("exact sqrt(s(s+k)) damping: each high-frequency root"),
+        "{t}"
+    );
+    assert!(
+        t.contains("high-frequency damping form (the quasi-polynomial alone): verdict stable"),
+        "{t}"
+    );
+    // bad names and contradictions are refused by name
+    for args in [
+        vec!["roots", "--config", p, "--damping", "lossless"],
+        vec![
+            "roots",
+            "--config",
+            p,
+            "--damping",
+            "high-frequency",
+            "--exact-damping",
+        ],
+        // the lumped model has no distributed damping
+        vec![
+            "roots",
+            "--config",
+            p,
+            "--model",
+            "lumped",
+            "--exact-damping",
+        ],
+        vec![
+            "roots",
+            "--config",
+            p,
+            "--model",
+            "lumped",
+            "--damping",
+            "exact",
+        ],
+    ] {
+        let out = drillstab(&args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains("damping"), "{args:?}: {err}");
+    }
 }
 
 /// Well A torsion only (the bit axially rigid), with an optional `[top_drive]` table.

@@ -80,6 +80,9 @@ const HF_TAIL_LEVEL: f64 = 0.5;
 /// Level of the exact-minus-high-frequency bound in the exact count (module doc).
 const DIFFERENCE_TAIL_LEVEL: f64 = 0.4;
 
+/// The phase (rad) of γ in the continuation G = (1 − t)γ g + t g_ex.
+const CONTINUATION_TWIST: f64 = 0.3;
+
 /// A value and its derivative in λ (forward mode).
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Dual {
@@ -644,12 +647,15 @@ impl ExactLoop {
         config: &QuasiConfig,
     ) -> Option<Root> {
         let guard = 0.25 * spacing.max(1e-9 * start.norm().max(1.0));
+        // G = (1 − t)·γ·g + t·g_ex with |γ| = 1 off the real axis ("γ trick"): two real roots
+        // that meet on the way (and leave as a complex pair) would make the real path singular
+        let twist = Complex64::from_polar(1.0, CONTINUATION_TWIST);
         let blend = |t: f64, l: Complex64| {
             let h = self.qp.eval_reduced(l);
             let (ge, dge) = self.reduced(l, DampingForm::Exact);
-            let g = h.value * (1.0 - t) + ge * t;
-            let dg = h.derivative * (1.0 - t) + dge * t;
-            (g, dg, ge - h.value)
+            let g = twist * h.value * (1.0 - t) + ge * t;
+            let dg = twist * h.derivative * (1.0 - t) + dge * t;
+            (g, dg, ge - twist * h.value)
         };
         let (mut l, mut t, mut dt) = (start, 0.0f64, 0.25f64);
         while t < 1.0 {
@@ -813,16 +819,18 @@ impl ExactLoop {
                 )),
             }
         }
-        // distinct roots right of the floor, with their polish
+        // g_ex has real coefficients: roots come in conjugate pairs (a twisted path may end on
+        // either member), so the upper half is kept and mirrored exactly
         let mut roots: Vec<Root> = Vec::new();
-        for z in candidates.into_iter().filter(|z| z.re > floor) {
+        let upper = candidates
+            .into_iter()
+            .filter(|z| z.re > floor)
+            .map(|z| if z.im < 0.0 { z.conj() } else { z });
+        for z in upper {
             if roots
                 .iter()
                 .any(|r| (r.lambda() - z).norm() <= 1e-7 * z.norm().max(1.0))
             {
-                notes.push(format!(
-                    "two high-frequency roots were continued to the same exact root {z:.6}"
-                ));
                 continue;
             }
             let v = self.eval_reduced(z);
@@ -836,6 +844,15 @@ impl ExactLoop {
                 axial_fraction: None,
             });
         }
+        let mirrored: Vec<Root> = roots
+            .iter()
+            .filter(|r| r.im > 0.0)
+            .map(|r| Root {
+                im: -r.im,
+                ..r.clone()
+            })
+            .collect();
+        roots.extend(mirrored);
         roots.sort_by(|a, b| b.re.total_cmp(&a.re).then(b.im.total_cmp(&a.im)));
         let listed = roots.len();
         let complete = line == Some(listed);
