@@ -18,21 +18,28 @@
 //! ```
 //!
 //! With Z = N/Dn from the chained transfer matrices (N = M₁₁P − M₁₂Q, Dn = M₂₂Q − M₂₁P for a
-//! top impedance P/Q, every matrix scaled by e^{−sT_i} so its entries are
-//! (1 ± e^{−2sT_i})/2 times ζ^{±1}), A·Dn = s·f with f = (m s + β)Dn + N, an exponential
-//! polynomial. So D·Dn_a·Dn_t/s is the quasi-polynomial
+//! top impedance P/Q, every matrix scaled by e^{−T_i(s + k/2)} so that, in the high-frequency
+//! form, its entries are (1 ± e^{−kT_i}e^{−2sT_i})/2 times ζ^{±1}), A·Dn = s·f with
+//! f = (m s + β)Dn + N, an exponential polynomial. Multiplying D by the denominators gives the
+//! quasi-polynomial
 //!
 //! ```text
-//! D̂(s) = s f_a f_t + E (K_c f_t Dn_a − g K_t f_a Dn_t)        (coupled)
-//! D̂(s) = s f_t − g K_t E Dn_t                                  (axially rigid bit)
+//! D̂(s) = D·Dn_t       = s f_t − g K_t E Dn_t                          (axially rigid bit)
+//! D̂(s) = D·Dn_a·Dn_t/s = s f_a f_t + E (K_c f_t Dn_a − g K_t f_a Dn_t)   (coupled)
 //! ```
 //!
-//! with D̂(0) = 0 for every parameter (deflated: the factor s removed is not a root of D; with
-//! a rigid top D(0) = k_A k_T ≠ 0, with a non-rigid torsional top the string's angle drifts,
-//! D(0) = 0). Its delays are the sums of round trips 2T_i of the sections (both waves) and
-//! t_N; its difference operator is the product of the top coefficients of f_a and f_t, handed
-//! to [`QuasiPolynomial::with_factored_operator`] so the essential abscissa is exact
-//! (e.g. ln(η)/(2T) − k/2 for one lossless-plus-damping section under a reflection η).
+//! (in λ = s·t_u the code forms t_u·D̂, then scales it so that its largest coefficient is 1).
+//! D̂(0) = 0 for every parameter (s f vanishes at 0 and E(0) = 0), and that zero is deflated:
+//! the function counted is D̂/λ, i.e. D·Dn_t/s (axially rigid bit) or D·Dn_a·Dn_t/s²
+//! (coupled). In the exact damping form ([`super::exact`]) it stands for the drift root when
+//! the torsional top is not rigid (D(0) = 0: the string may turn by a constant angle), while
+//! with a rigid top D(0) is the static stiffness k_T (k_A k_T coupled) and the zero is Dn's
+//! (Dn ∝ s·sinhc γ at s → 0). The high-frequency form has no static stiffness (a rigid top's
+//! Z(0) = ζ coth(kT/2)·… is finite), so its D(0) = 0 for every top. Its delays are the sums of
+//! round trips 2T_i of the sections (both waves) and t_N; its difference operator is the
+//! product of the top coefficients of f_a and f_t, handed to
+//! [`QuasiPolynomial::with_factored_operator`] so the essential abscissa is exact (e.g.
+//! ln(η)/(2T) − k/2 for one damped section under a reflection η).
 //!
 //! For one section under a reflection η, no bit lump and an axially rigid bit, D̂/ζ in the
 //! time unit T = L/c_t is the preset [`crate::quasi::presets::torsional_wave`] with
@@ -269,8 +276,9 @@ impl DistributedModel {
         Ok(())
     }
 
-    /// D̂ of the module doc in λ = s·t_u (time unit `time_unit_s`), zero deflated, with the
-    /// difference operator given as its two (one) factors.
+    /// t_u·D̂ of the module doc (D·Dn_t axially rigid, D·Dn_a·Dn_t/s coupled) in λ = s·t_u
+    /// (time unit `time_unit_s`), scaled to a largest coefficient 1, zero deflated, with the
+    /// difference operator given as its two (one) factors; the high-frequency damping form.
     ///
     /// Refused: more than [`MAX_SECTIONS`] sections or [`MAX_DISTRIBUTED_TERMS`] terms
     /// ([`Error::TooLarge`] `sections`).
@@ -464,6 +472,108 @@ impl DistributedModel {
                 );
                 let a_a = s * s * self.bit.mass_kg + s * self.bit.axial_damping_n_s_per_m + s * z_a;
                 a_a * a_t + e * (b.cutting_stiffness_n_per_m * a_t - gk * a_a)
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::distributed::WaveSection;
+
+    fn model(axial: bool, top: Impedance) -> DistributedModel {
+        let sec = |l: f64, j: f64, a: f64| WaveSection {
+            length_m: l,
+            polar_moment_m4: j,
+            area_m2: a,
+            shear_modulus_pa: 61e9,
+            youngs_modulus_pa: 200e9,
+            density_kg_per_m3: 7850.0,
+        };
+        DistributedModel {
+            sections: vec![sec(2270.0, 2.3e-5, 5e-3), sec(230.0, 8.5e-5, 1.6e-2)],
+            torsional_top: top,
+            axial_top: axial.then(Impedance::rigid),
+            torsional_damping_per_s: 0.398,
+            axial_damping_per_s: 0.2,
+            bit: BitLump {
+                inertia_kg_m2: 3.0,
+                mass_kg: 200.0,
+                torsional_damping_n_m_s_per_rad: 0.0,
+                axial_damping_n_s_per_m: 0.0,
+            },
+            bit_rock: BitRock {
+                cutting_stiffness_n_per_m: 2e8,
+                torque_per_depth_n: 5e5,
+                feed_per_radian_m: 1.3e-3,
+                delay_s: 0.2,
+            },
+        }
+    }
+
+    /// Dn of one wave's chain at s (the high-frequency chain of [`chain`], one base per
+    /// section round trip).
+    fn dn(m: &DistributedModel, wave: Wave, top: &Impedance, k: f64, s: Complex64) -> Complex64 {
+        let n = m.sections.len();
+        let h: Vec<f64> = m
+            .sections
+            .iter()
+            .map(|x| 2.0 * x.travel_time(wave))
+            .collect();
+        chain(&m.sections, wave, top, k, 1.0, n, 0).1.eval(&h, s)
+    }
+
+    #[test]
+    fn the_quasi_polynomial_is_d_times_the_denominators_as_the_module_doc_states() {
+        // D from the complex transfer matrices (bit impedances), Dn from the chain: with
+        // t_u = 1 s, size·qp(s) = D·Dn_t (axially rigid bit) and D·Dn_a·Dn_t/s (coupled)
+        for top in [
+            Impedance::rigid(),
+            Impedance::reflection(0.6, 500.0).unwrap(),
+        ] {
+            for axial in [false, true] {
+                let m = model(axial, top.clone());
+                let (qp, size) = m.quasi_polynomial_sized(1.0, None).unwrap();
+                assert_eq!(qp.shift(), 0.0);
+                for s in [Complex64::new(0.3, 1.7), Complex64::new(-0.05, 6.0)] {
+                    let d = m.characteristic(s, crate::distributed::DampingForm::HighFrequency);
+                    let dn_t = dn(&m, Wave::Torsional, &m.torsional_top, 0.398, s);
+                    let want = match &m.axial_top {
+                        None => d * dn_t,
+                        Some(a) => d * dn(&m, Wave::Axial, a, 0.2, s) * dn_t / s,
+                    };
+                    let got = qp.eval(s).value * size;
+                    assert!(
+                        (got - want).norm() <= 1e-9 * want.norm(),
+                        "{s}: {got} vs {want}"
+                    );
+                }
+                // at s → 0: the exact D is the static stiffness under a rigid top (drift, 0,
+                // under a finite top impedance); the high-frequency D vanishes for every top
+                let stiffness = |wave: Wave| {
+                    1.0 / m
+                        .sections
+                        .iter()
+                        .map(|x| 1.0 / x.stiffness(wave))
+                        .sum::<f64>()
+                };
+                let k_t = stiffness(Wave::Torsional);
+                let want = match (axial, top.den == [0.0]) {
+                    (_, false) => 0.0,
+                    (false, true) => k_t,
+                    (true, true) => k_t * stiffness(Wave::Axial),
+                };
+                let s0 = Complex64::new(1e-9, 0.0);
+                let exact = m.characteristic(s0, crate::distributed::DampingForm::Exact);
+                let hf = m.characteristic(s0, crate::distributed::DampingForm::HighFrequency);
+                let unit = if axial {
+                    k_t * stiffness(Wave::Axial)
+                } else {
+                    k_t
+                };
+                assert!((exact.re - want).abs() <= 1e-6 * unit, "{exact} vs {want}");
+                assert!(hf.norm() <= 1e-6 * unit, "{hf}");
             }
         }
     }
