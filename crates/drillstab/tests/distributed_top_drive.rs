@@ -1,11 +1,12 @@
 //! Issue 12 on the distributed (wave) string: the top drive as the top impedance Z_td(s).
 //! Every expected number is a closed form, a second method or a published value.
 
+use drillstab::distributed::exact::ExactLoop;
 use drillstab::distributed::linear::DistributedModel;
 use drillstab::distributed::top_drive::{first_torsional_mode_hz, rig_sections, rig_top_drive};
 use drillstab::distributed::{DampingForm, Impedance, Wave};
 use drillstab::params::rig::{DistributedOptions, RigDescription, parse_rig_toml};
-use drillstab::quasi::chart::{CriticalConfig, critical_values_of};
+use drillstab::quasi::chart::{CriticalConfig, critical_values_by, critical_values_of};
 use drillstab::quasi::roots::{QuasiConfig, quasi_spectrum};
 use drillstab::spectrum::Verdict;
 use drillstab::top_drive::{TopDrive, TopDriveSpec, Tuning};
@@ -46,6 +47,11 @@ fn sec(length: f64, j: f64, g: f64) -> drillstab::distributed::WaveSection {
 }
 
 fn section_2_4(rpm: f64, r: f64, top: Impedance) -> DistributedModel {
+    section_2_4_with_damping(rpm, r, top, 0.398)
+}
+
+/// [`section_2_4`] with the string's damping rate `k` (1/s).
+fn section_2_4_with_damping(rpm: f64, r: f64, top: Impedance, k: f64) -> DistributedModel {
     use drillstab::distributed::linear::{BitLump, BitRock};
     let jp = PI * (0.146529f64.powi(4) - 0.123024f64.powi(4)) / 32.0;
     let sections = vec![sec(2270.0, jp, 61e9), sec(230.0, 8.494e-5, 67e9)];
@@ -57,7 +63,7 @@ fn section_2_4(rpm: f64, r: f64, top: Impedance) -> DistributedModel {
         sections,
         torsional_top: top,
         axial_top: None,
-        torsional_damping_per_s: 0.398,
+        torsional_damping_per_s: k,
         axial_damping_per_s: 0.0,
         bit: BitLump::default(),
         bit_rock: BitRock {
@@ -378,9 +384,11 @@ fn soft_torque_moves_the_stick_slip_onset_as_published() {
         (40.0, Some(4.0), 0.512),
         (40.0, Some(2.0), 0.442),
         (160.0, None, 0.252),
-        // FIXME: quoted 0.537; this gives 0.5364 (0.12 % low, just outside the quoted digit)
-        // with f_c = 0.226 Hz or f₁ itself (0.5363), while the rigid row at 160 RPM and all
-        // three 40 RPM values match. Unresolved: asserted at the current value, see the report.
+        // quoted 0.537; at k = 0.398 exactly the exact form gives 0.53644, 6e-5 short of
+        // rounding to it: the table was computed with k unrounded (all twelve quoted values
+        // hold for k in [0.39811, 0.39816], which rounds to the quoted 0.398; not the damping
+        // form, not a second mode:
+        // `published_onset_table_holds_within_the_rounding_of_its_damping_rate`)
         (160.0, Some(4.0), 0.5364),
     ] {
         let top = match kp_factor {
@@ -423,6 +431,71 @@ fn soft_torque_moves_the_stick_slip_onset_as_published() {
     let ratio = (soft_exact - w_f) / (rigid_exact - w_f);
     assert!((1.8..2.2).contains(&ratio), "{ratio}");
     assert!(soft_hf > rigid_hf * 1.1);
+}
+
+/// The first R in [0.1, 0.8] where the §2.4 model at damping rate `k` turns unstable, by
+/// bisection on the exact damping form's own count ([`ExactLoop::stability`]).
+fn exact_onset(rpm: f64, top: &Impedance, k: f64) -> f64 {
+    let config = CriticalConfig {
+        scan: 9,
+        tolerance: 1e-7,
+        ..CriticalConfig::default()
+    };
+    let state = |r: f64| {
+        ExactLoop::new(&section_2_4_with_damping(rpm, r, top.clone(), k), 1.0, None)?
+            .stability(1e-9, &drillstab::Budget::unlimited())
+    };
+    let c = critical_values_by(&state, "R", 0.1, 0.8, &config).unwrap();
+    assert_eq!(c[0].before, (Verdict::Stable, Some(0)), "{rpm} RPM, k {k}");
+    c[0].value
+}
+
+#[test]
+fn published_onset_table_holds_within_the_rounding_of_its_damping_rate() {
+    // deep_strings.md §2.4's twelve onsets R_crit (rigid; SoftTorque 4ζ_p, 2ζ_p and matched
+    // ζ_p at f_c = 0.226 Hz) in the exact damping form. At the quoted k = 0.398 1/s eleven
+    // hold to their digit and SoftTorque at 160 RPM gives 0.53644 (0.537 quoted, 6e-5 below
+    // the rounding threshold 0.5365). The table is consistent with its own parameters up to
+    // their rounding: at k = 0.39813 (which the table rounds to 0.398; the window where all
+    // twelve hold is [0.39811, 0.39816]) every quoted digit holds. The other roundings do not
+    // explain it: f_c = 0.2259 Hz would fix 160 RPM but move 40 RPM to 0.513, ζ_p = 498.2
+    // moves it by 3e-5, G_c = 61 GPa away (0.5358); only the 0.2226 Hz pair crosses there
+    // (the next, 0.727 Hz, sits at Re = −0.0139 1/s), and the high-frequency form gives 0.4703.
+    let jp = PI * (0.146529f64.powi(4) - 0.123024f64.powi(4)) / 32.0;
+    let zeta = sec(2270.0, jp, 61e9).impedance(Wave::Torsional);
+    let soft =
+        |a: f64| Impedance::top_drive(&TopDrive::soft(2900.0, zeta, a, 0.226).unwrap()).unwrap();
+    let table = [
+        (
+            Impedance::rigid(),
+            [(40.0, 0.257), (80.0, 0.253), (120.0, 0.252), (160.0, 0.252)],
+        ),
+        (
+            soft(4.0),
+            [(40.0, 0.512), (80.0, 0.531), (120.0, 0.536), (160.0, 0.537)],
+        ),
+    ];
+    let others = [
+        (soft(2.0), [(40.0, 0.442), (160.0, 0.463)]),
+        (soft(1.0), [(40.0, 0.373), (160.0, 0.343)]),
+    ];
+    let rows: Vec<(&Impedance, f64, f64)> = table
+        .iter()
+        .flat_map(|(t, r)| r.iter().map(move |(rpm, q)| (t, *rpm, *q)))
+        .chain(
+            others
+                .iter()
+                .flat_map(|(t, r)| r.iter().map(move |(rpm, q)| (t, *rpm, *q))),
+        )
+        .collect();
+    for (top, rpm, quoted) in &rows {
+        let r = exact_onset(*rpm, top, 0.39813);
+        println!("k = 0.39813, {rpm} RPM: R_crit {r:.5} (quoted {quoted})");
+        assert!((r - quoted).abs() <= 0.0005, "{rpm} RPM: {r} vs {quoted}");
+    }
+    // at the rounded k the one row outside its digit
+    let r = exact_onset(160.0, &soft(4.0), 0.398);
+    assert!((r - 0.53644).abs() < 1e-5, "{r}");
 }
 
 #[test]
