@@ -252,7 +252,11 @@ fn exact_damping_is_the_default_and_the_high_frequency_form_is_shown_beside_it()
         assert!(shift > 0.0 && shift < 0.02 * a.0.hypot(a.1), "{r} vs {e}");
         // each continued root right of the floor is one of the listed exact roots
         if b.0 > -0.1 {
-            assert!(roots.iter().any(|x| pair(x) == b), "{e} not listed");
+            let near = |x: &serde_json::Value| {
+                let c = pair(x);
+                (c.0 - b.0).hypot(c.1 - b.1) <= 1e-10 * b.0.hypot(b.1)
+            };
+            assert!(roots.iter().any(near), "{e} not listed");
         }
     }
     // without the flag the same exact answer; --damping high-frequency is the
@@ -468,4 +472,92 @@ fn map_controller_lines_equal_the_critical_weight_on_the_distributed_string() {
         );
         assert_eq!(line["rpm"].as_array().unwrap().len(), 25);
     }
+}
+
+#[test]
+fn map_and_critical_say_which_damping_form_they_used() {
+    let p = well_a_torsion("");
+    let p = p.to_str().unwrap();
+    let out = |name: &str| file(name, "");
+    let (exact, quasi) = (out("map_exact.json"), out("map_hf.json"));
+    let t = text(&[
+        "map",
+        "--config",
+        p,
+        "--rpm",
+        "20:200",
+        "--wob",
+        "35:80kN",
+        "--cells",
+        "8x6",
+        "--json",
+        exact.to_str().unwrap(),
+    ]);
+    assert!(t.contains("damping: exact sqrt(s(s+k)) form"), "{t}");
+    assert!(
+        t.contains("the high-frequency damping form gives another verdict or count in"),
+        "{t}"
+    );
+    text(&[
+        "map",
+        "--config",
+        p,
+        "--rpm",
+        "20:200",
+        "--wob",
+        "35:80kN",
+        "--cells",
+        "8x6",
+        "--json",
+        quasi.to_str().unwrap(),
+        "--damping",
+        "high-frequency",
+        "--quiet",
+    ]);
+    let read = |f: &PathBuf| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(f).unwrap()).unwrap()
+    };
+    let (e, q) = (read(&exact), read(&quasi));
+    assert_eq!(e["map"]["damping"], "exact");
+    assert_eq!(q["map"]["damping"], "high_frequency");
+    assert!(q["map"]["high_frequency_disagreements"].is_null());
+    // the disagreements are exactly the cells whose verdict or count differs between the runs
+    let cells = |v: &serde_json::Value| -> Vec<(String, Option<u64>)> {
+        let s = v["map"]["states"].as_array().unwrap();
+        let c = v["map"]["counts"].as_array().unwrap();
+        s.iter()
+            .zip(c)
+            .map(|(s, c)| (s.as_str().unwrap().to_string(), c.as_u64()))
+            .collect()
+    };
+    let differ = cells(&e)
+        .iter()
+        .zip(cells(&q))
+        .filter(|(a, b)| **a != *b)
+        .count();
+    assert_eq!(
+        e["map"]["high_frequency_disagreements"].as_u64(),
+        Some(differ as u64)
+    );
+    let c = json(&[
+        "critical", "--config", p, "--vary", "wob", "--from", "34000", "--to", "80000", "--scan",
+        "9", "--json",
+    ]);
+    assert_eq!(c["damping"], "exact");
+    let out = drillstab(&[
+        "map",
+        "--config",
+        p,
+        "--model",
+        "lumped",
+        "--damping",
+        "exact",
+        "--cells",
+        "4x3",
+        "--quiet",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("--damping applies to the distributed model")
+    );
 }
