@@ -32,9 +32,10 @@
 //! On the line Re λ = σ the count tracks arg h_ex, h_ex = g_ex/((λ − σ + 1)ᵐ A(λ)), A the
 //! quasi-polynomial's difference operator (the exact form has the same high-frequency limit,
 //! so the same essential spectrum c_D and the same bound m_A ≤ |A| on the line). The tail:
-//! beyond Ω*, |h_ex − 1| ≤ |h − 1| + |g_ex − g|/(ωᵐ⁺¹ m_A) ≤ 0.5 + 0.4 < 1, the first term by
-//! the quasi-polynomial's own tail bound at level 0.5 ([`crate::quasi::count::tail_frequency_at`]),
-//! the second by a majorant (a Rouché-type bound): with ω_s = ω/t_u ≥ 2k,
+//! beyond Ω*, |h_ex − 1| ≤ |h − 1| + |g_ex − g|/(ωᵐ⁺¹ m_A) ≤ ℓ + (0.95 − ℓ) < 1, the first term
+//! by the quasi-polynomial's own tail bound at a level ℓ ∈ {0.79, 0.75, 0.7, 0.6, 0.5} (the one
+//! giving the smallest Ω*; [`crate::quasi::count::tail_frequency_at`]), the second by a
+//! majorant (a Rouché-type bound): with ω_s = ω/t_u ≥ 2k,
 //!
 //! ```text
 //! |δ| ≤ d = T k²/(4ω_s),  |e^{±δ} − 1| ≤ d e^{d},  |ρ − 1|, |1/ρ − 1| ≤ k/ω_s,  |x| ≤ X = e^{−2T(σ/t_u + k/2)}
@@ -75,10 +76,11 @@ use crate::spectrum::{Root, Verdict};
 use num_complex::Complex64;
 use std::ops::{Add, Mul, Neg, Sub};
 
-/// Level of the quasi-polynomial's own tail bound in the exact count (module doc).
-const HF_TAIL_LEVEL: f64 = 0.5;
-/// Level of the exact-minus-high-frequency bound in the exact count (module doc).
-const DIFFERENCE_TAIL_LEVEL: f64 = 0.4;
+/// The bound of |h_ex − 1| beyond the exact count's tail frequency: the quasi-polynomial's own
+/// tail bound at one of [`HF_TAIL_LEVELS`] plus the difference bound at the rest (module doc).
+const EXACT_TAIL_LEVEL: f64 = 0.95;
+/// The quasi-polynomial's tail levels tried (the one giving the smallest Ω* is used).
+const HF_TAIL_LEVELS: [f64; 5] = [0.79, 0.75, 0.7, 0.6, 0.5];
 
 /// The phase (rad) of γ in the continuation G = (1 − t)γ g + t g_ex.
 const CONTINUATION_TWIST: f64 = 0.3;
@@ -552,13 +554,18 @@ impl ExactLoop {
         Some(diff.eval(r) / omega.powi(top as i32))
     }
 
-    /// The tail frequency Ω* of the exact count on Re λ = σ (module doc), given m_A(σ):
-    /// the quasi-polynomial's tail at level 0.5, the difference bound at 0.4, and ω ≥ 2k t_u.
+    /// The tail frequency Ω* of the exact count on Re λ = σ (module doc), given m_A(σ): the
+    /// smallest over the levels ℓ of [`HF_TAIL_LEVELS`] of the larger of the quasi-polynomial's
+    /// tail at ℓ and the difference bound's at 0.95 − ℓ, and at least 2k·t_u.
     pub fn tail_frequency(&self, sigma: f64, m_a: f64) -> Result<f64> {
-        let hf = tail_frequency_at(&self.qp, sigma, m_a, HF_TAIL_LEVEL);
         let k = self.max_damping();
         if k == 0.0 {
-            return Ok(hf);
+            return Ok(tail_frequency_at(
+                &self.qp,
+                sigma,
+                m_a,
+                crate::quasi::count::TAIL_LEVEL,
+            ));
         }
         let low = 2.0 * k * self.t_u;
         if self.difference_bound(sigma, low.max(1.0)).is_none() {
@@ -576,8 +583,15 @@ impl ExactLoop {
                 self.difference_bound(sigma, w).unwrap_or(f64::INFINITY) / m_a
             }
         };
-        let diff = frequency_below(bound, DIFFERENCE_TAIL_LEVEL);
-        Ok(hf.max(diff).max(low))
+        let best = HF_TAIL_LEVELS
+            .iter()
+            .map(|&level| {
+                let hf = tail_frequency_at(&self.qp, sigma, m_a, level);
+                let diff = frequency_below(bound, EXACT_TAIL_LEVEL - level);
+                hf.max(diff)
+            })
+            .fold(f64::INFINITY, f64::min);
+        Ok(best.max(low))
     }
 
     /// The number of exact-form roots with Re λ > σ (λ = 0 deflated, as the
