@@ -415,7 +415,7 @@ pub fn map(a: &crate::args::MapArgs, rig: &RigDescription) -> Result<ExitCode> {
         );
         if let Some(n) = m.high_frequency_disagreements {
             println!(
-                "the high-frequency damping form gives another verdict or count in {n} of {} cells (near the boundary)",
+                "the high-frequency damping form gives another verdict or count in {n} of {} cells",
                 m.states.len()
             );
         }

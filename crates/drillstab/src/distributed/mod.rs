@@ -26,8 +26,10 @@
 //!
 //! The high-frequency form (an attenuation e^{−kT_i/2} per one-way travel, e^{−kT_i} per
 //! round trip: A&vdW's η = e^{−kL/c}) keeps every entry an exponential polynomial, so the
-//! closed loop stays a quasi-polynomial ([`linear`]); the exact form is evaluated by
-//! [`transfer_matrix`] for checks. Joints: T, Ω (F, V) continuous, i.e. the matrices are
+//! closed loop stays a quasi-polynomial ([`linear`]). The exact form's entries cosh γ,
+//! ζ(s) sinh γ = ζT(s+k) sinhc γ and sinh γ/ζ(s) = Ts sinhc γ/ζ are entire in s (even in γ, no
+//! branch cut); its closed loop is counted, rooted and judged by [`exact`] (the default answer
+//! of the CLI), and evaluated directly by [`transfer_matrix`] for checks. Joints: T, Ω (F, V) continuous, i.e. the matrices are
 //! chained, which is the impedance jump Z̄ = ζ⁻/ζ⁺ of deep_strings.md §1.1 (eqs. 16–19).
 //!
 //! **Top boundary**: an impedance T(0) = −Z_top(s)·Ω(0), given as a ratio of polynomials
