@@ -555,7 +555,7 @@ impl ExactLoop {
     }
 
     /// The tail frequency Ω* of the exact count on Re λ = σ (module doc), given m_A(σ): the
-    /// smallest over the levels ℓ of [`HF_TAIL_LEVELS`] of the larger of the quasi-polynomial's
+    /// smallest over the levels ℓ ∈ {0.79, 0.75, 0.7, 0.6, 0.5} of the larger of the quasi-polynomial's
     /// tail at ℓ and the difference bound's at 0.95 − ℓ, and at least 2k·t_u.
     pub fn tail_frequency(&self, sigma: f64, m_a: f64) -> Result<f64> {
         let k = self.max_damping();
@@ -861,10 +861,7 @@ impl ExactLoop {
         let mirrored: Vec<Root> = roots
             .iter()
             .filter(|r| r.im > 0.0)
-            .map(|r| Root {
-                im: -r.im,
-                ..r.clone()
-            })
+            .map(|r| Root { im: -r.im, ..*r })
             .collect();
         roots.extend(mirrored);
         roots.sort_by(|a, b| b.re.total_cmp(&a.re).then(b.im.total_cmp(&a.im)));
