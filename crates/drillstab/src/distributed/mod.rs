@@ -26,8 +26,10 @@
 //!
 //! The high-frequency form (an attenuation e^{−kT_i/2} per one-way travel, e^{−kT_i} per
 //! round trip: A&vdW's η = e^{−kL/c}) keeps every entry an exponential polynomial, so the
-//! closed loop stays a quasi-polynomial ([`linear`]); the exact form is evaluated by
-//! [`transfer_matrix`] for checks. Joints: T, Ω (F, V) continuous, i.e. the matrices are
+//! closed loop stays a quasi-polynomial ([`linear`]). The exact form's entries cosh γ,
+//! ζ(s) sinh γ = ζT(s+k) sinhc γ and sinh γ/ζ(s) = Ts sinhc γ/ζ are entire in s (even in γ, no
+//! branch cut); its closed loop is counted, rooted and judged by [`exact`] (the default answer
+//! of the CLI), and evaluated directly by [`transfer_matrix`] for checks. Joints: T, Ω (F, V) continuous, i.e. the matrices are
 //! chained, which is the impedance jump Z̄ = ζ⁻/ζ⁺ of deep_strings.md §1.1 (eqs. 16–19).
 //!
 //! **Top boundary**: an impedance T(0) = −Z_top(s)·Ω(0), given as a ratio of polynomials
@@ -41,6 +43,7 @@
 //! transfer-matrix element that must vanish at a free bit end (T(L) = 0), for a fixed, free
 //! or inertial top, found by a scan and bisection of a real function of ω.
 
+pub mod exact;
 pub mod expo;
 pub mod linear;
 pub mod map;
@@ -191,12 +194,23 @@ pub fn merge_sections(sections: &[WaveSection]) -> Result<WaveSection> {
 
 /// Whether the transfer matrix uses the exact damped form or the high-frequency form
 /// (module doc).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum DampingForm {
     /// γ = T√(s(s+k)), ζ(s) = ζ√((s+k)/s).
     Exact,
     /// γ = T(s + k/2), ζ(s) = ζ (the quasi-polynomial's form).
     HighFrequency,
+}
+
+impl DampingForm {
+    /// `exact` or `high_frequency` (the JSON spelling).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            DampingForm::Exact => "exact",
+            DampingForm::HighFrequency => "high_frequency",
+        }
+    }
 }
 
 /// The transfer matrix of one section at complex s (1/s) for damping rate k (1/s), from the
@@ -210,19 +224,29 @@ pub fn transfer_matrix(
 ) -> [[Complex64; 2]; 2] {
     let t = section.travel_time(wave);
     let z0 = section.impedance(wave);
-    let (gamma, z) = match form {
-        DampingForm::HighFrequency => (t * (s + 0.5 * damping_rate), Complex64::new(z0, 0.0)),
-        DampingForm::Exact => {
-            if damping_rate == 0.0 {
-                (t * s, Complex64::new(z0, 0.0))
-            } else {
-                let r = (s * (s + damping_rate)).sqrt();
-                (t * r, z0 * ((s + damping_rate) / s).sqrt())
-            }
+    match form {
+        DampingForm::HighFrequency => {
+            let gamma = t * (s + 0.5 * damping_rate);
+            let (c, sh) = (gamma.cosh(), gamma.sinh());
+            [[c, -z0 * sh], [-sh / z0, c]]
         }
-    };
-    let (c, sh) = (gamma.cosh(), gamma.sinh());
-    [[c, -z * sh], [-sh / z, c]]
+        DampingForm::Exact => {
+            // ζ(s) sinh γ = ζ T (s+k) sinhc γ and sinh γ/ζ(s) = T s sinhc γ/ζ: entire in s and
+            // even in γ, so no branch of the square roots is chosen (principal roots of
+            // s(s+k) and (s+k)/s taken apart disagree in sign for Re s < −k/2)
+            let gamma = t * (s * (s + damping_rate)).sqrt();
+            let sinhc = if gamma.norm() < 1e-4 {
+                1.0 + gamma * gamma / 6.0
+            } else {
+                gamma.sinh() / gamma
+            };
+            let c = gamma.cosh();
+            [
+                [c, -z0 * t * (s + damping_rate) * sinhc],
+                [-t * s * sinhc / z0, c],
+            ]
+        }
+    }
 }
 
 /// A boundary impedance Z(s) = num(s)/den(s) in SI (N·m·s/rad torsional, N·s/m axial), the
