@@ -155,7 +155,7 @@ impl DistributedRoots {
     fn roots<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<Complex64>> {
         PyArray1::from_iter(py, self.shown().iter().map(|r| r.lambda()))
     }
-    /// s = λ/t_u (1/s): Re s the growth rate (1/s), Im s/(2π) the frequency (Hz).
+    /// s = λ/t_u (1/s): Re s the growth rate (1/s), Im s the angular frequency (rad/s).
     #[getter]
     fn roots_per_s<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<Complex64>> {
         let t_u = self.time_unit_s;
