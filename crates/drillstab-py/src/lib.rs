@@ -1596,6 +1596,9 @@ fn json<T: Serialize>(v: &T) -> Value {
 /// A rig: described by geometry and materials (SI units in the key names), lumped into
 /// k_T = 1/Σ L/(GJ), k_A = 1/Σ L/(EA), I, m (see `drillstab convert`); or given by its lumped
 /// parameters directly (the fields of `PhysicalParams`), as `--config` of the CLI accepts.
+/// A description with `model = "distributed"` is the wave string (pipe and collars as wave
+/// sections, the `[distributed]` table): `roots`, `critical`, `map` and `simulate` follow the
+/// model, as the CLI's `--config` does.
 #[pyclass(frozen, module = "drillstab")]
 pub struct Rig {
     kind: RigKind,
@@ -1679,8 +1682,9 @@ fn pair(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<(f64, f64)> {
 
 #[pymethods]
 impl Rig {
-    /// Read a rig file (TOML: [pipe], [collars], [material], [bit], [rock], [damping],
-    /// optional [operating]), as `drillstab convert --config` does.
+    /// Read a rig file (TOML: optional `model`, [pipe], [collars], [material], [bit], [rock],
+    /// [damping], optional [operating], [top_drive], [distributed]), as
+    /// `drillstab convert --config` does.
     #[staticmethod]
     fn from_toml(path: PathBuf) -> PyResult<Rig> {
         let shown = path.display().to_string();
@@ -1766,7 +1770,8 @@ impl Rig {
     }
 
     /// The stability map in drilling units (`drillstab map`): `rpm` (RPM), `wob` (N), or
-    /// `rop` (m/h) on the vertical axis instead of the WOB.
+    /// `rop` (m/h) on the vertical axis instead of the WOB. A distributed rig gives a
+    /// `DistributedMap` (WOB only, above the wear-flat weight; the file's axial boundary).
     #[pyo3(
         signature = (*, rpm=None, wob=None, cells=None, rop=None, axial_boundary=None),
         text_signature = "($self, *, rpm=(20.0, 200.0), wob=(0.0, 150000.0), cells=(160, 120), rop=None, axial_boundary=None)"
