@@ -1620,6 +1620,21 @@ impl Rig {
             _ => None,
         }
     }
+    /// The lumped branch of `roots`, `critical` and `simulate` answers a rigid top only: a
+    /// controlled `[top_drive]` (which the CLI's `--config` puts in the loop) is refused,
+    /// naming the key, instead of being answered as rigid.
+    fn refuse_controlled_top(&self, method: &str) -> PyResult<()> {
+        if let RigKind::Description(d) = &self.kind
+            && let Some(td) = d.top_drive
+            && td.controller != drillstab::top_drive::Tuning::Rigid
+        {
+            return Err(value_error(format!(
+                "top_drive.controller: rig.{method}() of the lumped model takes a rigid top, got {} (Rig.map and the CLI answer the controlled top; or rig.with_model(\"distributed\"))",
+                td.controller.name()
+            )));
+        }
+        Ok(())
+    }
     fn physical_params(&self) -> PyResult<PhysicalParams> {
         match &self.kind {
             RigKind::Description(d) => d.physical(None).map_err(py_err),
@@ -1910,6 +1925,7 @@ impl Rig {
                 "exact_damping applies to the distributed model (model = \"distributed\" in the rig file, or rig.with_model(\"distributed\"))".into(),
             ));
         }
+        self.refuse_controlled_top("roots")?;
         let cfg = spectrum_config(count, floor)?;
         let p = self.operating_params()?.0;
         let p = AxialBoundary::from_name(axial_boundary.unwrap_or("feed"))
@@ -1944,6 +1960,7 @@ impl Rig {
                 "scan applies to the distributed model (the lumped crossings are traced, not scanned)".into(),
             ));
         }
+        slf.get().refuse_controlled_top("critical")?;
         critical(
             py,
             Some(slf.as_any()),
@@ -1994,6 +2011,7 @@ impl Rig {
                 "seconds and time_step apply to the distributed model only (a rig file with model = \"distributed\", or rig.with_model(\"distributed\")); the lumped run's length is duration in tau = omega_T t".into(),
             ));
         }
+        slf.get().refuse_controlled_top("simulate")?;
         if axial_boundary.is_some() {
             return Err(value_error(
                 "axial_boundary applies to the distributed run here (the lumped rig.simulate uses the feed model, as drillstab.simulate(rig))".into(),

@@ -500,6 +500,7 @@ def test_python_only_refusals_name_the_parameter():
     well_a = drillstab.Rig.from_toml(WELL_A)
     lumped_file = drillstab.Rig.from_toml(REPO / "examples" / "rgd_oil_well.toml")
     lumped_params = drillstab.Rig.from_toml(REPO / "crates" / "drillstab-cli" / "tests" / "data" / "rig.toml")
+    soft_lumped = drillstab.Rig.from_toml(REPO / "examples" / "rgd_top_drive.toml")
     cases = [
         (lambda: drillstab.roots(well_a), "^point: the rig's model is distributed"),
         (lambda: drillstab.simulate(well_a, duration=1.0), "^point: the rig's model is distributed"),
@@ -515,6 +516,9 @@ def test_python_only_refusals_name_the_parameter():
         (lambda: lumped_file.critical(vary="psi", start=0, stop=1, scan=9), "^scan applies to the distributed model"),
         (lambda: lumped_params.with_model("distributed"), "^model distributed needs a rig description"),
         (lambda: lumped_params.waves(), "^waves need a rig description"),
+        (lambda: soft_lumped.roots(), "^top_drive.controller: rig.roots\\(\\) of the lumped model takes a rigid top"),
+        (lambda: soft_lumped.critical(vary="psi", start=0, stop=1), "^top_drive.controller: rig.critical"),
+        (lambda: soft_lumped.simulate(duration=1.0), "^top_drive.controller: rig.simulate"),
     ]
     for call, message in cases:
         with pytest.raises(ValueError, match=message):
