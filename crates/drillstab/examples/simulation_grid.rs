@@ -1,6 +1,6 @@
 //! The simulation over a grid of the domain, counting how runs end.
 //!
-//! `cargo run --release -p drillstab --example simulation_grid [-- issue|dense] [feed|hook_load] [envelope]`
+//! `cargo run --release -p drillstab --example simulation_grid [-- issue|dense] [feed|hook_load] [envelope] [rtol=…]`
 //!
 //! With `envelope` each point is classified by `drillstab::envelope::classify` (two runs until
 //! settled) against its linear verdict, and the classes are counted.
@@ -73,11 +73,19 @@ fn main() {
         envelope(&which, boundary, &pts);
         return;
     }
+    // `rtol=…` anywhere after the grid's name: the tolerance (atol = 1e-3 rtol), as the CLI's --rtol
+    let rtol = args.iter().find_map(|a| {
+        a.strip_prefix("rtol=")
+            .map(|v| v.parse::<f64>().expect("rtol=<number>"))
+    });
+    let defaults = SimulationConfig::default();
     let config = SimulationConfig {
         duration: 300.0,
         perturbation: 1e-3,
         axial_boundary: boundary,
-        ..SimulationConfig::default()
+        rtol: rtol.unwrap_or(defaults.rtol),
+        atol: rtol.map_or(defaults.atol, |r| 1e-3 * r),
+        ..defaults
     };
     let start = Instant::now();
     let results: Vec<(DimensionlessParams, String, f64)> = pts

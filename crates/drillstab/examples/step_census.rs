@@ -1,7 +1,7 @@
 //! Where the steps of a run go: accepted steps and time by regime, the energy residual (a
 //! profiling aid for the speed work of issue 8).
 //!
-//! `cargo run --release -p drillstab --example step_census -- [kappa psi omega duration rtol [n nu c_axial c_torsional]]`
+//! `cargo run --release -p drillstab --example step_census -- [kappa psi omega duration rtol [n nu c_axial c_torsional atol]]`
 //! (defaults: the paper's typical point, 1000 torsional periods, the library's tolerance).
 use drillstab::presets;
 use drillstab::simulate::{Regime, SimulationConfig, Simulator, StepOutcome};
@@ -27,6 +27,7 @@ fn main() {
         duration: get(3, 2000.0 * std::f64::consts::PI),
         perturbation: 1e-3,
         rtol: get(4, SimulationConfig::default().rtol),
+        atol: get(9, SimulationConfig::default().atol),
         output_interval: 0.1,
         ..SimulationConfig::default()
     };

@@ -680,3 +680,38 @@ fn a_stuck_bit_holds_its_angle_exactly_through_long_sticks() {
     assert!(phases > 20, "{phases} stick phases");
     assert!(worst < 1e-14, "angle drift {worst:e} relative");
 }
+
+#[test]
+fn the_typical_point_runs_alike_at_every_tolerance_the_cli_accepts() {
+    // The paper's typical point (κ = 0.01, Ψ = 10, Ω = 1) in full stick-slip with bounce,
+    // 2500 τ at rtol from 1e-3 to 1e-9 (atol = 1e-3 rtol, as `--rtol`). Three failures were
+    // found this way and fixed: at 1e-3 a tangent of 3.7e12 d₀/rad left at the end of a short
+    // segment bent the cubic out by 10⁶ d₀ (the lookup then left the stored range); at 1e-7
+    // the same garbage gave a stuck bit a depth of 1.1e6 and the run a bogus "stuck for good";
+    // at 1e-4 a bit that had just slipped was found stopped again at s ≈ 1e-17 of every step
+    // (the cubic of φ′ dips below zero next to a start at rest). The attractor's statistics
+    // agree across the tolerances, as a chaotic run's can.
+    let p = point(0.01, 10.0, 1.0);
+    for rtol in [1e-3, 1e-4, 1e-5, 1e-7, 1e-9] {
+        let config = SimulationConfig {
+            duration: 2500.0,
+            perturbation: 1e-3,
+            rtol,
+            atol: 1e-3 * rtol,
+            output_interval: 0.05,
+            ..SimulationConfig::default()
+        };
+        let run = simulate(&p, &config).unwrap_or_else(|e| panic!("rtol {rtol}: {e}"));
+        assert_eq!(run.stop, StopReason::Finished, "rtol {rtol}");
+        let m = measures(&run, p.psi, advance(&p));
+        assert!(
+            (0.55..0.70).contains(&m.stick_fraction),
+            "rtol {rtol}: stick fraction {}",
+            m.stick_fraction
+        );
+        let ssi = m.ssi.unwrap();
+        assert!((7.0..13.0).contains(&ssi), "rtol {rtol}: SSI {ssi}");
+        let swing = m.axial_peak_to_peak.unwrap();
+        assert!(swing < 200.0, "rtol {rtol}: axial swing {swing}");
+    }
+}

@@ -241,14 +241,21 @@ pub(crate) fn locate(m: &Model, regime: Regime, surface: &Surface, v: &StepView)
     // probes then read the state only (no surface lookups)
     let depth_needed = candidates.iter().flatten().any(|(c, _)| c.needs_depth())
         && !(regime == Regime::Cutting && depth_stays_positive(m, surface, v));
+    // A bit that starts the step at rest (it has just slipped) stops again only after it has
+    // turned: until a sample shows it moving, "stopped" is where it started, not an event (a
+    // cubic of φ′ from a near-zero start slope can dip below zero there by interpolation alone,
+    // and the stop would be found at s ≈ 0 again and again).
+    let mut moving = m.bit_speed(v.y0) > 0.0;
     // the first sample at which some predicate holds
     let mut prev = 0.0;
     for k in 1..=SAMPLES {
         let s = k as f64 / SAMPLES as f64;
         let p = reader.probe(s, depth_needed);
         let mut best: Option<Found> = None;
+        let was_moving = moving;
+        moving = moving || m.bit_speed(&p.y) > 0.0;
         for &(c, hit) in candidates.iter().flatten() {
-            if !reader.holds(c, &p) {
+            if !reader.holds(c, &p) || (matches!(c, Cond::Stopped) && !was_moving) {
                 continue;
             }
             // locate it on (prev, s] and keep the earliest

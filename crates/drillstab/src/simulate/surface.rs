@@ -165,6 +165,11 @@ impl Surface {
         theta >= front - FRONT_TOLERANCE * front.abs().max(1.0)
     }
 
+    /// The slope dG/dθ beyond which a tangent is near-vertical: 100 d₀ per blade spacing.
+    fn steep(&self) -> f64 {
+        100.0 / self.spacing
+    }
+
     /// Blade spacing 2π/N.
     pub fn spacing(&self) -> f64 {
         self.spacing
@@ -292,7 +297,7 @@ impl Surface {
         if b.theta - a.theta <= 0.0 {
             return Some((b.value, b.slope));
         }
-        Some(segment(&a, &b, theta))
+        Some(segment(&a, &b, theta, self.steep()))
     }
 
     /// Index of the last node with θ ≤ `theta` (0 if none): a short walk from the last
@@ -359,7 +364,7 @@ impl Surface {
         let bound = 3.0 * secant.abs();
         // a near-vertical tangent at the last node (the bit nearly at rest there) would bend
         // the new segment far out: the new segment leaves it with a limited slope (a kink)
-        let steep = 100.0 / self.spacing;
+        let steep = self.steep();
         if last.slope.is_finite() && last.slope.abs() > bound.max(steep) {
             let n = self.nodes.len();
             let paired = n >= 2 && self.nodes[n - 2].theta == last.theta;
@@ -579,12 +584,25 @@ impl Surface {
 
 /// The cubic Hermite of the segment (a, b) at `theta` (beyond b: the cubic continued), with its
 /// slope; a NaN slope at an end is the secant (the cusp where a bit at rest starts to turn).
-fn segment(a: &Node, b: &Node, theta: f64) -> (f64, f64) {
+/// An end slope beyond both three times the secant and the near-vertical limit `steep` (a
+/// tangent taken where the bit was nearly at rest, left at the end of a short segment by a
+/// jump, a copy or a re-cut) is read at that bound, as [`Surface::append_cut`] writes it: a
+/// cubic with such an end tangent would bend out by slope × length, 10⁶ d₀ and more.
+fn segment(a: &Node, b: &Node, theta: f64, steep: f64) -> (f64, f64) {
     let h = b.theta - a.theta;
     let secant = (b.value - a.value) / h;
+    let bound = (3.0 * secant.abs()).max(steep);
     let (d0, d1) = (
-        if a.slope.is_finite() { a.slope } else { secant },
-        if b.slope.is_finite() { b.slope } else { secant },
+        if a.slope.is_finite() {
+            a.slope.clamp(-bound, bound)
+        } else {
+            secant
+        },
+        if b.slope.is_finite() {
+            b.slope.clamp(-bound, bound)
+        } else {
+            secant
+        },
     );
     let s = (theta - a.theta) / h;
     let (s2, s3) = (s * s, s * s * s);
