@@ -883,61 +883,28 @@ impl ExactLoop {
         let tol = config.marginal_tolerance;
         let spectral_unstable_count =
             (floor < 0.0 && complete).then(|| roots.iter().filter(|r| r.re > 0.0).count());
-        let (verdict, unstable_count) = if c_d > tol {
-            notes.push(format!(
-                "essential spectrum at Re = c_D = {c_d:.6e} > 0: infinitely many roots right of 0"
-            ));
-            (Verdict::Unstable, None)
-        } else if c_d >= -tol {
-            notes.push(format!(
-                "essential spectrum on the imaginary axis (c_D = {c_d:.3e}): roots accumulate at \
-                 Re = 0, never exponentially stable"
-            ));
-            (Verdict::Marginal, None)
-        } else {
-            let at_zero = if floor == 0.0 {
-                line.ok_or(())
-            } else {
-                self.count_right_of(0.0, &budget.silent())
-                    .map(|c| c.count)
-                    .map_err(|e| {
-                        notes.push(format!("exact count on the imaginary axis failed: {e}"))
-                    })
-            };
-            match at_zero {
-                Err(()) => (Verdict::Marginal, None),
-                Ok(n) => {
-                    let v = if rightmost.is_some_and(|r| r.abs() <= tol) {
-                        notes.push("a root lies on the imaginary axis within the tolerance".into());
-                        Verdict::Marginal
-                    } else if floor < 0.0 {
-                        match spectral_unstable_count {
-                            Some(s) if s == n => {
-                                if n == 0 {
-                                    Verdict::Stable
-                                } else {
-                                    Verdict::Unstable
-                                }
-                            }
-                            _ => {
-                                notes.push(format!(
-                                    "the polished exact roots and the exact count right of 0 ({n}) disagree"
-                                ));
-                                Verdict::Marginal
-                            }
-                        }
-                    } else if n > 0 && rightmost.is_some_and(|r| r > 0.0) {
-                        Verdict::Unstable
-                    } else {
-                        notes.push(
-                            "the floor is not below 0: the roots cannot confirm the count".into(),
-                        );
-                        Verdict::Marginal
-                    };
-                    (v, Some(n))
+        let (verdict, unstable_count) = crate::quasi::roots::verdict_of(
+            crate::quasi::roots::VerdictInputs {
+                c_d,
+                tol,
+                floor,
+                rightmost,
+                spectral_unstable_count,
+                which: "exact ",
+            },
+            &mut notes,
+            |notes| {
+                if floor == 0.0 {
+                    line.ok_or(())
+                } else {
+                    self.count_right_of(0.0, &budget.silent())
+                        .map(|c| c.count)
+                        .map_err(|e| {
+                            notes.push(format!("exact count on the imaginary axis failed: {e}"))
+                        })
                 }
-            }
-        };
+            },
+        );
         if verdict != hf.verdict || unstable_count != hf.unstable_count {
             notes.push(format!(
                 "the high-frequency form says {} ({} roots right of 0)",

@@ -207,59 +207,26 @@ pub fn quasi_spectrum(qp: &QuasiPolynomial, config: &QuasiConfig) -> Result<Quas
             .map(|r| r.multiplicity)
             .sum::<usize>()
     });
-    let (verdict, unstable_count) = if c_d > tol {
-        notes.push(format!(
-            "essential spectrum at Re = c_D = {c_d:.6e} > 0: infinitely many roots right of 0"
-        ));
-        (Verdict::Unstable, None)
-    } else if c_d >= -tol {
-        notes.push(format!(
-            "essential spectrum on the imaginary axis (c_D = {c_d:.3e}): roots accumulate at \
-             Re = 0, never exponentially stable"
-        ));
-        (Verdict::Marginal, None)
-    } else {
-        let at_zero = if floor == 0.0 {
-            line.ok_or(())
-        } else {
-            count_right_of(qp, 0.0, &budget.silent())
-                .map(|c| c.count)
-                .map_err(|e| notes.push(format!("count on the imaginary axis failed: {e}")))
-        };
-        match at_zero {
-            Err(()) => (Verdict::Marginal, None),
-            Ok(n) => {
-                let v = if rightmost.is_some_and(|r| r.abs() <= tol) {
-                    notes.push("a root lies on the imaginary axis within the tolerance".into());
-                    Verdict::Marginal
-                } else if floor < 0.0 {
-                    match spectral_unstable_count {
-                        Some(s) if s == n => {
-                            if n == 0 {
-                                Verdict::Stable
-                            } else {
-                                Verdict::Unstable
-                            }
-                        }
-                        _ => {
-                            notes.push(format!(
-                                "the polished roots and the count right of 0 ({n}) disagree"
-                            ));
-                            Verdict::Marginal
-                        }
-                    }
-                } else if n > 0 && rightmost.is_some_and(|r| r > 0.0) {
-                    Verdict::Unstable
-                } else {
-                    notes.push(
-                        "the floor is not below 0: the roots cannot confirm the count".into(),
-                    );
-                    Verdict::Marginal
-                };
-                (v, Some(n))
+    let (verdict, unstable_count) = verdict_of(
+        VerdictInputs {
+            c_d,
+            tol,
+            floor,
+            rightmost,
+            spectral_unstable_count,
+            which: "",
+        },
+        &mut notes,
+        |notes| {
+            if floor == 0.0 {
+                line.ok_or(())
+            } else {
+                count_right_of(qp, 0.0, &budget.silent())
+                    .map(|c| c.count)
+                    .map_err(|e| notes.push(format!("count on the imaginary axis failed: {e}")))
             }
-        }
-    };
+        },
+    );
     if verdict == Verdict::Stable && essential.strong_abscissa >= 0.0 {
         notes.push(format!(
             "stable, but not strongly stable: the Hale bound c_H = {:.6e} >= 0 (small changes \
@@ -460,4 +427,82 @@ pub fn quasi_stability(
         Err(Error::CountFailed { .. }) => Ok((Verdict::Marginal, None)),
         Err(e) => Err(e),
     }
+}
+
+/// What a verdict is decided from (see [`verdict_of`]).
+pub(crate) struct VerdictInputs<'a> {
+    /// The essential abscissa c_D of the difference operator.
+    pub c_d: f64,
+    /// How close to the axis a root or c_D counts as on it.
+    pub tol: f64,
+    /// The floor of the listed roots.
+    pub floor: f64,
+    /// Re of the rightmost listed root.
+    pub rightmost: Option<f64>,
+    /// Unstable roots among the listed ones, when the list is complete down to a floor < 0.
+    pub spectral_unstable_count: Option<usize>,
+    /// A word for the notes ("" or "exact ").
+    pub which: &'a str,
+}
+
+/// The verdict of a spectrum and its unstable count: unstable if the essential spectrum lies
+/// right of the axis, marginal on it; otherwise the count right of 0 (`count_at_zero`, run only
+/// then) must agree with the polished roots (when they reach below 0), else marginal with a
+/// note (the project's invariant). Shared by [`quasi_spectrum`] and the exact distributed
+/// loop.
+pub(crate) fn verdict_of(
+    v: VerdictInputs,
+    notes: &mut Vec<String>,
+    count_at_zero: impl FnOnce(&mut Vec<String>) -> std::result::Result<usize, ()>,
+) -> (Verdict, Option<usize>) {
+    let VerdictInputs {
+        c_d,
+        tol,
+        floor,
+        rightmost,
+        spectral_unstable_count,
+        which,
+    } = v;
+    if c_d > tol {
+        notes.push(format!(
+            "essential spectrum at Re = c_D = {c_d:.6e} > 0: infinitely many roots right of 0"
+        ));
+        return (Verdict::Unstable, None);
+    }
+    if c_d >= -tol {
+        notes.push(format!(
+            "essential spectrum on the imaginary axis (c_D = {c_d:.3e}): roots accumulate at \
+             Re = 0, never exponentially stable"
+        ));
+        return (Verdict::Marginal, None);
+    }
+    let Ok(n) = count_at_zero(notes) else {
+        return (Verdict::Marginal, None);
+    };
+    let verdict = if rightmost.is_some_and(|r| r.abs() <= tol) {
+        notes.push("a root lies on the imaginary axis within the tolerance".into());
+        Verdict::Marginal
+    } else if floor < 0.0 {
+        match spectral_unstable_count {
+            Some(s) if s == n => {
+                if n == 0 {
+                    Verdict::Stable
+                } else {
+                    Verdict::Unstable
+                }
+            }
+            _ => {
+                notes.push(format!(
+                    "the polished {which}roots and the {which}count right of 0 ({n}) disagree"
+                ));
+                Verdict::Marginal
+            }
+        }
+    } else if n > 0 && rightmost.is_some_and(|r| r > 0.0) {
+        Verdict::Unstable
+    } else {
+        notes.push("the floor is not below 0: the roots cannot confirm the count".into());
+        Verdict::Marginal
+    };
+    (verdict, Some(n))
 }
