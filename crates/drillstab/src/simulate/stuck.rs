@@ -168,16 +168,22 @@ impl StuckMotion {
         };
         let (d0, g0) = at(0.0);
         let (d1, g1) = at(len);
-        let lift = first_zero(&|s| at(s).0, (0.0, d0), (len, d1), self, margin, tiny, true);
+        let mut work = MAX_EVALUATIONS;
+        let lift = first_zero(
+            &|s| at(s).0,
+            (0.0, d0),
+            (len, d1),
+            (self, margin, tiny, true),
+            &mut work,
+        );
         let slip_end = lift.unwrap_or(len);
+        let mut work = MAX_EVALUATIONS;
         let slip = first_zero(
             &|s| at(s).1,
             (0.0, g0),
             (slip_end, if lift.is_some() { at(slip_end).1 } else { g1 }),
-            self,
-            margin,
-            tiny,
-            false,
+            (self, margin, tiny, false),
+            &mut work,
         );
         match (lift, slip) {
             (_, Some(s)) if lift.is_none_or(|l| s < l) => Some((s, false)),
@@ -187,17 +193,22 @@ impl StuckMotion {
     }
 }
 
+/// Halvings a search may spend before it falls back to sampling (a certificate that keeps
+/// failing, e.g. on a state whose energy overflowed, would otherwise visit every leaf).
+const MAX_EVALUATIONS: usize = 4096;
+
 /// The first point of (a, b] where g crosses to its event side (g ≤ 0 if `closed`, else
-/// g < 0), given |g″| ≤ the motion's curvature bound; `None` if certified absent.
+/// g < 0), given |g″| ≤ the motion's curvature bound; `None` if certified absent. Past
+/// `work` halvings the rest of the interval is sampled at 64 points and the first sign
+/// change bisected (not certified: only reached when the bound is useless).
 fn first_zero(
     g: &dyn Fn(f64) -> f64,
     (a, ga): (f64, f64),
     (b, gb): (f64, f64),
-    motion: &StuckMotion,
-    margin: f64,
-    tiny: f64,
-    closed: bool,
+    rule: (&StuckMotion, f64, f64, bool),
+    work: &mut usize,
 ) -> Option<f64> {
+    let (motion, margin, tiny, closed) = rule;
     let hit = |v: f64| if closed { v <= 0.0 } else { v < 0.0 };
     let len = b - a;
     if ga.min(gb) > motion.curvature * len * len / 8.0 + margin {
@@ -206,10 +217,42 @@ fn first_zero(
     if len <= tiny {
         return hit(gb).then_some(b);
     }
+    if *work == 0 {
+        return sampled_zero(g, (a, b), tiny, &hit);
+    }
+    *work -= 1;
     let mid = a + 0.5 * len;
     let gm = g(mid);
-    first_zero(g, (a, ga), (mid, gm), motion, margin, tiny, closed)
-        .or_else(|| first_zero(g, (mid, gm), (b, gb), motion, margin, tiny, closed))
+    first_zero(g, (a, ga), (mid, gm), rule, work)
+        .or_else(|| first_zero(g, (mid, gm), (b, gb), rule, work))
+}
+
+/// The first of 64 samples of (a, b] on the event side, bisected back to the last sample off it.
+fn sampled_zero(
+    g: &dyn Fn(f64) -> f64,
+    (a, b): (f64, f64),
+    tiny: f64,
+    hit: &dyn Fn(f64) -> bool,
+) -> Option<f64> {
+    const SAMPLES: usize = 64;
+    let mut lo = a;
+    for k in 1..=SAMPLES {
+        let s = a + (b - a) * k as f64 / SAMPLES as f64;
+        if hit(g(s)) {
+            let mut hi = s;
+            while hi - lo > tiny {
+                let mid = 0.5 * (lo + hi);
+                if hit(g(mid)) {
+                    hi = mid;
+                } else {
+                    lo = mid;
+                }
+            }
+            return Some(hi);
+        }
+        lo = s;
+    }
+    None
 }
 
 #[cfg(test)]
@@ -282,6 +325,20 @@ mod tests {
                 worst < 1e-10,
                 "{kappa} {nu} {c_axial} {boundary:?}: {worst:e}"
             );
+        }
+    }
+
+    #[test]
+    fn an_overflowed_state_is_searched_in_bounded_work() {
+        // u = -1e300 (the fuzz battery's perturbation): the energy bound is infinite, so no
+        // piece is ever certified; the search must still end (it visited every leaf of the
+        // halving tree before: a hang), by the sampled fallback
+        let m = model(0.01, 0.1, 0.05, AxialBoundary::ImposedFeed);
+        let (t0, y0, height) = stuck_at(&m, 1.0, 0.4, (-1e300, 0.0));
+        let motion = StuckMotion::new(&m, t0, &y0, height);
+        assert!(!motion.curvature.is_finite() || motion.curvature > 1e290);
+        if let Some((s, _)) = motion.first_event(&m, motion.piece()) {
+            assert!(s > 0.0 && s <= motion.piece());
         }
     }
 
