@@ -13,7 +13,7 @@ use drillstab::PhysicalParams;
 use drillstab::boundary::{CrossingConfig, Direction, ModeFilter, crossings_along};
 use drillstab::chart::{Axis, CellState, ChartConfig, StabilityChart, compute_chart};
 use drillstab::map::{MapSpec, RigMap, Vertical, rig_map};
-use drillstab::params::rig::{Lumped, RigDescription};
+use drillstab::params::rig::{Lumped, RigDescription, StringModel};
 use drillstab::simulate::measures::measures;
 use drillstab::simulate::{SimulationConfig, simulate as run_simulation};
 use drillstab::spectrum::{Spectrum, SpectrumConfig, drill_string_spectrum};
@@ -28,6 +28,9 @@ use rayon::prelude::*;
 use serde::Serialize;
 use serde_json::Value;
 use std::path::PathBuf;
+
+mod distributed;
+pub use distributed::{DistributedMap, DistributedRoots, DistributedSimulation};
 
 pyo3::create_exception!(
     drillstab,
@@ -392,7 +395,11 @@ fn resolve(point: Option<&Bound<'_, PyAny>>, kw: &Keywords) -> PyResult<Resolved
             if let Ok(p) = obj.cast::<Point>() {
                 (p.get().params(), None)
             } else if let Ok(r) = obj.cast::<Rig>() {
-                let (p, f) = r.get().operating_params()?;
+                let r = r.get();
+                if r.distributed().is_some() {
+                    return Err(value_error(DISTRIBUTED_POINT.into()));
+                }
+                let (p, f) = r.operating_params()?;
                 (p, Some(f))
             } else if let Ok(d) = obj.cast::<PyDict>() {
                 (point_from_dict(d)?, None)
@@ -409,6 +416,9 @@ fn resolve(point: Option<&Bound<'_, PyAny>>, kw: &Keywords) -> PyResult<Resolved
         friction,
     })
 }
+
+/// Why a rig with `model = "distributed"` is not a point of the lumped functions.
+const DISTRIBUTED_POINT: &str = "point: the rig's model is distributed (a wave string): use its methods rig.roots(), rig.critical(), rig.map(), rig.simulate(), or rig.with_model(\"lumped\") for the lumped model of the same rig";
 
 /// A point from a dict of the `Point` keywords (missing ones: the CLI defaults).
 fn point_from_dict(d: &Bound<'_, PyDict>) -> PyResult<DimensionlessParams> {
@@ -1586,6 +1596,9 @@ fn json<T: Serialize>(v: &T) -> Value {
 /// A rig: described by geometry and materials (SI units in the key names), lumped into
 /// k_T = 1/Σ L/(GJ), k_A = 1/Σ L/(EA), I, m (see `drillstab convert`); or given by its lumped
 /// parameters directly (the fields of `PhysicalParams`), as `--config` of the CLI accepts.
+/// A description with `model = "distributed"` is the wave string (pipe and collars as wave
+/// sections, the `[distributed]` table): `roots`, `critical`, `map` and `simulate` follow the
+/// model, as the CLI's `--config` does.
 #[pyclass(frozen, module = "drillstab")]
 pub struct Rig {
     kind: RigKind,
@@ -1600,6 +1613,28 @@ enum RigKind {
 }
 
 impl Rig {
+    /// The rig description when its model is the distributed (wave) string.
+    fn distributed(&self) -> Option<&RigDescription> {
+        match &self.kind {
+            RigKind::Description(d) if d.model == StringModel::Distributed => Some(d),
+            _ => None,
+        }
+    }
+    /// The lumped branch of `roots`, `critical` and `simulate` answers a rigid top only: a
+    /// controlled `[top_drive]` (which the CLI's `--config` puts in the loop) is refused,
+    /// naming the key, instead of being answered as rigid.
+    fn refuse_controlled_top(&self, method: &str) -> PyResult<()> {
+        if let RigKind::Description(d) = &self.kind
+            && let Some(td) = d.top_drive
+            && td.controller != drillstab::top_drive::Tuning::Rigid
+        {
+            return Err(value_error(format!(
+                "top_drive.controller: rig.{method}() of the lumped model takes a rigid top, got {} (Rig.map and the CLI answer the controlled top; or rig.with_model(\"distributed\"))",
+                td.controller.name()
+            )));
+        }
+        Ok(())
+    }
     fn physical_params(&self) -> PyResult<PhysicalParams> {
         match &self.kind {
             RigKind::Description(d) => d.physical(None).map_err(py_err),
@@ -1662,8 +1697,9 @@ fn pair(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<(f64, f64)> {
 
 #[pymethods]
 impl Rig {
-    /// Read a rig file (TOML: [pipe], [collars], [material], [bit], [rock], [damping],
-    /// optional [operating]), as `drillstab convert --config` does.
+    /// Read a rig file (TOML: optional `model`, [pipe], [collars], [material], [bit], [rock],
+    /// [damping], optional [operating], [top_drive], [distributed]), as
+    /// `drillstab convert --config` does.
     #[staticmethod]
     fn from_toml(path: PathBuf) -> PyResult<Rig> {
         let shown = path.display().to_string();
@@ -1749,20 +1785,21 @@ impl Rig {
     }
 
     /// The stability map in drilling units (`drillstab map`): `rpm` (RPM), `wob` (N), or
-    /// `rop` (m/h) on the vertical axis instead of the WOB.
+    /// `rop` (m/h) on the vertical axis instead of the WOB. A distributed rig gives a
+    /// `DistributedMap` (WOB only, above the wear-flat weight; the file's axial boundary).
     #[pyo3(
         signature = (*, rpm=None, wob=None, cells=None, rop=None, axial_boundary=None),
         text_signature = "($self, *, rpm=(20.0, 200.0), wob=(0.0, 150000.0), cells=(160, 120), rop=None, axial_boundary=None)"
     )]
-    fn map(
+    fn map<'py>(
         &self,
-        py: Python<'_>,
-        rpm: Option<&Bound<'_, PyAny>>,
-        wob: Option<&Bound<'_, PyAny>>,
-        cells: Option<&Bound<'_, PyAny>>,
-        rop: Option<&Bound<'_, PyAny>>,
+        py: Python<'py>,
+        rpm: Option<&Bound<'py, PyAny>>,
+        wob: Option<&Bound<'py, PyAny>>,
+        cells: Option<&Bound<'py, PyAny>>,
+        rop: Option<&Bound<'py, PyAny>>,
         axial_boundary: Option<&str>,
-    ) -> PyResult<Map> {
+    ) -> PyResult<Bound<'py, PyAny>> {
         let rpm = rpm.map_or(Ok((20.0, 200.0)), |r| pair(r, "rpm"))?;
         let wob = wob.map_or(Ok((0.0, 150e3)), |r| pair(r, "wob"))?;
         let rop = rop.map(|r| pair(r, "rop")).transpose()?;
@@ -1781,6 +1818,10 @@ impl Rig {
             }
         };
         check_cells(cells.0, cells.1)?;
+        if let Some(desc) = self.distributed() {
+            let m = distributed::map(py, desc, rpm, wob, cells, rop, axial_boundary)?;
+            return Ok(Bound::new(py, m)?.into_any());
+        }
         let RigKind::Description(desc) = self.kind else {
             return Err(value_error(
                 "map needs a rig description ([pipe], [collars], ...)".into(),
@@ -1806,14 +1847,203 @@ impl Rig {
             ..ChartConfig::default()
         };
         let m = interruptible(py, &budget, || rig_map(&desc, &spec, &config))?.map_err(py_err)?;
-        Ok(Map { map: m })
+        Ok(Bound::new(py, Map { map: m })?.into_any())
+    }
+
+    /// "lumped" or "distributed": the rig file's top-level `model` (lumped parameters are
+    /// "lumped").
+    #[getter]
+    fn model(&self) -> &'static str {
+        match &self.kind {
+            RigKind::Description(d) => d.model.as_str(),
+            RigKind::Lumped(_) => StringModel::Lumped.as_str(),
+        }
+    }
+
+    /// The same rig with `model` "lumped" or "distributed" (the CLI's `--model`).
+    fn with_model(&self, model: &str) -> PyResult<Rig> {
+        let m = match model {
+            "lumped" => StringModel::Lumped,
+            "distributed" => StringModel::Distributed,
+            other => {
+                return Err(value_error(format!(
+                    "model must be lumped or distributed, got {other}"
+                )));
+            }
+        };
+        match self.kind {
+            RigKind::Description(mut d) => {
+                d.model = m;
+                Ok(Rig {
+                    kind: RigKind::Description(d),
+                })
+            }
+            RigKind::Lumped(p) if m == StringModel::Lumped => Ok(Rig {
+                kind: RigKind::Lumped(p),
+            }),
+            RigKind::Lumped(_) => Err(value_error(
+                "model distributed needs a rig description (tables [pipe], [collars], ...), not lumped parameters".into(),
+            )),
+        }
+    }
+
+    /// Wave speeds (m/s), travel times L/c (s), impedances (N·m·s/rad, N·s/m) of pipe and
+    /// collars and the first `count` natural frequencies (Hz) of the string with a free bit,
+    /// torsional and axial, fixed top and free top: the `waves` object of
+    /// `drillstab convert --json` (any rig description, whatever its model).
+    #[pyo3(signature = (count=4))]
+    fn waves<'py>(&self, py: Python<'py>, count: i64) -> PyResult<Bound<'py, PyAny>> {
+        let RigKind::Description(desc) = &self.kind else {
+            return Err(value_error(
+                "waves need a rig description ([pipe], [collars], ...)".into(),
+            ));
+        };
+        distributed::waves(py, desc, count)
+    }
+
+    /// The characteristic roots at the operating point, by the rig's model: a lumped rig gives
+    /// `Roots` (as `drillstab.roots(rig)`, with `axial_boundary` as the CLI's flag), a
+    /// distributed one `DistributedRoots` (the closed loop's quasi-polynomial; `exact_damping`
+    /// also polishes each root on the exact damping form; `axial_boundary` replaces the file's
+    /// `operating.axial_boundary`). `count` limits the list, `floor` lists every root right of
+    /// Re λ = floor (λ in units of ω_T for both models).
+    #[pyo3(signature = (*, count=None, floor=None, exact_damping=false, axial_boundary=None))]
+    fn roots<'py>(
+        &self,
+        py: Python<'py>,
+        count: Option<i64>,
+        floor: Option<f64>,
+        exact_damping: bool,
+        axial_boundary: Option<&str>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        if let Some(desc) = self.distributed() {
+            let r = distributed::roots(py, desc, count, floor, exact_damping, axial_boundary)?;
+            return Ok(Bound::new(py, r)?.into_any());
+        }
+        if exact_damping {
+            return Err(value_error(
+                "exact_damping applies to the distributed model (model = \"distributed\" in the rig file, or rig.with_model(\"distributed\"))".into(),
+            ));
+        }
+        self.refuse_controlled_top("roots")?;
+        let cfg = spectrum_config(count, floor)?;
+        let p = self.operating_params()?.0;
+        let p = AxialBoundary::from_name(axial_boundary.unwrap_or("feed"))
+            .and_then(|b| b.linearised(&p))
+            .map_err(py_err)?;
+        let r = py.detach(|| roots_of(&p, &cfg, count)).map_err(py_err)?;
+        Ok(Bound::new(py, r)?.into_any())
+    }
+
+    /// Every change of stability along one parameter, by the rig's model. Lumped: `vary` one
+    /// of omega, psi, kappa, nu, ca, ct (dimensionless; the list of `drillstab.critical(rig,
+    /// ...)`). Distributed: `vary` one of rpm (RPM), wob (N), top_reflection,
+    /// torsional_damping_per_s, axial_damping_per_s (1/s), `scan` points (default 65) before
+    /// bisection; returns the CLI's `critical --config --json` dict (`critical`: value, bracket,
+    /// before and after as (verdict, count); `first_instability`: the first change from
+    /// stable, or None).
+    #[pyo3(signature = (*, vary, start, stop, scan=None, mode="all"))]
+    fn critical<'py>(
+        slf: &Bound<'py, Self>,
+        vary: &str,
+        start: f64,
+        stop: f64,
+        scan: Option<i64>,
+        mode: &str,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let py = slf.py();
+        if let Some(desc) = slf.get().distributed() {
+            return distributed::critical(py, desc, vary, start, stop, scan, mode);
+        }
+        if scan.is_some() {
+            return Err(value_error(
+                "scan applies to the distributed model (the lumped crossings are traced, not scanned)".into(),
+            ));
+        }
+        slf.get().refuse_controlled_top("critical")?;
+        critical(
+            py,
+            Some(slf.as_any()),
+            vary,
+            start,
+            stop,
+            mode,
+            None,
+            None,
+            None,
+            None,
+            None,
+            None,
+            None,
+        )
+    }
+
+    /// The nonlinear model in time, by the rig's model. Lumped: `drillstab.simulate(rig,
+    /// duration=..., perturb=...)` (`Simulation`, τ = ω_T t). Distributed: the wave string
+    /// (`DistributedSimulation`, SI) for `seconds` (s), or `duration` τ of the lumped ω_T
+    /// (`duration / omega_T` s), with time step `time_step` (s; default the shortest section
+    /// travel time over 64); `perturb` is the initial bit offset over the steady depth of cut
+    /// d₀; `axial_boundary` replaces the file's.
+    #[pyo3(signature = (*, duration=200.0, perturb=1e-6, seconds=None, time_step=None, axial_boundary=None))]
+    fn simulate<'py>(
+        slf: &Bound<'py, Self>,
+        duration: f64,
+        perturb: f64,
+        seconds: Option<f64>,
+        time_step: Option<f64>,
+        axial_boundary: Option<&str>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let py = slf.py();
+        if let Some(desc) = slf.get().distributed() {
+            let run = distributed::simulate(
+                py,
+                desc,
+                seconds,
+                duration,
+                time_step,
+                perturb,
+                axial_boundary,
+            )?;
+            return Ok(Bound::new(py, run)?.into_any());
+        }
+        if seconds.is_some() || time_step.is_some() {
+            return Err(value_error(
+                "seconds and time_step apply to the distributed model only (a rig file with model = \"distributed\", or rig.with_model(\"distributed\")); the lumped run's length is duration in tau = omega_T t".into(),
+            ));
+        }
+        slf.get().refuse_controlled_top("simulate")?;
+        if axial_boundary.is_some() {
+            return Err(value_error(
+                "axial_boundary applies to the distributed run here (the lumped rig.simulate uses the feed model, as drillstab.simulate(rig))".into(),
+            ));
+        }
+        let run = simulate(
+            py,
+            Some(slf.as_any()),
+            duration,
+            perturb,
+            None,
+            None,
+            None,
+            None,
+            None,
+            None,
+            None,
+            None,
+            None,
+        )?;
+        Ok(Bound::new(py, run)?.into_any())
     }
 
     fn __repr__(&self) -> String {
         match &self.kind {
             RigKind::Description(d) => format!(
-                "Rig(pipe {} m, collars {} m, bit a = {} m, N = {})",
-                d.pipe.length_m, d.collars.length_m, d.bit.radius_m, d.bit.blades
+                "Rig({}: pipe {} m, collars {} m, bit a = {} m, N = {})",
+                d.model.as_str(),
+                d.pipe.length_m,
+                d.collars.length_m,
+                d.bit.radius_m,
+                d.bit.blades
             ),
             RigKind::Lumped(p) => format!(
                 "Rig(lumped: k_T = {} N·m/rad, I = {} kg·m², k_A = {} N/m, m = {} kg)",
@@ -1971,6 +2201,9 @@ fn drillstab_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Simulation>()?;
     m.add_class::<Rig>()?;
     m.add_class::<Map>()?;
+    m.add_class::<DistributedRoots>()?;
+    m.add_class::<DistributedMap>()?;
+    m.add_class::<DistributedSimulation>()?;
     m.add_function(wrap_pyfunction!(roots, m)?)?;
     m.add_function(wrap_pyfunction!(critical, m)?)?;
     m.add_function(wrap_pyfunction!(chart, m)?)?;

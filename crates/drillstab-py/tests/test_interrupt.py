@@ -43,3 +43,21 @@ def test_ctrl_c_cancels_the_work(call):
     assert waited < 0.3 + 2.0 + 10 * small, waited
     # the package still works
     assert drillstab.roots(kappa=0.5, psi=2, omega=1).verdict in ("stable", "unstable")
+
+
+@pytest.mark.parametrize(
+    "call",
+    [
+        # Well A coupled: 120 map cells of about a second each; a wave run of 20000 s
+        lambda rig: rig.map(rpm=(40.0, 120.0), wob=(35e3, 80e3), cells=(12, 10)),
+        lambda rig: rig.simulate(seconds=20000.0),
+        lambda rig: rig.critical(vary="wob", start=33e3, stop=80e3),
+    ],
+)
+def test_ctrl_c_cancels_the_distributed_work(repo, call):
+    rig = drillstab.Rig.from_toml(repo / "examples" / "well_a_distributed.toml")
+    timer = interrupt_after(0.3)
+    with pytest.raises(KeyboardInterrupt):
+        call(rig)
+    timer.cancel()
+    assert rig.waves()["torsional_fixed_top_hz"][0] > 0

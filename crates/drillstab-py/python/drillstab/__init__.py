@@ -17,12 +17,23 @@ Entry points (keyword arguments; the CLI's defaults):
 - ``Rig.from_toml(path)`` / ``Rig.from_dict(d)``, ``.map(rpm=..., wob=..., cells=...)``
 - ``roots_many(points)`` / ``chart_many(points)``: parallel batches (rayon)
 
+A rig file with ``model = "distributed"`` (pipe and collars as wave sections, ``[distributed]``
+table) is analysed through the rig's own methods, which follow its model as the CLI's
+``--config`` does: ``rig.roots()``, ``rig.critical(vary="wob", start=..., stop=...)``,
+``rig.map(...)``, ``rig.simulate(seconds=...)`` and ``rig.waves()`` (``convert``'s wave speeds,
+travel times, impedances and natural frequencies); ``rig.with_model("lumped")`` gives the lumped
+model of the same file. The distributed roots are in units of the lumped omega_T
+(``time_unit_s`` = 1/omega_T), everything else is SI with the unit in the name.
+
 Every computation releases the GIL. Bad input raises ``ValueError`` with the message of the
 ``drillstab`` command line; a numerical failure raises ``drillstab.NumericalError``.
 """
 
 from ._drillstab import (
     Chart,
+    DistributedMap,
+    DistributedRoots,
+    DistributedSimulation,
     Map,
     NumericalError,
     Point,
@@ -40,6 +51,9 @@ from ._drillstab import (
 
 __all__ = [
     "Chart",
+    "DistributedMap",
+    "DistributedRoots",
+    "DistributedSimulation",
     "Map",
     "NumericalError",
     "Point",

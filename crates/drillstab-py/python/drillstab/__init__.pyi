@@ -3,6 +3,11 @@
 Symbols (ERRATA.md): N blades; nu = omega_T/omega_A; kappa = k_A/(k_A + zeta s a N);
 c_A, c_T damping ratios (Q^-1 = 2c); Psi = N a (W0 - W_f)/(4 pi zeta k_T) cutting weight;
 Omega = Omega_rot/omega_T rotary speed; tau = omega_T t; delay dtau = 2 pi/(N Omega).
+
+The distributed (wave) string (a rig file with model = "distributed"): pipe and collars as
+wave sections, speeds c = sqrt(G/rho), sqrt(E/rho) (m/s), impedances zeta_t = J sqrt(G rho)
+(N m s/rad), Z_a = A sqrt(E rho) (N s/m); its roots lambda = s t_u are in units of the lumped
+omega_T (t_u = 1/omega_T s, `time_unit_s`), everything else SI with the unit in the name.
 """
 
 from os import PathLike
@@ -13,6 +18,9 @@ import numpy.typing as npt
 
 __all__ = [
     "Chart",
+    "DistributedMap",
+    "DistributedRoots",
+    "DistributedSimulation",
     "Map",
     "NumericalError",
     "Point",
@@ -22,6 +30,7 @@ __all__ = [
     "chart",
     "chart_many",
     "critical",
+    "envelope",
     "roots",
     "roots_many",
     "simulate",
@@ -31,6 +40,7 @@ _Verdict = Literal["stable", "unstable", "marginal"]
 _CellVerdict = Literal["stable", "unstable", "undetermined"]
 _ParameterName = Literal["omega", "psi", "kappa", "nu", "ca", "ct", "c_axial", "c_torsional", "psi_omega"]
 _AxisSpec = Union[Tuple[str, float, float], Tuple[str, float, float, int]]
+# a Rig whose model is "distributed" is refused here (ValueError naming `point`): use its methods
 _PointLike = Union["Point", "Rig", Dict[str, float], None]
 _Points = Union[Sequence[Union["Point", Dict[str, float]]], npt.NDArray[np.void]]
 
@@ -231,13 +241,154 @@ class Map:
     @property
     def iso_lines(self) -> List[Dict[str, Any]]:
         """ROP (m/h) iso-lines on a WOB map, WOB (kN) iso-lines on an ROP map."""
+    @property
+    def top_drive_onset(self) -> Optional[Dict[str, Any]]:
+        """With a controlled [top_drive]: its stick-slip onset across the map (controller,
+        top_drive, rpm, wob_kn, operating_rpm, operating_wob_kn), else None."""
     def to_dict(self) -> Dict[str, Any]:
         """Equal to the JSON of ``drillstab map --json``."""
 
 @final
+class DistributedRoots:
+    """The closed loop's characteristic roots of a distributed rig (D(s) of
+    drillstab::distributed::linear as a neutral quasi-polynomial in lambda = s t_u, the root
+    at 0 deflated), each polished by Newton (relative residual <= 1e-12) and checked against
+    an argument-principle count right of the floor; the verdict is never "stable" when the
+    essential spectrum Re lambda = c_D is at or right of 0."""
+
+    @property
+    def roots(self) -> npt.NDArray[np.complex128]:
+        """lambda = s t_u (units of omega_T), by decreasing real part (conjugates both listed)."""
+    @property
+    def roots_per_s(self) -> npt.NDArray[np.complex128]:
+        """s = lambda/t_u (1/s): Re s the growth rate (1/s), Im s the angular frequency (rad/s)."""
+    @property
+    def residuals(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def multiplicities(self) -> npt.NDArray[np.int64]: ...
+    @property
+    def exact_damping_roots(self) -> Optional[npt.NDArray[np.complex128]]:
+        """With exact_damping=True: each root polished on the exact sqrt(s(s+k)) damping form
+        (units of omega_T; NaN where Newton did not converge); else None."""
+    @property
+    def verdict(self) -> _Verdict: ...
+    @property
+    def unstable_count(self) -> Optional[int]:
+        """Roots with Re lambda > 0 by the argument principle (None if not counted)."""
+    @property
+    def spectral_abscissa(self) -> float:
+        """max Re lambda over the listed roots and the essential spectrum (units of omega_T)."""
+    @property
+    def essential_abscissa(self) -> float:
+        """c_D (units of omega_T; -inf when retarded)."""
+    @property
+    def floor(self) -> float: ...
+    @property
+    def complete(self) -> bool: ...
+    @property
+    def neutral(self) -> bool: ...
+    @property
+    def delays(self) -> npt.NDArray[np.float64]:
+        """The quasi-polynomial's delays (units of t_u): sums of round trips 2L/c and t_N."""
+    @property
+    def time_unit_s(self) -> float:
+        """t_u = 1/omega_T (s) of the rig's lumped model."""
+    @property
+    def notes(self) -> List[str]: ...
+    @property
+    def top_drive(self) -> Optional[Dict[str, Any]]:
+        """The top drive on the string's top (None: [distributed] top_reflection)."""
+    def to_dict(self) -> Dict[str, Any]:
+        """Equal to ``drillstab roots --config rig.toml --json`` (with the same options)."""
+    def __len__(self) -> int: ...
+
+@final
+class DistributedMap:
+    """A distributed rig's map over RPM x WOB: each cell's verdict and count right of 0 from
+    the closed loop's quasi-polynomial (the wave model has no dimensionless chart to rescale,
+    so there are no boundary curves)."""
+
+    @property
+    def x(self) -> npt.NDArray[np.float64]:
+        """Cell centres (RPM)."""
+    @property
+    def y(self) -> npt.NDArray[np.float64]:
+        """Cell centres (kN)."""
+    @property
+    def wob_n(self) -> npt.NDArray[np.float64]:
+        """Cell centres (N)."""
+    @property
+    def vertical(self) -> Literal["weight_on_bit"]: ...
+    @property
+    def unstable_count(self) -> npt.NDArray[np.int64]:
+        """Shape (len(y), len(x)); -1 where not counted (marginal)."""
+    @property
+    def verdict(self) -> npt.NDArray[np.str_]:
+        """"stable", "unstable" or "marginal" per cell, shape (len(y), len(x))."""
+    @property
+    def undetermined(self) -> int:
+        """Marginal cells."""
+    @property
+    def essential_abscissa(self) -> float:
+        """c_D of the string, the same in every cell (units of omega_T)."""
+    @property
+    def time_unit_s(self) -> float: ...
+    @property
+    def top_drive(self) -> Optional[Dict[str, Any]]: ...
+    def to_dict(self) -> Dict[str, Any]:
+        """Equal to the JSON of ``drillstab map --config rig.toml --json``."""
+
+@final
+class DistributedSimulation:
+    """A run of the wave string (method of characteristics, exact damping form, angle-indexed
+    bottom-hole surface, stick and lift-off): columns t (s), bit_speed_rad_per_s,
+    bit_speed (Omega_b/Omega0), bit_axial_speed_m_per_s, depth_of_cut_m, depth (d/d0),
+    weight_on_bit_n, torque_on_bit_n_m, surface_torque_n_m, top_speed_rad_per_s, regime, as
+    the CLI's CSV (whose t_s is t); new columns of the library appear as attributes too."""
+
+    @property
+    def t(self) -> npt.NDArray[np.float64]:
+        """Time (s)."""
+    @property
+    def column_names(self) -> List[str]: ...
+    def column(self, name: str) -> npt.NDArray[Any]: ...
+    def __getattr__(self, name: str) -> npt.NDArray[Any]: ...
+    @property
+    def measures(self) -> Dict[str, Any]:
+        """ssi, speed_drop, stick_fraction, off_bottom_fraction, stick_slip_period_s,
+        stick_events, lift_off_events, min/max_bit_speed (over Omega0), mean_torque_on_bit_n_m,
+        mean_surface_torque_n_m, mean_weight_on_bit_n, window_start_s (second half of the run)."""
+    @property
+    def stop(self) -> Literal["finished", "stalled"]: ...
+    @property
+    def stop_info(self) -> Union[str, Dict[str, Any]]: ...
+    @property
+    def events(self) -> List[Dict[str, Any]]:
+        """Dicts with time (s) and kind."""
+    @property
+    def energy(self) -> Dict[str, float]:
+        """stored_start, stored_end, top_work, bit_work, damping_loss (J)."""
+    @property
+    def energy_residual(self) -> float:
+        """|stored_end - stored_start - top_work + bit_work + damping_loss| / largest term."""
+    @property
+    def steps(self) -> int: ...
+    @property
+    def time_step_s(self) -> float: ...
+    @property
+    def torsional_period_s(self) -> float:
+        """Fixed-top torsional fundamental period of the string (s), free bit."""
+    @property
+    def rotary_speed_rad_per_s(self) -> float: ...
+    def to_dict(self) -> Dict[str, Any]:
+        """Equal to ``drillstab simulate --config rig.toml --json`` (events: the count)."""
+
+@final
 class Rig:
     """A rig: geometry and materials (SI units in the key names) lumped into k_T, k_A, I, m
-    (pipe and collars in series; collars plus a third of the pipe), or the lumped parameters."""
+    (pipe and collars in series; collars plus a third of the pipe), or the lumped parameters.
+    A rig file with ``model = "distributed"`` is the wave string: its methods ``roots``,
+    ``critical``, ``map`` and ``simulate`` follow the model, as the CLI's ``--config`` does."""
 
     @staticmethod
     def from_toml(path: Union[str, "PathLike[str]"]) -> "Rig":
@@ -246,6 +397,11 @@ class Rig:
     def from_dict(d: Dict[str, Any]) -> "Rig":
         """The same tables and keys as a dict."""
     def to_dict(self) -> Dict[str, Any]: ...
+    @property
+    def model(self) -> Literal["lumped", "distributed"]:
+        """The rig file's top-level ``model`` (lumped parameters: "lumped")."""
+    def with_model(self, model: Literal["lumped", "distributed"]) -> "Rig":
+        """The same rig with the other model (the CLI's ``--model``)."""
     def lumped(self) -> Dict[str, float]:
         """torsional_stiffness_n_m_per_rad, axial_stiffness_n_per_m, inertia_kg_m2, mass_kg."""
     def physical(self) -> Dict[str, float]: ...
@@ -253,6 +409,38 @@ class Rig:
     def dimensionless(self) -> Dict[str, float]:
         """The groups at the operating point (ERRATA section 7)."""
     def point(self) -> Point: ...
+    def waves(self, count: int = 4) -> Dict[str, Any]:
+        """``convert --json``'s ``waves``: per section (pipe, collars) length_m, wave speeds
+        (m/s), travel times L/c (s), impedances (N m s/rad, N s/m); the first ``count``
+        natural frequencies (Hz) with a free bit: torsional_fixed_top_hz,
+        torsional_free_top_hz, axial_fixed_top_hz, axial_free_top_hz."""
+    def roots(
+        self,
+        *,
+        count: Optional[int] = None,
+        floor: Optional[float] = None,
+        exact_damping: bool = False,
+        axial_boundary: Optional[str] = None,
+    ) -> Union[Roots, DistributedRoots]:
+        """``roots --config``: ``Roots`` for a lumped rig, ``DistributedRoots`` for a
+        distributed one (lambda in units of omega_T for both). ``exact_damping`` (distributed
+        only) polishes each root on the exact damping form; ``axial_boundary`` "feed" or
+        "hook_load" (distributed: over the file's operating.axial_boundary)."""
+    def critical(
+        self,
+        *,
+        vary: str,
+        start: float,
+        stop: float,
+        scan: Optional[int] = None,
+        mode: Literal["all", "axial", "torsional"] = "all",
+    ) -> Union[List[Dict[str, Any]], Dict[str, Any]]:
+        """``critical --config``. Lumped: vary omega, psi, kappa, nu, ca or ct, the list of
+        ``drillstab.critical(rig, ...)``. Distributed: vary rpm (RPM), wob (N), top_reflection,
+        torsional_damping_per_s or axial_damping_per_s (1/s), scan points (default 65) then
+        bisection; the CLI JSON's dict: model, time_unit_s, parameter, from, to, scan,
+        critical (value, bracket, before/after = (verdict, count)), first_instability (the
+        first change from stable, or None)."""
     def map(
         self,
         *,
@@ -261,9 +449,25 @@ class Rig:
         cells: Tuple[int, int] = (160, 120),
         rop: Optional[Tuple[float, float]] = None,
         axial_boundary: Optional[str] = None,
-    ) -> Map:
+    ) -> Union[Map, DistributedMap]:
         """The map over rpm (RPM) x wob (N), or rpm x rop (m/h) when ``rop`` is given;
-        ``axial_boundary`` "feed" or "hook_load" (default: the rig file's, else feed)."""
+        ``axial_boundary`` "feed" or "hook_load" (default: the rig file's, else feed). A
+        distributed rig gives a ``DistributedMap`` (wob only, the file's axial boundary; its
+        wob range must start above the wear-flat weight W_f; each cell is a root count, about
+        a second per cell for a coupled string)."""
+    def simulate(
+        self,
+        *,
+        duration: float = 200.0,
+        perturb: float = 1e-6,
+        seconds: Optional[float] = None,
+        time_step: Optional[float] = None,
+        axial_boundary: Optional[str] = None,
+    ) -> Union[Simulation, DistributedSimulation]:
+        """``simulate --config``. Lumped: ``drillstab.simulate(rig, duration=..., perturb=...)``.
+        Distributed: the wave string for ``seconds`` (s), else ``duration`` tau of the lumped
+        omega_T; ``time_step`` (s; default the shortest section travel time / 64); ``perturb``
+        the initial bit offset over d0; ``axial_boundary`` over the file's."""
 
 def roots(
     point: _PointLike = None,
