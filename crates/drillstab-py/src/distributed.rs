@@ -2,6 +2,10 @@
 //! (`drillstab::distributed`), as the CLI's `roots`, `critical`, `map`, `simulate --config`
 //! and `convert` treat it (`drillstab-cli/src/distributed.rs`, `convert.rs`).
 //!
+//! Damping: `roots`, `critical` and `map` answer in the exact √(s(s+k)) damping form by default
+//! (`damping="exact"`, `drillstab::distributed::exact`), or for the quasi-polynomial alone
+//! (`damping="high-frequency"`), as the CLI's `--damping`.
+//!
 //! Units: the closed loop's roots λ are in units of ω_T, the rig's lumped torsional frequency
 //! (time unit t_u = 1/ω_T s, the CLI's `time_unit_s`), so that they compare directly with the
 //! lumped model's; everything else is SI with the unit in the name.
@@ -11,6 +15,8 @@ use super::{
     variant_name,
 };
 use drillstab::Budget;
+use drillstab::distributed::DampingForm;
+use drillstab::distributed::exact::ExactLoop;
 use drillstab::distributed::linear::DistributedModel;
 use drillstab::distributed::map::{DistributedMap as LibMap, DistributedMapSpec, distributed_map};
 use drillstab::distributed::simulate::{
@@ -20,7 +26,7 @@ use drillstab::distributed::top_drive::rig_top_drive;
 use drillstab::params::AxialBoundary;
 use drillstab::params::rig::{Operating, RigDescription};
 use drillstab::quasi::QuasiPolynomial;
-use drillstab::quasi::chart::{Critical, CriticalConfig, critical_values_of};
+use drillstab::quasi::chart::{Critical, CriticalConfig, critical_values_by, critical_values_of};
 use drillstab::quasi::roots::{QuasiConfig, QuasiSpectrum, quasi_spectrum};
 use drillstab::spectrum::{Root, Verdict};
 use num_complex::Complex64;
@@ -56,6 +62,28 @@ fn operating(rig: &RigDescription, axial: Option<&str>) -> PyResult<Option<Opera
     Ok(Some(op))
 }
 
+/// The damping form of `damping` ("exact", the default, or "high-frequency") and
+/// `exact_damping` (the same as "exact"): the CLI's `damping_form` of `--damping` and
+/// `--exact-damping`, its message for a bad name.
+pub fn damping_form(name: Option<&str>, exact_damping: bool) -> PyResult<DampingForm> {
+    let form = match name {
+        None | Some("exact") => DampingForm::Exact,
+        Some("high-frequency" | "high_frequency") => DampingForm::HighFrequency,
+        Some(other) => {
+            return Err(value_error(format!(
+                "damping must be exact or high-frequency, got {other}"
+            )));
+        }
+    };
+    if exact_damping && form != DampingForm::Exact {
+        return Err(value_error(
+            "exact_damping=True and damping=\"high-frequency\" contradict each other: keep one"
+                .into(),
+        ));
+    }
+    Ok(form)
+}
+
 /// The top drive on the string's top as the CLI's JSON `top_drive` (None: the
 /// `[distributed] top_reflection` top).
 fn top_drive_json(rig: &RigDescription) -> PyResult<Option<Value>> {
@@ -85,11 +113,14 @@ pub fn waves<'py>(
 // ---------------------------------------------------------------------------------------------
 // roots
 
-/// The closed loop's characteristic roots (the quasi-polynomial D̂(λ) of
-/// `drillstab::distributed::linear`, λ in units of ω_T) and the verdict: the object of
-/// `drillstab roots --config rig.toml --json` for a distributed rig.
+/// The closed loop's characteristic roots (λ in units of ω_T) and the verdict, in the exact
+/// damping form (`drillstab::distributed::exact`: roots continued from the quasi-polynomial's,
+/// counted on the exact closed loop) or the high-frequency one (the quasi-polynomial D̂(λ) of
+/// `drillstab::distributed::linear` alone): the object of
+/// `drillstab roots --config rig.toml --json [--damping FORM]` for a distributed rig.
 #[pyclass(frozen, module = "drillstab")]
 pub struct DistributedRoots {
+    /// The damping form's spectrum (its roots, count, verdict and notes).
     spectrum: QuasiSpectrum,
     shown: usize,
     degree: usize,
@@ -97,8 +128,12 @@ pub struct DistributedRoots {
     delays: Vec<f64>,
     delay_shift: f64,
     time_unit_s: f64,
-    /// Each listed root polished on the exact damping form (with `exact_damping=True`).
-    exact: Option<Vec<Option<Complex64>>>,
+    damping: DampingForm,
+    /// In the exact form: the quasi-polynomial's own spectrum to the same floor.
+    high_frequency: Option<QuasiSpectrum>,
+    /// With `exact_damping=True`: the exact root each of `high_frequency.roots` was continued
+    /// to (`None` where the continuation failed).
+    continued: Option<Vec<Option<Complex64>>>,
     top_drive: Option<Value>,
 }
 
@@ -106,6 +141,16 @@ pub struct DistributedRoots {
 struct ExactRoot {
     re: f64,
     im: f64,
+}
+
+/// The CLI's `HighFrequencyJson`: the quasi-polynomial's answer beside the exact form's.
+#[derive(Serialize)]
+struct HighFrequencyJson<'a> {
+    verdict: &'static str,
+    unstable_count: Option<usize>,
+    spectral_abscissa: Option<f64>,
+    complete: bool,
+    roots: &'a [Root],
 }
 
 /// The CLI's JSON (`roots.rs`: `QuasiJson` flattened with `ModelJson`).
@@ -131,6 +176,9 @@ struct RootsJson<'a> {
     parameters: std::collections::BTreeMap<String, f64>,
     model: &'static str,
     time_unit_s: f64,
+    damping: &'static str,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    high_frequency: Option<HighFrequencyJson<'a>>,
     #[serde(skip_serializing_if = "Option::is_none")]
     exact_damping_roots: Option<Vec<Option<ExactRoot>>>,
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -145,12 +193,21 @@ impl DistributedRoots {
     fn shown(&self) -> &[Root] {
         &self.spectrum.roots[..self.shown]
     }
+    fn high_frequency_json(&self) -> Option<HighFrequencyJson<'_>> {
+        self.high_frequency.as_ref().map(|hf| HighFrequencyJson {
+            verdict: hf.verdict.as_str(),
+            unstable_count: hf.unstable_count,
+            spectral_abscissa: finite(hf.spectral_abscissa),
+            complete: hf.complete,
+            roots: &hf.roots,
+        })
+    }
 }
 
 #[pymethods]
 impl DistributedRoots {
-    /// λ = s·t_u (dimensionless, in units of ω_T), complex128, by decreasing real part
-    /// (conjugates both listed; λ = 0 deflated).
+    /// λ = s·t_u (dimensionless, in units of ω_T) of the damping form (`damping`), complex128,
+    /// by decreasing real part (conjugates both listed; λ = 0 deflated).
     #[getter]
     fn roots<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<Complex64>> {
         PyArray1::from_iter(py, self.shown().iter().map(|r| r.lambda()))
@@ -161,24 +218,52 @@ impl DistributedRoots {
         let t_u = self.time_unit_s;
         PyArray1::from_iter(py, self.shown().iter().map(|r| r.lambda() / t_u))
     }
-    /// Relative residual |D̂(λ)|/scale of each root after Newton.
+    /// Relative residual of each root after Newton (on D̂, or on the exact closed loop).
     #[getter]
     fn residuals<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         PyArray1::from_iter(py, self.shown().iter().map(|r| r.residual))
     }
-    /// 1, or 2 where D̂′ nearly vanishes too (a hint).
+    /// 1, or 2 where the derivative nearly vanishes too (a hint).
     #[getter]
     fn multiplicities<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i64>> {
         PyArray1::from_iter(py, self.shown().iter().map(|r| r.multiplicity as i64))
     }
-    /// With `exact_damping=True`: each listed root polished by Newton on the exact
-    /// √(s(s+k)) damping form, in units of ω_T (NaN where Newton did not converge); else None.
+    /// "exact" or "high_frequency": the damping form of `roots`, the count and the verdict
+    /// (the CLI JSON's `damping`).
+    #[getter]
+    fn damping(&self) -> &'static str {
+        self.damping.as_str()
+    }
+    /// In the exact form: the quasi-polynomial's own answer to the same floor as a dict
+    /// (verdict, unstable_count, spectral_abscissa, complete, roots: the CLI JSON's
+    /// `high_frequency`); None in the high-frequency form.
+    #[getter]
+    fn high_frequency<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        match self.high_frequency_json() {
+            Some(j) => to_py(py, &j),
+            None => Ok(py.None().into_bound(py)),
+        }
+    }
+    /// In the exact form: the quasi-polynomial's roots (units of ω_T), every one right of the
+    /// floor (not limited by `count`, as the CLI JSON's `high_frequency.roots`); else None.
+    #[getter]
+    fn high_frequency_roots<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> Option<Bound<'py, PyArray1<Complex64>>> {
+        self.high_frequency
+            .as_ref()
+            .map(|hf| PyArray1::from_iter(py, hf.roots.iter().map(|r| r.lambda())))
+    }
+    /// With `exact_damping=True`: the exact-form root each of `high_frequency_roots` was
+    /// continued to, paired with it (units of ω_T; NaN where the continuation failed; the CLI
+    /// JSON's `exact_damping_roots`); else None.
     #[getter]
     fn exact_damping_roots<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<Complex64>>> {
         let nan = Complex64::new(f64::NAN, f64::NAN);
-        self.exact
+        self.continued
             .as_ref()
-            .map(|e| PyArray1::from_iter(py, e.iter().take(self.shown).map(|z| z.unwrap_or(nan))))
+            .map(|e| PyArray1::from_iter(py, e.iter().map(|z| z.unwrap_or(nan))))
     }
     /// "stable", "unstable" or "marginal" (never "stable" when the essential spectrum is at or
     /// right of the imaginary axis).
@@ -197,7 +282,7 @@ impl DistributedRoots {
         self.spectrum.spectral_abscissa
     }
     /// c_D: the vertical line the neutral spectrum accumulates along (units of ω_T; −inf when
-    /// retarded).
+    /// retarded; the same in both damping forms).
     #[getter]
     fn essential_abscissa(&self) -> f64 {
         self.spectrum.essential.abscissa
@@ -238,7 +323,7 @@ impl DistributedRoots {
     fn top_drive<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         json_to_py(py, self.top_drive.as_ref().unwrap_or(&Value::Null))
     }
-    /// The CLI's `drillstab roots --config rig.toml --json` object.
+    /// The CLI's `drillstab roots --config rig.toml --json` object (with the same options).
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let s = &self.spectrum;
         to_py(
@@ -264,8 +349,11 @@ impl DistributedRoots {
                 parameters: Default::default(),
                 model: "distributed",
                 time_unit_s: self.time_unit_s,
-                // as the CLI: every root found, not only the `count` listed
-                exact_damping_roots: self.exact.as_ref().map(|e| {
+                damping: self.damping.as_str(),
+                // as the CLI: every high-frequency root and its continuation, not only the
+                // `count` listed
+                high_frequency: self.high_frequency_json(),
+                exact_damping_roots: self.continued.as_ref().map(|e| {
                     e.iter()
                         .map(|z| z.map(|z| ExactRoot { re: z.re, im: z.im }))
                         .collect()
@@ -279,7 +367,8 @@ impl DistributedRoots {
     }
     fn __repr__(&self) -> String {
         format!(
-            "DistributedRoots(verdict={:?}, unstable_count={}, spectral_abscissa={:e}, essential_abscissa={:e}, {} roots)",
+            "DistributedRoots(damping={:?}, verdict={:?}, unstable_count={}, spectral_abscissa={:e}, essential_abscissa={:e}, {} roots)",
+            self.damping(),
             self.verdict(),
             self.spectrum
                 .unstable_count
@@ -291,17 +380,20 @@ impl DistributedRoots {
     }
 }
 
-/// `roots --config` of a distributed rig.
+/// `roots --config [--damping FORM] [--exact-damping]` of a distributed rig.
+#[allow(clippy::too_many_arguments)]
 pub fn roots(
     py: Python<'_>,
     rig: &RigDescription,
     count: Option<i64>,
     floor: Option<f64>,
+    damping: Option<&str>,
     exact_damping: bool,
     axial_boundary: Option<&str>,
 ) -> PyResult<DistributedRoots> {
     // the lumped `roots`' checks of count and floor (the CLI's messages)
     super::spectrum_config(count, floor)?;
+    let form = damping_form(damping, exact_damping)?;
     let op = operating(rig, axial_boundary)?;
     let model = DistributedModel::from_rig(rig, op).map_err(py_err)?;
     let t_u = time_unit(rig)?;
@@ -312,18 +404,23 @@ pub fn roots(
         budget: budget.clone(),
         ..QuasiConfig::default()
     };
+    // as the CLI: the quasi-polynomial of the exact loop in both forms
     let work = || -> drillstab::Result<_> {
-        let qp = model.quasi_polynomial(t_u)?;
-        let s = quasi_spectrum(&qp, &cfg)?;
-        let exact = exact_damping.then(|| {
-            s.roots
-                .iter()
-                .map(|r| model.exact_root(r.lambda(), t_u))
-                .collect::<Vec<_>>()
-        });
-        Ok((qp, s, exact))
+        let exact = ExactLoop::new(&model, t_u, None)?;
+        let qp = exact.quasi_polynomial().clone();
+        Ok(match form {
+            DampingForm::HighFrequency => {
+                let s = quasi_spectrum(&qp, &cfg)?;
+                (qp, s, None, None)
+            }
+            DampingForm::Exact => {
+                let s = exact.spectrum(&cfg)?;
+                let continued = exact_damping.then_some(s.continued);
+                (qp, s.exact, Some(s.high_frequency), continued)
+            }
+        })
     };
-    let (qp, spectrum, exact): (QuasiPolynomial, QuasiSpectrum, _) =
+    let (qp, spectrum, high_frequency, continued): (QuasiPolynomial, QuasiSpectrum, _, _) =
         interruptible(py, &budget, work)?.map_err(py_err)?;
     let shown = count
         .map_or(usize::MAX, |k| usize::try_from(k).unwrap_or(usize::MAX))
@@ -336,7 +433,9 @@ pub fn roots(
         delay_shift: qp.shift(),
         spectrum,
         time_unit_s: t_u,
-        exact,
+        damping: form,
+        high_frequency,
+        continued,
         top_drive,
     })
 }
@@ -369,7 +468,10 @@ fn varied(rig: &RigDescription, name: &str, v: f64) -> drillstab::Result<RigDesc
     Ok(r)
 }
 
-/// `critical --config --vary NAME` of a distributed rig: the CLI's JSON object.
+/// `critical --config --vary NAME [--damping FORM]` of a distributed rig: the CLI's JSON
+/// object. The exact form bisects the exact closed loop's own count
+/// (`ExactLoop::stability`), the high-frequency form the quasi-polynomial's.
+#[allow(clippy::too_many_arguments)]
 pub fn critical<'py>(
     py: Python<'py>,
     rig: &RigDescription,
@@ -378,6 +480,7 @@ pub fn critical<'py>(
     stop: f64,
     scan: Option<i64>,
     mode: &str,
+    damping: Option<&str>,
 ) -> PyResult<Bound<'py, PyAny>> {
     if !VARY.contains(&vary) {
         return Err(value_error(format!(
@@ -390,6 +493,7 @@ pub fn critical<'py>(
             "mode applies to the lumped model, not to the distributed one".into(),
         ));
     }
+    let form = damping_form(damping, false)?;
     let scan = scan.unwrap_or(65);
     if scan < 2 {
         return Err(value_error(format!("scan must be >= 2, got {scan}")));
@@ -408,7 +512,18 @@ pub fn critical<'py>(
     };
     let found: Vec<Critical> = interruptible(py, &budget, || -> drillstab::Result<_> {
         family(start)?;
-        critical_values_of(&family, vary, start, stop, &config)
+        match form {
+            DampingForm::HighFrequency => critical_values_of(&family, vary, start, stop, &config),
+            DampingForm::Exact => {
+                let state = |v: f64| {
+                    let r = varied(rig, vary, v)?;
+                    let m = DistributedModel::from_rig(&r, None)?;
+                    ExactLoop::new(&m, t_u, None)?
+                        .stability(config.marginal_tolerance, &config.budget.silent())
+                };
+                critical_values_by(&state, vary, start, stop, &config)
+            }
+        }
     })?
     .map_err(py_err)?;
     let first = found
@@ -418,6 +533,7 @@ pub fn critical<'py>(
     let v = serde_json::json!({
         "model": "distributed",
         "time_unit_s": t_u,
+        "damping": form.as_str(),
         "parameter": vary,
         "from": start,
         "to": stop,
@@ -432,7 +548,8 @@ pub fn critical<'py>(
 // map
 
 /// The distributed string's stability map over RPM × WOB: each cell's verdict and count
-/// right of 0 from the closed loop's quasi-polynomial (not a rescaled dimensionless chart).
+/// right of 0 from the closed loop, in the exact damping form (the default) or the
+/// quasi-polynomial's high-frequency one (not a rescaled dimensionless chart).
 #[pyclass(frozen, module = "drillstab")]
 pub struct DistributedMap {
     map: LibMap,
@@ -510,6 +627,18 @@ impl DistributedMap {
     fn time_unit_s(&self) -> f64 {
         self.map.time_unit_s
     }
+    /// "exact" or "high_frequency": the damping form of the cells (the CLI JSON's
+    /// `map.damping`).
+    #[getter]
+    fn damping(&self) -> &'static str {
+        self.map.damping.as_str()
+    }
+    /// In the exact form: the cells whose verdict or count in the high-frequency form differs
+    /// (the CLI JSON's `map.high_frequency_disagreements`); None in the high-frequency form.
+    #[getter]
+    fn high_frequency_disagreements(&self) -> Option<usize> {
+        self.map.high_frequency_disagreements
+    }
     /// The top drive on the string's top as a dict (None: `[distributed] top_reflection`).
     #[getter]
     fn top_drive<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
@@ -527,9 +656,10 @@ impl DistributedMap {
     fn __repr__(&self) -> String {
         let count = |v: Verdict| self.map.states.iter().filter(|s| **s == v).count();
         format!(
-            "DistributedMap({} x {} cells, {} stable, {} unstable, {} marginal, c_D = {:e})",
+            "DistributedMap({} x {} cells, damping={:?}, {} stable, {} unstable, {} marginal, c_D = {:e})",
             self.map.rpm.len(),
             self.map.wob_n.len(),
+            self.damping(),
             count(Verdict::Stable),
             count(Verdict::Unstable),
             count(Verdict::Marginal),
@@ -538,7 +668,9 @@ impl DistributedMap {
     }
 }
 
-/// `map --config` of a distributed rig (`rop` and `axial_boundary` refused as by the CLI).
+/// `map --config [--damping FORM]` of a distributed rig (`rop` and `axial_boundary` refused as
+/// by the CLI).
+#[allow(clippy::too_many_arguments)]
 pub fn map(
     py: Python<'_>,
     rig: &RigDescription,
@@ -547,6 +679,7 @@ pub fn map(
     cells: (usize, usize),
     rop: Option<(f64, f64)>,
     axial_boundary: Option<&str>,
+    damping: Option<&str>,
 ) -> PyResult<DistributedMap> {
     if rop.is_some() {
         return Err(value_error(
@@ -559,12 +692,14 @@ pub fn map(
                 .into(),
         ));
     }
+    let form = damping_form(damping, false)?;
     let budget = Budget::new();
     let spec = DistributedMapSpec {
         rpm,
         wob_n: wob,
         cells,
         marginal_tolerance: 1e-9,
+        damping: form,
         budget: budget.clone(),
     };
     let top_drive = top_drive_json(rig)?;

@@ -1786,11 +1786,14 @@ impl Rig {
 
     /// The stability map in drilling units (`drillstab map`): `rpm` (RPM), `wob` (N), or
     /// `rop` (m/h) on the vertical axis instead of the WOB. A distributed rig gives a
-    /// `DistributedMap` (WOB only, above the wear-flat weight; the file's axial boundary).
+    /// `DistributedMap` (WOB only, above the wear-flat weight; the file's axial boundary), its
+    /// cells in the `damping` form ("exact", the default, or "high-frequency"; the CLI's
+    /// `--damping`, refused for a lumped rig as by the CLI).
     #[pyo3(
-        signature = (*, rpm=None, wob=None, cells=None, rop=None, axial_boundary=None),
-        text_signature = "($self, *, rpm=(20.0, 200.0), wob=(0.0, 150000.0), cells=(160, 120), rop=None, axial_boundary=None)"
+        signature = (*, rpm=None, wob=None, cells=None, rop=None, axial_boundary=None, damping=None),
+        text_signature = "($self, *, rpm=(20.0, 200.0), wob=(0.0, 150000.0), cells=(160, 120), rop=None, axial_boundary=None, damping=\"exact\")"
     )]
+    #[allow(clippy::too_many_arguments)]
     fn map<'py>(
         &self,
         py: Python<'py>,
@@ -1799,6 +1802,7 @@ impl Rig {
         cells: Option<&Bound<'py, PyAny>>,
         rop: Option<&Bound<'py, PyAny>>,
         axial_boundary: Option<&str>,
+        damping: Option<&str>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let rpm = rpm.map_or(Ok((20.0, 200.0)), |r| pair(r, "rpm"))?;
         let wob = wob.map_or(Ok((0.0, 150e3)), |r| pair(r, "wob"))?;
@@ -1819,8 +1823,13 @@ impl Rig {
         };
         check_cells(cells.0, cells.1)?;
         if let Some(desc) = self.distributed() {
-            let m = distributed::map(py, desc, rpm, wob, cells, rop, axial_boundary)?;
+            let m = distributed::map(py, desc, rpm, wob, cells, rop, axial_boundary, damping)?;
             return Ok(Bound::new(py, m)?.into_any());
+        }
+        if damping.is_some() {
+            return Err(value_error(
+                "damping applies to the distributed model (model = \"distributed\" in the rig file, or rig.with_model(\"distributed\"))".into(),
+            ));
         }
         let RigKind::Description(desc) = self.kind else {
             return Err(value_error(
@@ -1903,11 +1912,18 @@ impl Rig {
 
     /// The characteristic roots at the operating point, by the rig's model: a lumped rig gives
     /// `Roots` (as `drillstab.roots(rig)`, with `axial_boundary` as the CLI's flag), a
-    /// distributed one `DistributedRoots` (the closed loop's quasi-polynomial; `exact_damping`
-    /// also polishes each root on the exact damping form; `axial_boundary` replaces the file's
-    /// `operating.axial_boundary`). `count` limits the list, `floor` lists every root right of
-    /// Re λ = floor (λ in units of ω_T for both models).
-    #[pyo3(signature = (*, count=None, floor=None, exact_damping=false, axial_boundary=None))]
+    /// distributed one `DistributedRoots` of the closed loop in the `damping` form ("exact",
+    /// the default: roots continued from the quasi-polynomial's and counted on the exact
+    /// closed loop, the quasi-polynomial's answer beside them in `high_frequency`; or
+    /// "high-frequency": the quasi-polynomial alone); `exact_damping` (the exact form) also
+    /// pairs each high-frequency root with the exact root it was continued to;
+    /// `axial_boundary` replaces the file's `operating.axial_boundary`. `count` limits the
+    /// list, `floor` lists every root right of Re λ = floor (λ in units of ω_T for both
+    /// models). `damping` and `exact_damping` are refused for a lumped rig, as by the CLI.
+    #[pyo3(
+        signature = (*, count=None, floor=None, exact_damping=false, axial_boundary=None, damping=None),
+        text_signature = "($self, *, count=None, floor=None, exact_damping=False, axial_boundary=None, damping=\"exact\")"
+    )]
     fn roots<'py>(
         &self,
         py: Python<'py>,
@@ -1915,10 +1931,24 @@ impl Rig {
         floor: Option<f64>,
         exact_damping: bool,
         axial_boundary: Option<&str>,
+        damping: Option<&str>,
     ) -> PyResult<Bound<'py, PyAny>> {
         if let Some(desc) = self.distributed() {
-            let r = distributed::roots(py, desc, count, floor, exact_damping, axial_boundary)?;
+            let r = distributed::roots(
+                py,
+                desc,
+                count,
+                floor,
+                damping,
+                exact_damping,
+                axial_boundary,
+            )?;
             return Ok(Bound::new(py, r)?.into_any());
+        }
+        if damping.is_some() {
+            return Err(value_error(
+                "damping applies to the distributed model (model = \"distributed\" in the rig file, or rig.with_model(\"distributed\"))".into(),
+            ));
         }
         if exact_damping {
             return Err(value_error(
@@ -1941,8 +1971,13 @@ impl Rig {
     /// torsional_damping_per_s, axial_damping_per_s (1/s), `scan` points (default 65) before
     /// bisection; returns the CLI's `critical --config --json` dict (`critical`: value, bracket,
     /// before and after as (verdict, count); `first_instability`: the first change from
-    /// stable, or None).
-    #[pyo3(signature = (*, vary, start, stop, scan=None, mode="all"))]
+    /// stable, or None; `damping`: the form bisected, "exact" by default (the exact closed
+    /// loop's count) or "high-frequency" (the quasi-polynomial's), refused for a lumped rig as
+    /// by the CLI).
+    #[pyo3(
+        signature = (*, vary, start, stop, scan=None, mode="all", damping=None),
+        text_signature = "($self, *, vary, start, stop, scan=None, mode=\"all\", damping=\"exact\")"
+    )]
     fn critical<'py>(
         slf: &Bound<'py, Self>,
         vary: &str,
@@ -1950,10 +1985,16 @@ impl Rig {
         stop: f64,
         scan: Option<i64>,
         mode: &str,
+        damping: Option<&str>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let py = slf.py();
         if let Some(desc) = slf.get().distributed() {
-            return distributed::critical(py, desc, vary, start, stop, scan, mode);
+            return distributed::critical(py, desc, vary, start, stop, scan, mode, damping);
+        }
+        if damping.is_some() {
+            return Err(value_error(
+                "damping applies to the distributed model (model = \"distributed\" in the rig file, or rig.with_model(\"distributed\"))".into(),
+            ));
         }
         if scan.is_some() {
             return Err(value_error(

@@ -1,6 +1,7 @@
 """The distributed (wave) string from Python: parity with the CLI's `roots`, `critical`, `map`,
-`simulate` and `convert --config` on the same rig files (`model = "distributed"`), closed forms
-of the wave string computed here from the rig file's geometry, and bad input.
+`simulate` and `convert --config` on the same rig files (`model = "distributed"`), in both
+damping forms (`damping="exact"`, the default, and "high-frequency", the CLI's `--damping`),
+closed forms of the wave string computed here from the rig file's geometry, and bad input.
 
 Rig files: examples/well_a_distributed.toml (Well A, axial and torsional waves coupled through
 the bit) and variants written by `rig_file` (torsion only, a soft-torque top drive, a uniform
@@ -123,11 +124,16 @@ def test_uniform_string_rings_at_4L_over_c(files):
     "key,kw,flags",
     [
         ("torsion", {}, []),
+        ("torsion", {"damping": "high-frequency"}, ["--damping", "high-frequency"]),
         ("torsion", {"count": 1}, ["--count", 1]),
+        ("torsion", {"count": 1, "damping": "high-frequency"}, ["--count", 1, "--damping", "high-frequency"]),
         ("torsion", {"exact_damping": True, "floor": -0.1}, ["--exact-damping", "--floor", -0.1]),
+        ("torsion", {"damping": "exact", "exact_damping": True, "count": 1}, ["--damping", "exact", "--exact-damping", "--count", 1]),
         ("well_a", {"floor": 0.8}, ["--floor", 0.8]),
+        ("well_a", {"floor": 0.8, "damping": "high-frequency"}, ["--floor", 0.8, "--damping", "high-frequency"]),
         ("well_a", {"floor": 0.5, "axial_boundary": "hook_load"}, ["--floor", 0.5, "--axial-boundary", "hook_load"]),
         ("soft_torque", {"exact_damping": True, "floor": -0.1}, ["--exact-damping", "--floor", -0.1]),
+        ("soft_torque", {"damping": "high_frequency", "floor": -0.1}, ["--damping", "high_frequency", "--floor", -0.1]),
     ],
     ids=repr,
 )
@@ -138,6 +144,16 @@ def test_roots_equal_cli_json(files, key, kw, flags):
     assert isinstance(r, drillstab.DistributedRoots)
     assert r.to_dict() == want
     assert want["model"] == "distributed" and want["roots"]
+    # the default is the CLI's: the exact form, the high-frequency answer beside it
+    exact = kw.get("damping", "exact") == "exact"
+    assert r.damping == want["damping"] == ("exact" if exact else "high_frequency")
+    assert r.high_frequency == want.get("high_frequency")
+    if exact:
+        hf = want["high_frequency"]
+        np.testing.assert_array_equal(r.high_frequency_roots, [complex(x["re"], x["im"]) for x in hf["roots"]])
+        assert hf["verdict"] in ("stable", "unstable") and hf["complete"]
+    else:
+        assert r.high_frequency_roots is None and "high_frequency" not in want
     # the arrays are the JSON's numbers
     np.testing.assert_array_equal(r.roots.real, [x["re"] for x in want["roots"]])
     np.testing.assert_array_equal(r.roots.imag, [x["im"] for x in want["roots"]])
@@ -150,12 +166,13 @@ def test_roots_equal_cli_json(files, key, kw, flags):
     assert r.time_unit_s == want["time_unit_s"]
     np.testing.assert_array_equal(r.roots_per_s, r.roots / want["time_unit_s"])
     if "exact_damping_roots" in want:
-        exact = r.exact_damping_roots
-        assert len(exact) == len(want["roots"])
-        for z, ref in zip(exact, want["exact_damping_roots"]):
+        # paired with the high-frequency roots, all of them whatever the count (as the CLI)
+        continued = r.exact_damping_roots
+        assert len(continued) == len(want["exact_damping_roots"]) == len(want["high_frequency"]["roots"])
+        for z, ref in zip(continued, want["exact_damping_roots"]):
             assert (z.real, z.imag) == (ref["re"], ref["im"])
     else:
-        assert r.exact_damping_roots is None
+        assert r.exact_damping_roots is None and not kw.get("exact_damping")
     if key == "soft_torque":
         assert r.top_drive == want["top_drive"] and r.top_drive["controller"]["kind"] == "pi"
     else:
@@ -223,51 +240,72 @@ def characteristic(rig, s, exact=False, top_drive=None):
 
 @pytest.mark.parametrize("key,floor", [("torsion", None), ("well_a", 0.8), ("uniform", 0.4), ("soft_torque", -0.1)])
 def test_roots_satisfy_the_characteristic_equation(files, key, floor):
+    """The exact form's roots (the default) are zeros of the exact D, the high-frequency roots
+    beside them zeros of the high-frequency D, and each continuation pairs the two."""
     rig = drillstab.Rig.from_toml(files[key])
     r = rig.roots(floor=floor, exact_damping=True)
-    assert len(r) >= 2
-    for lam, exact in zip(r.roots, r.exact_damping_roots):
+    assert r.damping == "exact" and len(r) >= 2
+    top = r.top_drive
+
+    def is_root(lam, exact, tolerance):
         s = lam / r.time_unit_s
-        value, size = characteristic(rig, s, top_drive=r.top_drive)
-        assert abs(value) <= 1e-9 * size, (lam, abs(value) / size)
+        value, size = characteristic(rig, s, exact=exact, top_drive=top)
+        assert abs(value) <= tolerance * size, (lam, exact, abs(value) / size)
         # not vacuous: a small step off the root is far from zero
-        off, size_off = characteristic(rig, s * (1 + 1e-3), top_drive=r.top_drive)
-        assert abs(off) > 1e-5 * size_off
-        # the exact damping form's root is a root of the exact D
-        value, size = characteristic(rig, exact / r.time_unit_s, exact=True, top_drive=r.top_drive)
-        assert abs(value) <= 1e-8 * size, (exact, abs(value) / size)
+        off, size_off = characteristic(rig, s * (1 + 1e-3), exact=exact, top_drive=top)
+        assert abs(off) > 1e-5 * size_off, (lam, exact)
+
+    for lam in r.roots:
+        is_root(lam, True, 1e-8)
+    hf = r.high_frequency_roots
+    assert len(hf) >= 2
+    for lam, exact in zip(hf, r.exact_damping_roots):
+        is_root(lam, False, 1e-9)
+        is_root(exact, True, 1e-8)
         assert exact != lam  # the damping forms differ (k = 0.398 1/s)
+    # the listed exact roots are the continuations of the high-frequency ones
+    for lam in r.roots:
+        assert np.min(np.abs(r.exact_damping_roots - lam)) <= 1e-9 * abs(lam), lam
 
 
 # ---- critical -------------------------------------------------------------------------------
 
 
 @pytest.mark.parametrize(
-    "key,vary,start,stop,scan",
+    "key,vary,start,stop,scan,damping",
     [
-        ("torsion", "wob", 33e3, 80e3, None),
-        ("torsion", "rpm", 30.0, 200.0, 17),
-        ("torsion", "torsional_damping_per_s", 0.1, 1.0, None),
+        ("torsion", "wob", 33e3, 80e3, None, None),
+        ("torsion", "wob", 33e3, 80e3, None, "high-frequency"),
+        ("torsion", "rpm", 30.0, 200.0, 17, None),
+        ("torsion", "rpm", 30.0, 200.0, 17, "high-frequency"),
+        ("torsion", "torsional_damping_per_s", 0.1, 1.0, None, "exact"),
+        ("torsion", "torsional_damping_per_s", 0.1, 1.0, None, "high-frequency"),
     ],
 )
-def test_critical_equals_cli_json(files, key, vary, start, stop, scan):
+def test_critical_equals_cli_json(files, key, vary, start, stop, scan, damping):
     rig = drillstab.Rig.from_toml(files[key])
     kw = {} if scan is None else {"scan": scan}
-    got = rig.critical(vary=vary, start=start, stop=stop, **kw)
     flags = [] if scan is None else ["--scan", scan]
+    if damping is not None:
+        kw["damping"] = damping
+        flags += ["--damping", damping]
+    got = rig.critical(vary=vary, start=start, stop=stop, **kw)
     want = cli_json("critical", "--config", files[key], "--vary", vary, "--from", start, "--to", stop, "--json", *flags)
     assert got == want
+    assert got["damping"] == ("high_frequency" if damping == "high-frequency" else "exact")
     assert got["critical"], "a change of stability on the line"
 
 
-def test_critical_wob_is_where_a_root_crosses(files):
-    # Well A torsion only at 60 RPM: the stick-slip onset 41.35 kN (README, high-frequency form)
+@pytest.mark.parametrize("damping,onset", [("exact", 41227.7), ("high-frequency", 41353.9)])
+def test_critical_wob_is_where_a_root_crosses(files, damping, onset):
+    # Well A torsion only at 60 RPM: the stick-slip onset 41.23 kN in the exact damping form,
+    # 41.35 kN in the high-frequency one (README, docs/distributed_string.md)
     rig = drillstab.Rig.from_toml(files["torsion"])
-    c = rig.critical(vary="wob", start=33e3, stop=80e3)
+    c = rig.critical(vary="wob", start=33e3, stop=80e3, damping=damping)
     w = c["first_instability"]
-    assert w == pytest.approx(41353.9, abs=0.05)
+    assert w == pytest.approx(onset, abs=0.05)
     below, above = (
-        drillstab.Rig.from_dict(_with_wob(rig, x)).roots() for x in (w - 1.0, w + 1.0)
+        drillstab.Rig.from_dict(_with_wob(rig, x)).roots(damping=damping) for x in (w - 1.0, w + 1.0)
     )
     assert (below.verdict, above.verdict) == ("stable", "unstable")
     assert below.spectral_abscissa < 0 < above.spectral_abscissa
@@ -301,21 +339,27 @@ def test_matched_top_onset_is_the_closed_form(files):
 
 
 @pytest.mark.parametrize(
-    "key,rpm,wob,cells",
-    [("torsion", (20, 200), (33e3, 80e3), (12, 8)), ("well_a", (40, 120), (35e3, 80e3), (2, 2)),
-     ("soft_torque", (40, 120), (35e3, 80e3), (4, 3))],
+    "key,rpm,wob,cells,damping",
+    [("torsion", (20, 200), (33e3, 80e3), (12, 8), None), ("torsion", (20, 200), (33e3, 80e3), (12, 8), "high-frequency"),
+     ("well_a", (40, 120), (35e3, 80e3), (2, 2), None), ("well_a", (40, 120), (35e3, 80e3), (2, 2), "high-frequency"),
+     ("soft_torque", (40, 120), (35e3, 80e3), (4, 3), "exact"), ("soft_torque", (40, 120), (35e3, 80e3), (4, 3), "high-frequency")],
 )
-def test_map_equals_cli_json_and_csv(tmp_path, files, key, rpm, wob, cells):
+def test_map_equals_cli_json_and_csv(tmp_path, files, key, rpm, wob, cells, damping):
     js, cells_csv = tmp_path / "map.json", tmp_path / "map.csv"
+    flags = [] if damping is None else ["--damping", damping]
     out = run_cli(
         "map", "--config", files[key], "--rpm", f"{rpm[0]}:{rpm[1]}", "--wob", f"{wob[0] / 1e3}:{wob[1] / 1e3}kN",
-        "--cells", f"{cells[0]}x{cells[1]}", "--json", js, "--csv", cells_csv, "--quiet",
+        "--cells", f"{cells[0]}x{cells[1]}", "--json", js, "--csv", cells_csv, "--quiet", *flags,
     )
     assert out.returncode == 0, out.stderr
-    m = drillstab.Rig.from_toml(files[key]).map(rpm=rpm, wob=wob, cells=cells)
+    kw = {} if damping is None else {"damping": damping}
+    m = drillstab.Rig.from_toml(files[key]).map(rpm=rpm, wob=wob, cells=cells, **kw)
     want = json.loads(js.read_text())
     assert isinstance(m, drillstab.DistributedMap)
     assert m.to_dict() == want
+    assert m.damping == want["map"]["damping"] == ("high_frequency" if damping == "high-frequency" else "exact")
+    assert m.high_frequency_disagreements == want["map"]["high_frequency_disagreements"]
+    assert (m.high_frequency_disagreements is None) == (damping == "high-frequency")
     nx, ny = cells
     assert m.verdict.shape == m.unstable_count.shape == (ny, nx)
     np.testing.assert_array_equal(m.x, want["map"]["rpm"])
@@ -333,20 +377,45 @@ def test_map_equals_cli_json_and_csv(tmp_path, files, key, rpm, wob, cells):
     assert (m.top_drive is None) == ("top_drive" not in want)
 
 
-def test_map_cells_agree_with_roots(files):
-    # each cell's verdict is the roots' verdict at that operating point (torsion only)
+@pytest.mark.parametrize("damping", ["exact", "high-frequency"])
+def test_map_cells_agree_with_roots(files, damping):
+    # each cell's verdict is the roots' verdict at that operating point (torsion only), in
+    # the same damping form
     rig = drillstab.Rig.from_toml(files["torsion"])
-    m = rig.map(rpm=(20, 200), wob=(33e3, 80e3), cells=(3, 3))
+    m = rig.map(rpm=(20, 200), wob=(33e3, 80e3), cells=(3, 3), damping=damping)
     verdicts = set()
     for j, w in enumerate(m.wob_n):
         for i, r in enumerate(m.x):
             d = _with_wob(rig, w)
             d["operating"]["rpm"] = r
-            roots = drillstab.Rig.from_dict(d).roots()
+            roots = drillstab.Rig.from_dict(d).roots(damping=damping)
             assert roots.verdict == m.verdict[j, i]
             assert roots.unstable_count == m.unstable_count[j, i]
             verdicts.add(roots.verdict)
     assert verdicts == {"stable", "unstable"}
+
+
+def test_map_disagreements_are_the_cells_the_forms_differ_in(files):
+    """Between the two forms' onsets at 60 RPM (41.23 and 41.35 kN, torsion only) the exact
+    form is unstable and the high-frequency one stable: the exact map's
+    high_frequency_disagreements counts exactly the cells where the high-frequency map differs,
+    and each is where the roots' own high-frequency answer differs."""
+    rig = drillstab.Rig.from_toml(files["torsion"])
+    kw = {"rpm": (40, 80), "wob": (41.2e3, 41.4e3), "cells": (3, 3)}
+    exact, hf = rig.map(**kw), rig.map(damping="high-frequency", **kw)
+    differ = (exact.verdict != hf.verdict) | (exact.unstable_count != hf.unstable_count)
+    assert exact.high_frequency_disagreements == differ.sum() >= 1
+    assert hf.high_frequency_disagreements is None
+    for j, w in enumerate(exact.wob_n):
+        for i, r in enumerate(exact.x):
+            d = _with_wob(rig, w)
+            d["operating"]["rpm"] = r
+            roots = drillstab.Rig.from_dict(d).roots()
+            other = (roots.high_frequency["verdict"], roots.high_frequency["unstable_count"])
+            assert other == (hf.verdict[j, i], hf.unstable_count[j, i])
+            assert differ[j, i] == (other != (roots.verdict, roots.unstable_count))
+    # the cell at 60 RPM, 41.3 kN is one of them
+    assert (exact.verdict[1, 1], hf.verdict[1, 1]) == ("unstable", "stable")
 
 
 # ---- simulate -------------------------------------------------------------------------------
@@ -392,26 +461,32 @@ def test_simulate_equals_cli_json_and_csv(tmp_path, files, key, kw, flags):
 
 
 def test_simulate_rings_at_the_roots_frequency(files):
-    """Torsion only, stable: a small disturbance of the steady state rings down at the
-    rightmost root of the exact damping form (the simulation's damping) — the wave simulation
-    against the linear analysis, two separate parts of the library. After 40 s the next mode
-    (Re s = -0.13 1/s) has faded; a two-term linear prediction x[n+1] = a x[n] + b x[n-1]
-    over the rest gives r e^{+-i theta}: frequency theta/h and growth rate ln(r)/h."""
+    """Torsion only, stable (60 RPM, 40 kN): a small disturbance of the steady state rings down
+    at the rightmost root of the exact damping form (the simulation's damping; `roots`'
+    default) — the wave simulation against the linear analysis, two separate parts of the
+    library. After 80 s the next mode (Re s = -0.13 1/s) is down by e^{-0.1 * 80} = 3e-4
+    against it (after 40 s only by 1.6e-2, which biased the fit's growth rate by 3.5 %); a
+    two-term linear prediction x[n+1] = a x[n] + b x[n-1] over the rest gives r e^{+-i theta}:
+    frequency theta/h and growth rate ln(r)/h."""
     rig = drillstab.Rig.from_toml(files["torsion"])
-    root = rig.roots(exact_damping=True)
-    s = root.exact_damping_roots[0] / root.time_unit_s
-    assert root.verdict == "stable" and s.real < 0
+    root = rig.roots()
+    s = root.roots[0] / root.time_unit_s
+    high_frequency = root.high_frequency_roots[0] / root.time_unit_s
+    assert root.damping == "exact" and root.verdict == "stable" and s.real < 0
     run = rig.simulate(seconds=120.0, perturb=1e-2)
-    keep = run.t > 40.0
+    keep = run.t > 80.0
     x, t = (run.bit_speed - 1.0)[keep][::20], run.t[keep][::20]
     h = t[1] - t[0]
     (a, b), *_ = np.linalg.lstsq(np.column_stack([x[1:-1], x[:-2]]), x[2:], rcond=None)
     r = math.sqrt(-b)
     frequency, growth = math.acos(a / (2 * r)) / h, math.log(r) / h
-    assert frequency == pytest.approx(s.imag, rel=1e-3)
-    # the growth rate to 5 %: the grid string's travel times are quantised (travel_time_error
-    # about 1e-3 s) and the fit sees what is left of the other modes
-    assert growth == pytest.approx(s.real, rel=5e-2)
+    assert frequency == pytest.approx(s.imag, rel=1e-3)  # measured 4.1e-4
+    # the growth rate to 1 % (measured -0.027080 against -0.027003 1/s, 2.9e-3: the grid
+    # string's travel times are quantised, travel_time_error about 1e-3 s, and the fit sees
+    # what is left of the other modes); the high-frequency form's root (-0.02951 1/s) is
+    # 8 % away, and the fit tells them apart
+    assert growth == pytest.approx(s.real, rel=1e-2)
+    assert abs(growth - high_frequency.real) > 5e-2 * abs(high_frequency.real)
 
 
 # ---- lumped routing ---------------------------------------------------------------------------
@@ -482,6 +557,9 @@ def test_bad_distributed_rig_files_name_the_key(tmp_path, old, new, key):
         (["map", "--rpm", "100:50", "--wob", "40:80kN"], lambda r: r.map(rpm=(100, 50), wob=(40e3, 80e3)), "rpm"),
         (["map", "--wob", "0:150kN"], lambda r: r.map(), "wob"),
         (["map", "--wob", "40:80kN", "--cells", "0x3"], lambda r: r.map(wob=(40e3, 80e3), cells=(0, 3)), "cells"),
+        (["roots", "--damping", "bogus"], lambda r: r.roots(damping="bogus"), "damping"),
+        (["critical", "--vary", "wob", "--from", 33e3, "--to", 8e4, "--damping", "exact-ish"], lambda r: r.critical(vary="wob", start=33e3, stop=8e4, damping="exact-ish"), "damping"),
+        (["map", "--wob", "40:80kN", "--damping", "none"], lambda r: r.map(wob=(40e3, 80e3), damping="none"), "damping"),
         (["simulate", "--seconds", -1], lambda r: r.simulate(seconds=-1.0), "duration"),
         (["simulate", "--seconds", "NaN"], lambda r: r.simulate(seconds=math.nan), "duration"),
         (["simulate", "--seconds", 1, "--time-step", -1], lambda r: r.simulate(seconds=1.0, time_step=-1.0), "time_step"),
@@ -511,6 +589,13 @@ def test_python_only_refusals_name_the_parameter():
         (lambda: well_a.critical(vary="wob", start=4e4, stop=5e4, mode="torsional"), "^mode applies to the lumped model"),
         (lambda: well_a.waves(count=0), "^count must be >= 1, got 0"),
         (lambda: lumped_file.roots(exact_damping=True), "^exact_damping applies to the distributed model"),
+        # --damping is refused for the lumped model whatever its value, as by the CLI
+        (lambda: lumped_file.roots(damping="exact"), "^damping applies to the distributed model"),
+        (lambda: lumped_file.critical(vary="psi", start=0, stop=1, damping="high-frequency"), "^damping applies to the distributed model"),
+        (lambda: lumped_file.map(cells=(4, 3), damping="exact"), "^damping applies to the distributed model"),
+        (lambda: lumped_params.map(damping="exact"), "^damping applies to the distributed model"),
+        (lambda: well_a.with_model("lumped").roots(damping="exact"), "^damping applies to the distributed model"),
+        (lambda: well_a.roots(exact_damping=True, damping="high-frequency"), "^exact_damping=True and damping=\"high-frequency\" contradict each other"),
         (lambda: lumped_file.simulate(seconds=1.0), "^seconds and time_step apply to the distributed model"),
         (lambda: lumped_file.simulate(axial_boundary="hook_load"), "^axial_boundary applies to the distributed run"),
         (lambda: lumped_file.critical(vary="psi", start=0, stop=1, scan=9), "^scan applies to the distributed model"),
@@ -550,6 +635,9 @@ def test_distributed_methods_never_crash(files, value):
     survives(lambda: rig.map(wob=(40e3, 5e4), cells=(value, 2)))
     survives(lambda: rig.simulate(seconds=1.0, perturb=value))
     survives(lambda: rig.with_model(value))
+    survives(lambda: rig.roots(damping=value))
+    survives(lambda: rig.critical(vary="rpm", start=60.0, stop=61.0, scan=3, damping=value))
+    survives(lambda: rig.map(wob=(40e3, 5e4), cells=(2, 2), damping=value))
     if not (isinstance(value, (int, float)) and not isinstance(value, bool) and (abs(value) >= 1e20 or 0 < abs(value) < 1e-6)):
         survives(lambda: rig.roots(floor=value))
         survives(lambda: rig.simulate(seconds=value))

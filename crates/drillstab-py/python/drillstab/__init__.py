@@ -22,8 +22,12 @@ table) is analysed through the rig's own methods, which follow its model as the 
 ``--config`` does: ``rig.roots()``, ``rig.critical(vary="wob", start=..., stop=...)``,
 ``rig.map(...)``, ``rig.simulate(seconds=...)`` and ``rig.waves()`` (``convert``'s wave speeds,
 travel times, impedances and natural frequencies); ``rig.with_model("lumped")`` gives the lumped
-model of the same file. The distributed roots are in units of the lumped omega_T
-(``time_unit_s`` = 1/omega_T), everything else is SI with the unit in the name.
+model of the same file. ``roots``, ``critical`` and ``map`` of a distributed rig answer in the
+exact sqrt(s(s+k)) damping form by default (``damping="exact"``; the high-frequency
+quasi-polynomial's answer beside it), or for the quasi-polynomial alone with
+``damping="high-frequency"``, as the CLI's ``--damping``. The distributed roots are in units of
+the lumped omega_T (``time_unit_s`` = 1/omega_T), everything else is SI with the unit in the
+name.
 
 Every computation releases the GIL. Bad input raises ``ValueError`` with the message of the
 ``drillstab`` command line; a numerical failure raises ``drillstab.NumericalError``.

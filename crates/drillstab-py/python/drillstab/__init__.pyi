@@ -8,6 +8,9 @@ The distributed (wave) string (a rig file with model = "distributed"): pipe and 
 wave sections, speeds c = sqrt(G/rho), sqrt(E/rho) (m/s), impedances zeta_t = J sqrt(G rho)
 (N m s/rad), Z_a = A sqrt(E rho) (N s/m); its roots lambda = s t_u are in units of the lumped
 omega_T (t_u = 1/omega_T s, `time_unit_s`), everything else SI with the unit in the name.
+Its roots, critical values and maps are in the exact sqrt(s(s+k)) damping form by default
+(damping="exact"), or the quasi-polynomial's high-frequency form gamma = T(s + k/2)
+(damping="high-frequency"), as the CLI's --damping.
 """
 
 from os import PathLike
@@ -248,17 +251,23 @@ class Map:
     def to_dict(self) -> Dict[str, Any]:
         """Equal to the JSON of ``drillstab map --json``."""
 
+_Damping = Literal["exact", "high-frequency", "high_frequency"]
+
 @final
 class DistributedRoots:
-    """The closed loop's characteristic roots of a distributed rig (D(s) of
-    drillstab::distributed::linear as a neutral quasi-polynomial in lambda = s t_u, the root
-    at 0 deflated), each polished by Newton (relative residual <= 1e-12) and checked against
-    an argument-principle count right of the floor; the verdict is never "stable" when the
-    essential spectrum Re lambda = c_D is at or right of 0."""
+    """The closed loop's characteristic roots of a distributed rig (lambda = s t_u, the root
+    at 0 deflated) in the damping form ``damping``: "exact" (the default; the model as
+    written, sqrt(s(s+k)): each root continued from the quasi-polynomial's and polished by
+    Newton on the exact closed loop, the list and verdict checked against the exact loop's
+    argument-principle count) or "high_frequency" (D(s) of drillstab::distributed::linear as
+    a neutral quasi-polynomial, relative residual <= 1e-12, checked against its count right of
+    the floor); the verdict is never "stable" when the essential spectrum Re lambda = c_D (the
+    same in both forms) is at or right of 0."""
 
     @property
     def roots(self) -> npt.NDArray[np.complex128]:
-        """lambda = s t_u (units of omega_T), by decreasing real part (conjugates both listed)."""
+        """lambda = s t_u (units of omega_T) of the damping form, by decreasing real part
+        (conjugates both listed)."""
     @property
     def roots_per_s(self) -> npt.NDArray[np.complex128]:
         """s = lambda/t_u (1/s): Re s the growth rate (1/s), Im s the angular frequency (rad/s)."""
@@ -267,9 +276,22 @@ class DistributedRoots:
     @property
     def multiplicities(self) -> npt.NDArray[np.int64]: ...
     @property
+    def damping(self) -> Literal["exact", "high_frequency"]:
+        """The damping form of roots, count and verdict (the CLI JSON's ``damping``)."""
+    @property
+    def high_frequency(self) -> Optional[Dict[str, Any]]:
+        """Exact form: the quasi-polynomial's own answer to the same floor (verdict,
+        unstable_count, spectral_abscissa, complete, roots; the CLI JSON's
+        ``high_frequency``); None in the high-frequency form."""
+    @property
+    def high_frequency_roots(self) -> Optional[npt.NDArray[np.complex128]]:
+        """Exact form: the quasi-polynomial's roots (units of omega_T), all of them right of
+        the floor (not limited by ``count``); None in the high-frequency form."""
+    @property
     def exact_damping_roots(self) -> Optional[npt.NDArray[np.complex128]]:
-        """With exact_damping=True: each root polished on the exact sqrt(s(s+k)) damping form
-        (units of omega_T; NaN where Newton did not converge); else None."""
+        """With exact_damping=True: the exact-form root each of ``high_frequency_roots`` was
+        continued to, paired with it (units of omega_T; NaN where the continuation failed;
+        the CLI JSON's ``exact_damping_roots``); else None."""
     @property
     def verdict(self) -> _Verdict: ...
     @property
@@ -299,14 +321,16 @@ class DistributedRoots:
     def top_drive(self) -> Optional[Dict[str, Any]]:
         """The top drive on the string's top (None: [distributed] top_reflection)."""
     def to_dict(self) -> Dict[str, Any]:
-        """Equal to ``drillstab roots --config rig.toml --json`` (with the same options)."""
+        """Equal to ``drillstab roots --config rig.toml --json`` (with the same options:
+        ``--damping``, ``--exact-damping``, ...)."""
     def __len__(self) -> int: ...
 
 @final
 class DistributedMap:
     """A distributed rig's map over RPM x WOB: each cell's verdict and count right of 0 from
-    the closed loop's quasi-polynomial (the wave model has no dimensionless chart to rescale,
-    so there are no boundary curves)."""
+    the closed loop in the damping form ``damping`` (exact by default, or the
+    quasi-polynomial's high-frequency form; the wave model has no dimensionless chart to
+    rescale, so there are no boundary curves)."""
 
     @property
     def x(self) -> npt.NDArray[np.float64]:
@@ -334,9 +358,17 @@ class DistributedMap:
     @property
     def time_unit_s(self) -> float: ...
     @property
+    def damping(self) -> Literal["exact", "high_frequency"]:
+        """The damping form of the cells (the CLI JSON's ``map.damping``)."""
+    @property
+    def high_frequency_disagreements(self) -> Optional[int]:
+        """Exact form: the cells whose verdict or count differs in the high-frequency form;
+        None in the high-frequency form."""
+    @property
     def top_drive(self) -> Optional[Dict[str, Any]]: ...
     def to_dict(self) -> Dict[str, Any]:
-        """Equal to the JSON of ``drillstab map --config rig.toml --json``."""
+        """Equal to the JSON of ``drillstab map --config rig.toml --json`` (with the same
+        ``--damping``)."""
 
 @final
 class DistributedSimulation:
@@ -421,11 +453,16 @@ class Rig:
         floor: Optional[float] = None,
         exact_damping: bool = False,
         axial_boundary: Optional[str] = None,
+        damping: _Damping = "exact",
     ) -> Union[Roots, DistributedRoots]:
         """``roots --config``: ``Roots`` for a lumped rig, ``DistributedRoots`` for a
-        distributed one (lambda in units of omega_T for both). ``exact_damping`` (distributed
-        only) polishes each root on the exact damping form; ``axial_boundary`` "feed" or
-        "hook_load" (distributed: over the file's operating.axial_boundary)."""
+        distributed one (lambda in units of omega_T for both). Distributed only (a lumped rig
+        refuses them, as the CLI ``--damping`` and ``--exact-damping``): ``damping`` "exact"
+        (the default: the exact closed loop's roots, the quasi-polynomial's answer in
+        ``high_frequency``) or "high-frequency" (the quasi-polynomial alone);
+        ``exact_damping=True`` (exact form) pairs each high-frequency root with the exact root
+        it was continued to. ``axial_boundary`` "feed" or "hook_load" (distributed: over the
+        file's operating.axial_boundary)."""
     def critical(
         self,
         *,
@@ -434,13 +471,16 @@ class Rig:
         stop: float,
         scan: Optional[int] = None,
         mode: Literal["all", "axial", "torsional"] = "all",
+        damping: _Damping = "exact",
     ) -> Union[List[Dict[str, Any]], Dict[str, Any]]:
         """``critical --config``. Lumped: vary omega, psi, kappa, nu, ca or ct, the list of
         ``drillstab.critical(rig, ...)``. Distributed: vary rpm (RPM), wob (N), top_reflection,
         torsional_damping_per_s or axial_damping_per_s (1/s), scan points (default 65) then
-        bisection; the CLI JSON's dict: model, time_unit_s, parameter, from, to, scan,
-        critical (value, bracket, before/after = (verdict, count)), first_instability (the
-        first change from stable, or None)."""
+        bisection, in the ``damping`` form ("exact", the default: the exact closed loop's
+        count, or "high-frequency": the quasi-polynomial's; refused for a lumped rig); the CLI
+        JSON's dict: model, time_unit_s, damping, parameter, from, to, scan, critical (value,
+        bracket, before/after = (verdict, count)), first_instability (the first change from
+        stable, or None)."""
     def map(
         self,
         *,
@@ -449,12 +489,15 @@ class Rig:
         cells: Tuple[int, int] = (160, 120),
         rop: Optional[Tuple[float, float]] = None,
         axial_boundary: Optional[str] = None,
+        damping: _Damping = "exact",
     ) -> Union[Map, DistributedMap]:
         """The map over rpm (RPM) x wob (N), or rpm x rop (m/h) when ``rop`` is given;
         ``axial_boundary`` "feed" or "hook_load" (default: the rig file's, else feed). A
         distributed rig gives a ``DistributedMap`` (wob only, the file's axial boundary; its
         wob range must start above the wear-flat weight W_f; each cell is a root count, about
-        a second per cell for a coupled string)."""
+        a second per cell for a coupled string), its cells in the ``damping`` form ("exact",
+        the default, with ``high_frequency_disagreements``; or "high-frequency"); a lumped
+        rig refuses ``damping``, as the CLI."""
     def simulate(
         self,
         *,
