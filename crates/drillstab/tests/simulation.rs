@@ -715,3 +715,129 @@ fn the_typical_point_runs_alike_at_every_tolerance_the_cli_accepts() {
         assert!(swing < 200.0, "rtol {rtol}: axial swing {swing}");
     }
 }
+
+/// No sample of `run` has the bit cutting while turning backwards (contact forbids it:
+/// `simulate::contact`).
+fn cuts_backwards(run: &drillstab::simulate::Trajectory) -> usize {
+    run.samples
+        .iter()
+        .filter(|s| s.regime == Regime::Cutting && s.bit_speed < 0.0)
+        .count()
+}
+
+#[test]
+fn the_energy_balance_closes_where_each_defect_once_broke_it() {
+    // Each run broke the balance (lab frame, from the trajectory) before a fix of session 7:
+    // - feed, κ 0.5, Ψ 1.5, Ω 3 (1.1e-6): after a step ending on a wrap of the lookup the
+    //   derivative starting the next step was read a blade spacing away;
+    // - hook load, κ 0.5, Ψ 3, Ω 0.3 (3.4e-6, and 19 samples cutting backwards): the cubic
+    //   Hermite surface jumped in G″ at every node; a bit put at rest by landing while turning
+    //   backwards was never seen stopping again and cut backwards;
+    // - hook load, ν 0.01, κ 0.376, Ψ 19.7, Ω 2.47 at rtol 1e-11 (2.3e-7, not falling with the
+    //   tolerance): the last stage of a step ending on a jump of G read its far side, and the
+    //   4-point Gauss rule over a stuck piece missed 1e-7 of a fast axial bounce's work.
+    use drillstab::AxialBoundary;
+    let violent = DimensionlessParams {
+        n_blades: 4,
+        nu: 0.01,
+        kappa: 0.376,
+        c_axial: 0.273,
+        c_torsional: 0.213,
+        psi: 19.665,
+        omega: 2.465,
+    };
+    for (p, boundary, rtol, duration, bound) in [
+        (
+            point(0.5, 1.5, 3.0),
+            AxialBoundary::ImposedFeed,
+            None,
+            300.0,
+            1e-6,
+        ),
+        (
+            point(0.5, 3.0, 0.3),
+            AxialBoundary::HookLoad,
+            None,
+            300.0,
+            1e-6,
+        ),
+        (violent, AxialBoundary::HookLoad, Some(1e-11), 150.0, 1e-9),
+    ] {
+        let mut config = SimulationConfig {
+            duration,
+            perturbation: 1e-3,
+            axial_boundary: boundary,
+            ..SimulationConfig::default()
+        };
+        if let Some(r) = rtol {
+            config.rtol = r;
+            config.atol = 1e-3 * r;
+        }
+        let run = simulate(&p, &config).unwrap();
+        assert_eq!(run.stop, StopReason::Finished, "{p:?}");
+        assert!(run.events.len() > 50, "{p:?}: {} events", run.events.len());
+        let r = run.energy.relative_residual();
+        assert!(r <= bound, "{p:?} {boundary:?}: residual {r:e}");
+        assert_eq!(cuts_backwards(&run), 0, "{p:?} {boundary:?}");
+    }
+}
+
+#[test]
+fn the_issue_grid_runs_with_both_boundaries_and_the_balance_closes() {
+    // Issue 8's grid (κ ∈ {0.01, 0.5, 1}, Ω ∈ {0.3, 1, 3, 10}, Ψ ∈ {0.05 … 10}, τ = 300,
+    // u(0) = 1e-3), the hook load where it exists (κ < 1): every run reaches τ = 300 or stalls
+    // (the feed imposed and Ψκ ≥ 1, `a_stuck_bit_stalls_exactly_when_psi_kappa_reaches_one`),
+    // its energy balance closes to 1e-6 and no sample cuts backwards.
+    use drillstab::AxialBoundary;
+    use rayon::prelude::*;
+    let mut cases = Vec::new();
+    for kappa in [0.01, 0.5, 1.0] {
+        for omega in [0.3, 1.0, 3.0, 10.0] {
+            for psi in [0.05, 0.2, 0.5, 1.5, 3.0, 10.0] {
+                cases.push((point(kappa, psi, omega), AxialBoundary::ImposedFeed));
+                if kappa < 1.0 {
+                    cases.push((point(kappa, psi, omega), AxialBoundary::HookLoad));
+                }
+            }
+        }
+    }
+    let outcomes: Vec<(StopReason, f64, usize)> = cases
+        .par_iter()
+        .map(|(p, boundary)| {
+            let config = SimulationConfig {
+                duration: 300.0,
+                perturbation: 1e-3,
+                axial_boundary: *boundary,
+                ..SimulationConfig::default()
+            };
+            let run = simulate(p, &config).unwrap_or_else(|e| panic!("{p:?} {boundary:?}: {e}"));
+            (
+                run.stop,
+                run.energy.relative_residual(),
+                cuts_backwards(&run),
+            )
+        })
+        .collect();
+    let mut finished = 0;
+    let mut stalled = 0;
+    let mut worst: f64 = 0.0;
+    for ((p, boundary), (stop, residual, back)) in cases.iter().zip(&outcomes) {
+        match stop {
+            StopReason::Finished => finished += 1,
+            StopReason::Stalled { .. } => {
+                assert_eq!(*boundary, AxialBoundary::ImposedFeed, "{p:?}");
+                assert!(p.psi * p.kappa >= 1.0, "{p:?} stalled");
+                stalled += 1;
+            }
+            other => panic!("{p:?} {boundary:?}: {other:?}"),
+        }
+        assert!(
+            *residual <= 1e-6,
+            "{p:?} {boundary:?}: residual {residual:e}"
+        );
+        assert_eq!(*back, 0, "{p:?} {boundary:?}: cutting backwards");
+        worst = worst.max(*residual);
+    }
+    eprintln!("issue grid: {finished} finished, {stalled} stalled; worst residual {worst:.1e}");
+    assert_eq!(finished + stalled, 120);
+}

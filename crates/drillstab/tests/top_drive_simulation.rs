@@ -86,11 +86,16 @@ fn linear_limit_growth_matches_the_rightmost_top_drive_root() {
         let s = quasi_spectrum(&cf.quasi_polynomial().unwrap(), &QuasiConfig::default()).unwrap();
         let root = s.roots[0];
         assert!(root.re > 0.0);
+        // the absolute tolerance below the motion's size (1e-12): with the default 1e-12 the
+        // error control is absolute at the size of the motion itself, and once the stored
+        // surface is smooth (quintic) the steps grow to h ≈ 0.2 and the phase drifts by 4 %
+        // (the cubic surface's own error had kept them small)
         let config = SimulationConfig {
             duration,
             perturbation: 1e-12,
             output_interval: 0.005,
             top_drive: top,
+            atol: 1e-16,
             ..SimulationConfig::default()
         };
         let run = simulate(&p, &config).unwrap();

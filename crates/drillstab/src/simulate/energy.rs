@@ -109,17 +109,23 @@ const GAUSS: [(f64, f64); 4] = [
 impl EnergyBalance {
     /// Add the works of one step [t, t + h] in `regime` (before the step's cut is written),
     /// its path read at fractions s ∈ [0, 1] from `path` (a Runge–Kutta step's continuous
-    /// extension [`super::integrator::dense`], or a closed-form stuck phase).
+    /// extension [`super::integrator::dense`], or a closed-form stuck phase), by the 4-point
+    /// Gauss rule on each of `panels` equal parts of the step.
     pub(crate) fn add_step(
         &mut self,
         m: &Model,
         regime: Regime,
         surface: &Surface,
         (t, h): (f64, f64),
+        panels: usize,
         path: &dyn Fn(f64) -> State,
     ) {
         let p = &m.p;
-        for (s, w) in GAUSS {
+        let panels = panels.max(1);
+        let width = 1.0 / panels as f64;
+        let nodes =
+            (0..panels).flat_map(|k| GAUSS.map(|(s, w)| ((k as f64 + s) * width, w * width)));
+        for (s, w) in nodes {
             let ts = t + s * h;
             let y = path(s);
             let depth = match regime {

@@ -244,8 +244,12 @@ pub(crate) fn locate(m: &Model, regime: Regime, surface: &Surface, v: &StepView)
     // A bit that starts the step at rest (it has just slipped) stops again only after it has
     // turned: until a sample shows it moving, "stopped" is where it started, not an event (a
     // cubic of φ′ from a near-zero start slope can dip below zero there by interpolation alone,
-    // and the stop would be found at s ≈ 0 again and again).
-    let mut moving = m.bit_speed(v.y0) > 0.0;
+    // and the stop would be found at s ≈ 0 again and again). Unless it ends the step turning
+    // backwards: then it never got going (a bit put at rest by landing while turning
+    // backwards, whose depth then grows faster than the string torque: the stepper rejects
+    // such a step where the bit accelerates forward at its start), and the stop is an event
+    // from the start; missed, it cut backwards from then on.
+    let mut moving = m.bit_speed(v.y0) > 0.0 || m.bit_speed(v.y1) < 0.0;
     // the first sample at which some predicate holds
     let mut prev = 0.0;
     for k in 1..=SAMPLES {
@@ -278,4 +282,36 @@ pub(crate) fn locate(m: &Model, regime: Regime, surface: &Surface, v: &StepView)
         prev = s;
     }
     None
+}
+
+/// How far the end of a step cut at a hit is from it, with the rate at which that distance
+/// closes: (g, dg/dτ) of the hit's event function at (`t`, `y`, y′ = `f`), for a Newton
+/// correction of the step's length (`None` where the hit has no smooth event function there:
+/// a jump of δ at a ledge, or the slip of a stuck bit). The bisection locates a hit on the
+/// step's cubic Hermite, which differs from the Runge–Kutta solution cut at that point by
+/// O(h⁴); the end was then put on the hit by moving the state there, which on a violent run
+/// cost up to 3e-7 of the energy balance at each landing.
+pub(crate) fn miss(
+    m: &Model,
+    surface: &Surface,
+    hit: Hit,
+    (t0, y0): (f64, &State),
+    (t, y, f): (f64, &State, &State),
+) -> Option<(f64, f64)> {
+    let theta = m.angle(t, y);
+    match hit {
+        Hit::Event(EventKind::Landing | EventKind::LiftOff) => {
+            let (g, slope) = surface.under(theta)?;
+            let depth = m.position(t, y) - g;
+            (depth.abs() <= 1e-6).then(|| (depth, m.axial_speed(y) - slope * m.bit_speed(y)))
+        }
+        Hit::Event(EventKind::StickStart) => Some((m.bit_speed(y), m.psi_s * f[3])),
+        Hit::Event(EventKind::StickEnd) => None,
+        Hit::Wrap { angle, .. } => Some((theta - angle, m.bit_speed(y))),
+        Hit::Break { angle, .. } => {
+            let theta_a = m.angle(t0, y0);
+            let l_a = surface.lookup_angle(theta_a);
+            Some((l_a + (theta - theta_a) - angle, m.bit_speed(y)))
+        }
+    }
 }

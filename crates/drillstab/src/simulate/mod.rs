@@ -46,7 +46,7 @@ use model::Model;
 use serde::Serialize;
 use std::collections::VecDeque;
 use stuck::StuckMotion;
-use surface::{Pin, SMOOTH, Surface};
+use surface::{Cut, Pin, SMOOTH, Surface};
 
 /// The continuous path of an accepted step.
 #[derive(Clone, Copy)]
@@ -251,8 +251,14 @@ impl Resume {
         let (t0, z0, s0) = node(times[0]);
         let mut surface = Surface::steady(m.spacing, t0, z0, s0);
         for &t in &times[1..] {
-            let (theta, z, slope) = node(t);
-            surface.append_cut(theta, z, slope, surface::SMOOTH);
+            let (theta, value, slope) = node(t);
+            surface.append_cut(Cut {
+                theta,
+                value,
+                slope,
+                curvature: f64::NAN,
+                level: surface::SMOOTH,
+            });
         }
         let depth = m.depth(0.0, &now, &surface).unwrap_or(f64::NAN);
         if depth.is_nan() || depth <= 0.0 {
@@ -407,7 +413,7 @@ pub struct Simulator {
     stick_onset: f64,
     /// The path of a blade re-cutting its own track below the front, written to the surface
     /// when the pass ends ([`Surface::recut`]); its last angle is where the blade reads.
-    recut_path: Vec<(f64, f64, f64, u8)>,
+    recut_path: Vec<Cut>,
     /// Consecutive events located at the start of their step.
     zero_steps: usize,
     /// The lookup angle of the break the last step ended on (the next step's lookups stay on
@@ -422,6 +428,10 @@ pub struct Simulator {
 }
 
 const RESTART_STEP: f64 = 1e-3;
+
+/// Newton corrections of a step cut at a hit ([`events::miss`]): one takes the O(h⁴) miss of
+/// the Hermite to O(h⁸), a second to rounding.
+const REFINE: usize = 2;
 
 impl Simulator {
     /// Set up a run from the perturbed steady state (or `config.resume`).
@@ -462,7 +472,7 @@ impl Simulator {
             }
         } else if regime == Regime::Cutting {
             // the perturbed start may jump in value and slope from the steady past
-            surface.set_right_limit(m.position(0.0, &y), m.path_slope(&y), 0);
+            surface.set_right_limit(m.position(0.0, &y), m.path_slope(&y), f64::NAN, 0);
         }
         let f0 = m
             .rhs(0.0, &y, regime, &surface)
@@ -513,6 +523,21 @@ impl Simulator {
         self.regime
     }
 
+    /// The energy balance so far (without the stored energies' change: see
+    /// [`Self::energy_residuals`]).
+    pub fn energy(&self) -> &EnergyBalance {
+        &self.energy
+    }
+
+    /// The axial and torsional residuals of the energy balance from the start to now.
+    pub fn energy_residuals(&self) -> (f64, f64) {
+        let mut e = self.energy;
+        let now = energy::stored(&self.m, &self.y);
+        e.axial_stored_change = now.0 - self.stored_start.0;
+        e.torsional_stored_change = now.1 - self.stored_start.1;
+        (e.axial_residual(), e.torsional_residual())
+    }
+
     /// One line on the current state: regime, bit speed over Ω, angle and front, state,
     /// depth, torque excess, step size and surface nodes (for logs).
     pub fn describe(&self) -> String {
@@ -535,6 +560,55 @@ impl Simulator {
         )
     }
 
+    /// Pin and bound the lookups of the next step ([`Pin`], [`Surface::set_ceiling`]) for the
+    /// current state and regime; also before the derivative at a step's end is evaluated,
+    /// which starts the next step (after a wrap of the lookup the previous step's pin would
+    /// read the surface a spacing away).
+    fn hold_lookups(&mut self) {
+        let m = self.m;
+        let theta = m.angle(self.t, &self.y);
+        let front = self.surface.front();
+        self.surface.set_pin(Pin::None);
+        let pin = match self.regime {
+            Regime::OffBottom => Pin::None,
+            _ if self.surface.on_new_ground(theta) => Pin::NewGround,
+            _ => Pin::From(
+                self.recut_path
+                    .last()
+                    .map_or_else(|| self.surface.lookup_angle(theta), |n| n.theta),
+            ),
+        };
+        // a stuck bit does not turn: its lookup is the one it had when it stuck (its angle,
+        // Ωτ + ψφ, wobbles by rounding, which must not move it between the front's new ground
+        // and its own track)
+        let pin = match (self.regime, self.stuck) {
+            (Regime::Stuck, Some((held, _))) => held,
+            (Regime::Stuck, None) => {
+                self.stuck = Some((pin, theta));
+                pin
+            }
+            _ => {
+                self.stuck = None;
+                pin
+            }
+        };
+        self.surface.set_pin(pin);
+        // a bit in contact reads up to the next break ahead, the segment before it continued;
+        // on its own track up to the front (the next wrap of its lookup) at the latest
+        let ceiling = match self.regime {
+            Regime::Cutting if m.psi_s > 0.0 => {
+                let l = self.surface.lookup_angle(theta);
+                let next = self.surface.next_break(l, l + m.spacing).map(|b| b.0);
+                match pin {
+                    Pin::From(_) => Some(next.map_or(front, |b| b.min(front))),
+                    _ => next,
+                }
+            }
+            _ => None,
+        };
+        self.surface.set_ceiling(ceiling);
+    }
+
     /// Advance by one accepted step (rejected attempts included).
     pub fn step(&mut self) -> Result<StepOutcome> {
         if let Some(stop) = self.stop {
@@ -554,40 +628,7 @@ impl Simulator {
         }
         let m = self.m;
         let theta = m.angle(self.t, &self.y);
-        self.surface.set_pin(Pin::None);
-        let pin = match self.regime {
-            Regime::OffBottom => Pin::None,
-            _ if self.surface.on_new_ground(theta) => Pin::NewGround,
-            _ => Pin::From(
-                self.recut_path
-                    .last()
-                    .map_or_else(|| self.surface.lookup_angle(theta), |n| n.0),
-            ),
-        };
-        // a stuck bit does not turn: its lookup is the one it had when it stuck (its angle,
-        // Ωτ + ψφ, wobbles by rounding, which must not move it between the front's new ground
-        // and its own track)
-        let pin = match (self.regime, self.stuck) {
-            (Regime::Stuck, Some((held, _))) => held,
-            (Regime::Stuck, None) => {
-                self.stuck = Some((pin, theta));
-                pin
-            }
-            _ => {
-                self.stuck = None;
-                pin
-            }
-        };
-        self.surface.set_pin(pin);
-        // a bit in contact reads up to the next break ahead, the segment before it continued
-        let ceiling = match self.regime {
-            Regime::Cutting if m.psi_s > 0.0 => {
-                let l = self.surface.lookup_angle(theta);
-                self.surface.next_break(l, l + m.spacing).map(|b| b.0)
-            }
-            _ => None,
-        };
-        self.surface.set_ceiling(ceiling);
+        self.hold_lookups();
         // a stuck bit under a rigid top moves in closed form
         if self.regime == Regime::Stuck && m.stuck_in_closed_form() {
             let (height, _) = self
@@ -621,6 +662,20 @@ impl Simulator {
                 self.reject(h_try * (0.9 * err_norm.powf(-0.2)).max(0.2))?;
                 continue;
             }
+            // a bit at rest that accelerates forward (Θ″ ∝ the torque excess > 0) cannot end
+            // the step turning backwards without having turned forward first: the step is
+            // too long to show it (the stop after would be found at s ≈ 0, the slip again,
+            // without end)
+            if regime == Regime::Cutting
+                && m.bit_speed(&self.y) <= 0.0
+                && self.f0[3] > 0.0
+                && m.bit_speed(&y1) < 0.0
+                && h_try > 1e-12 * self.t.abs().max(1.0)
+            {
+                rejected_here = true;
+                self.reject(0.25 * h_try)?;
+                continue;
+            }
             let view = StepView {
                 t: self.t,
                 h: h_try,
@@ -632,15 +687,40 @@ impl Simulator {
             let found = events::locate(&m, regime, surface, &view);
 
             let (h_acc, y_new, f_new, r_new) = match found {
-                Some(Found { s, .. }) => {
-                    let he = s * h_try;
-                    match dp5_step(&mut rhs, self.t, &self.y, &self.f0, he) {
-                        Some((ye, fe, _, re)) => (he, ye, fe, re),
-                        None => {
-                            self.reject(0.5 * h_try)?;
-                            continue;
+                Some(Found { s, hit }) => {
+                    let mut he = s * h_try;
+                    let Some((mut ye, mut fe, _, mut re)) =
+                        dp5_step(&mut rhs, self.t, &self.y, &self.f0, he)
+                    else {
+                        self.reject(0.5 * h_try)?;
+                        continue;
+                    };
+                    // put the end on the hit by Newton's method on the step's length (the
+                    // bisection ran on the cubic Hermite, not on the solution itself)
+                    for _ in 0..REFINE {
+                        let Some((g, rate)) = events::miss(
+                            &m,
+                            surface,
+                            hit,
+                            (self.t, &self.y),
+                            (self.t + he, &ye, &fe),
+                        ) else {
+                            break;
+                        };
+                        let next = he - g / rate;
+                        if !(next.is_finite() && next > 0.0 && next <= h_try)
+                            || (next - he).abs() <= 4.0 * f64::EPSILON * (self.t + he).abs()
+                        {
+                            break;
                         }
+                        let Some((y2, f2, _, r2)) =
+                            dp5_step(&mut rhs, self.t, &self.y, &self.f0, next)
+                        else {
+                            break;
+                        };
+                        (he, ye, fe, re) = (next, y2, f2, r2);
                     }
+                    (he, ye, fe, re)
                 }
                 None => (h_try, y1, f1, r1),
             };
@@ -805,9 +885,16 @@ impl Simulator {
             Path::RungeKutta(_) => hermite(&y0, &f0, &y1, &f1, h, s),
             Path::Stuck(motion) => motion.state(s * h),
         };
-        // works and samples over the step, on the surface as it was during the step
+        // works and samples over the step, on the surface as it was during the step; a stuck
+        // piece spans up to π/4 of its fastest oscillation, over which 4-point Gauss errs by
+        // ~1e-7 of the piece's work (a fast axial bounce, ν = 0.01, summed over hundreds of
+        // sticks showed as 7e-7 of the balance): three panels cut that by 3⁸
+        let panels = match path {
+            Path::RungeKutta(_) => 1,
+            Path::Stuck(_) => 3,
+        };
         self.energy
-            .add_step(&m, regime, &self.surface, (t0, h), &continuous);
+            .add_step(&m, regime, &self.surface, (t0, h), panels, &continuous);
         self.record_samples(t0, h, &interpolated);
         let observed = self.tracker.observe((t0, h), &y0, &y1, &interpolated);
         self.surface.set_ceiling(None);
@@ -891,27 +978,38 @@ impl Simulator {
         let front = self.surface.front();
         match regime {
             Regime::Cutting => {
-                let zb = m.position(t1, &y1);
-                let sb = m.path_slope(&y1);
+                let end = Cut {
+                    theta: theta_b,
+                    value: m.position(t1, &y1),
+                    slope: m.path_slope(&y1),
+                    curvature: m.path_curvature(&y1, &f1),
+                    level,
+                };
                 if self.surface.on_new_ground(theta_a) {
-                    self.surface.append_cut(theta_b, zb, sb, level);
+                    self.surface.append_cut(end);
                 } else {
                     // the lookup angle carried from the previous step, not recomputed (rounding
                     // would put it on the wrong side of the jump the blade leaves behind it)
                     let l_a = self
                         .recut_path
                         .last()
-                        .map_or_else(|| self.surface.lookup_angle(theta_a), |n| n.0);
+                        .map_or_else(|| self.surface.lookup_angle(theta_a), |n| n.theta);
                     if self.recut_path.is_empty() {
-                        let sa = if m.bit_speed(&y0) > 0.0 {
-                            m.path_slope(&y0)
+                        let (slope, curvature) = if m.bit_speed(&y0) > 0.0 {
+                            (m.path_slope(&y0), m.path_curvature(&y0, &f0))
                         } else {
-                            f64::NAN
+                            (f64::NAN, f64::NAN)
                         };
-                        self.recut_path.push((l_a, m.position(t0, &y0), sa, 0));
+                        self.recut_path.push(Cut {
+                            theta: l_a,
+                            value: m.position(t0, &y0),
+                            slope,
+                            curvature,
+                            level: 0,
+                        });
                     }
                     let l_b = (l_a + (theta_b - theta_a)).min(front);
-                    self.recut_path.push((l_b, zb, sb, level));
+                    self.recut_path.push(Cut { theta: l_b, ..end });
                 }
             }
             Regime::OffBottom => self.surface.copy_ahead(theta_b),
@@ -951,6 +1049,7 @@ impl Simulator {
         // a Runge–Kutta step that ended on no hit ends where its last stage was evaluated, on
         // the surface as it is now (the cut is written at the front or kept aside, and the
         // regime is the same): that stage is y′ there (first same as last)
+        self.hold_lookups();
         self.f0 = match (hit, path) {
             (None, Path::RungeKutta(_)) => f1,
             _ => m
@@ -1015,7 +1114,7 @@ impl Simulator {
                 if self.surface.on_new_ground(theta) {
                     // the cut restarts from rest, deeper if the bit indented while stuck
                     self.surface
-                        .set_right_limit(m.position(t, &self.y), f64::NAN, 0);
+                        .set_right_limit(m.position(t, &self.y), f64::NAN, f64::NAN, 0);
                 }
                 StepOutcome::Event(push(&mut self.events, kind))
             }
@@ -1036,7 +1135,7 @@ impl Simulator {
                             f64::NAN
                         };
                         self.surface
-                            .set_right_limit(m.position(t, &self.y), slope, 0);
+                            .set_right_limit(m.position(t, &self.y), slope, f64::NAN, 0);
                     }
                     return StepOutcome::Event(e);
                 }

@@ -133,6 +133,15 @@ impl Model {
     pub fn path_slope(&self, y: &State) -> f64 {
         self.axial_speed(y) / self.bit_speed(y)
     }
+    /// d²Z/dΘ² of the blade's path, (Z″Θ′ − Z′Θ″)/Θ′³, from the state and its derivative
+    /// `f`; NaN for a bit near rest (below 10⁻³Ω), where it grows as 1/Θ′³.
+    pub fn path_curvature(&self, y: &State, f: &State) -> f64 {
+        let w = self.bit_speed(y);
+        if w.abs() <= 1e-3 * self.p.omega {
+            return f64::NAN;
+        }
+        (f[1] * w - self.axial_speed(y) * self.psi_s * f[3]) / (w * w * w)
+    }
     /// W_s.
     pub fn string_force(&self, y: &State) -> f64 {
         let p = &self.p;

@@ -17,8 +17,19 @@
 //! Cutting replaces the surface by the blade's path (the deeper of the two, since δ > 0):
 //! appended beyond the front, written over the own track below it ([`Surface::recut`]). Off
 //! bottom on new ground the surface ahead is the previous blade's, copied node by node
-//! ([`Surface::copy_ahead`]): a cubic restricted to a sub-interval is the cubic Hermite of its
-//! end values and slopes, so the copy is exact (no re-interpolation, no overshoot).
+//! ([`Surface::copy_ahead`]): a quintic restricted to a sub-interval is the quintic Hermite of
+//! its end values, slopes and curvatures, so the copy is exact (no re-interpolation, no
+//! overshoot).
+//!
+//! Each node holds G, dG/dθ and d²G/dθ² of the blade's path, the last from the accelerations
+//! at the step's end, d²Z/dΘ² = (Z″Θ′ − Z′Θ″)/Θ′³, and G between nodes is their quintic
+//! Hermite: C² across a smooth node and O(h⁶) accurate. With the cubic Hermite of values and
+//! slopes alone G″ jumped at every node, by O(h²); since the lookup Θ − 2π/N of a cutting
+//! step passes about one node a step, nearly every step straddled a jump of u⁗, at a local
+//! error of O(h⁵) that the error estimate of Dormand–Prince 5(4) does not see in its
+//! leading term: it showed as an energy residual of up to 3e-6 on violent runs (1.8e-8 with
+//! every step ended at every node). Where the curvature cannot be trusted (a bit near rest,
+//! d²Z/dΘ² ∝ 1/Θ′³) a segment falls back to the cubic ([`CURVATURE_TRUST`]).
 //!
 //! Nodes carry a *break level*: 0 for a jump in G or G′ (a lift-off, a landing, a stick, the
 //! start of the run), L + 1 for the node cut when the lookup passed a break of level L (the
@@ -46,6 +57,9 @@ const ANGLE_ROUNDING: f64 = 64.0 * f64::EPSILON;
 /// Relative distance below the front still taken as on the front (rounding of Θ).
 const FRONT_TOLERANCE: f64 = 1e-13;
 
+/// Relative angle within which a new cut is a jump at the last node ([`Surface::append_cut`]).
+const WALL: f64 = 1e-11;
+
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Node {
     theta: f64,
@@ -53,11 +67,30 @@ struct Node {
     /// dG/dθ; NaN: take the secant of the adjacent segment (the cusp where a bit at rest
     /// starts to turn).
     slope: f64,
+    /// d²G/dθ²; NaN: unknown (a jump's right limit, a bit near rest), read as the curvature
+    /// of the cubic Hermite of the adjacent segment (module doc).
+    curvature: f64,
     level: u8,
 }
 
-/// Samples (θ, G, dG/dθ) with θ non-decreasing, two at one θ for a jump (left, then right
-/// limit); cubic Hermite interpolation between them. Memory: about one blade spacing.
+/// One node of the blade's path to be written to the surface: the lookup angle θ, the depth
+/// Z/d₀ there, dZ/dΘ and d²Z/dΘ² (NaN: unknown) and the break level.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Cut {
+    /// Lookup angle θ.
+    pub theta: f64,
+    /// Z/d₀.
+    pub value: f64,
+    /// dZ/dΘ (NaN: the secant).
+    pub slope: f64,
+    /// d²Z/dΘ² (NaN: unknown).
+    pub curvature: f64,
+    /// Break level ([`SMOOTH`] if none).
+    pub level: u8,
+}
+
+/// Samples (θ, G, dG/dθ, d²G/dθ²) with θ non-decreasing, two at one θ for a jump (left, then
+/// right limit); quintic Hermite interpolation between them. Memory: about one blade spacing.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Surface {
     nodes: VecDeque<Node>,
@@ -68,8 +101,9 @@ pub struct Surface {
     /// step ends on the far side of a break; rounding must not read it from the near side).
     floor: f64,
     /// Lookups of a step beyond this angle read the segment before it, extended: the next
-    /// break ahead (a jump or kink of G), so that the right-hand side is smooth within every
-    /// trial step and the break is met as an event, never inside the error estimate.
+    /// break ahead (a jump or kink of G), or the front for a blade re-cutting its own track
+    /// (the next wrap of ℓ), so that the right-hand side is smooth within every trial step and
+    /// the break is met as an event, never inside the error estimate.
     ceiling: f64,
     /// The tangent continued beyond the ceiling, found when the ceiling is set.
     tangent: Option<(f64, f64, f64)>,
@@ -126,6 +160,7 @@ impl Surface {
                 theta,
                 value,
                 slope,
+                curvature: 0.0,
                 level: SMOOTH,
             });
         }
@@ -201,6 +236,13 @@ impl Surface {
         let k = ((front - theta) / self.spacing).ceil() - 1.0;
         let l = theta + k * self.spacing;
         match self.pin {
+            // a trial stage past the next wrap (ℓ fell back by a spacing) reads on beyond the
+            // front, where the ceiling continues the surface (`Simulator::step` puts one there
+            // for a cutting step; a stuck bit has none and keeps its held lookup):
+            // the right-hand side stays smooth within the step, and the wrap is met as an event
+            Pin::From(from) if from - l > 0.5 * self.spacing && self.ceiling.is_finite() => {
+                l + self.spacing
+            }
             Pin::From(from) => l.max(from).max(self.floor),
             _ => l.max(self.floor),
         }
@@ -229,10 +271,13 @@ impl Surface {
         w
     }
 
-    /// G(ℓ(Θ)) and dG/dθ there: the surface under a blade at `theta`.
+    /// G(ℓ(Θ)) and dG/dθ there: the surface under a blade at `theta`. At the ceiling itself
+    /// the left limit: the last stage of a step that ends on a jump of G is on its near side
+    /// (read from the far side, a 30 % jump of the force in one stage cost 10 % of that
+    /// step's work in the energy balance).
     pub fn under(&self, theta: f64) -> Option<(f64, f64)> {
         let l = self.lookup_angle(theta);
-        if l > self.ceiling {
+        if l >= self.ceiling {
             return self.continued_before(self.ceiling, l);
         }
         self.value_and_slope(l)
@@ -271,6 +316,12 @@ impl Surface {
     /// G(θ) and dG/dθ at a lookup angle (right limit at a jump); `None` outside the stored
     /// range.
     pub fn value_and_slope(&self, theta: f64) -> Option<(f64, f64)> {
+        self.jet(theta).map(|(v, s, _)| (v, s))
+    }
+
+    /// G(θ), dG/dθ and d²G/dθ² at a lookup angle (right limit at a jump); `None` outside the
+    /// stored range.
+    fn jet(&self, theta: f64) -> Option<(f64, f64, f64)> {
         let n = self.nodes.len();
         if n == 0 {
             return None;
@@ -292,10 +343,10 @@ impl Surface {
         let lo = self.last_at_or_below(theta);
         let a = self.nodes[lo];
         let Some(&b) = self.nodes.get(lo + 1) else {
-            return Some((a.value, a.slope));
+            return Some((a.value, a.slope, a.curvature));
         };
         if b.theta - a.theta <= 0.0 {
-            return Some((b.value, b.slope));
+            return Some((b.value, b.slope, b.curvature));
         }
         Some(segment(&a, &b, theta, self.steep()))
     }
@@ -349,15 +400,47 @@ impl Surface {
             .map(|n| (n.theta, n.level))
     }
 
-    /// Cut beyond the front: the blade at `theta` > front is at depth `value`; `slope` is
-    /// dZ/dΘ of its path, limited to three times the secant of the new segment (the
-    /// Fritsch–Carlson bound: no overshoot where the bit nearly stops and the slope is
-    /// near-vertical; smooth paths are not touched).
-    pub fn append_cut(&mut self, theta: f64, value: f64, slope: f64, level: u8) {
+    /// Cut beyond the front: the blade at `cut.theta` > front is at depth `cut.value`;
+    /// `cut.slope` is dZ/dΘ of its path, limited to three times the secant of the new segment
+    /// (the Fritsch–Carlson bound: no overshoot where the bit nearly stops and the slope is
+    /// near-vertical; smooth paths are not touched), and `cut.curvature` d²Z/dΘ² (dropped
+    /// with a limited slope).
+    pub fn append_cut(&mut self, cut: Cut) {
+        let Cut {
+            theta,
+            value,
+            slope,
+            curvature,
+            level,
+        } = cut;
         let Some(&last) = self.nodes.back() else {
             return;
         };
         if theta <= last.theta {
+            return;
+        }
+        let n = self.nodes.len();
+        let paired = n >= 2 && self.nodes[n - 2].theta == last.theta;
+        // a wall: a cut within rounding-scale of the last node (a blade nearly at rest moving
+        // axially, its nodes 1e-11 rad apart at tight tolerances, 10⁴ of them) is stored as a
+        // jump at its angle, the last node moved forward to it (by less than WALL) as the left
+        // limit; the next pass meets it as one break, not as 10⁴ breaks a rounding apart
+        if theta - last.theta <= WALL * theta.abs().max(1.0) {
+            let right = Node {
+                theta,
+                value,
+                slope: f64::NAN,
+                curvature: f64::NAN,
+                level: 0,
+            };
+            if paired {
+                self.nodes[n - 2].theta = theta;
+                self.nodes[n - 1] = right;
+            } else {
+                self.nodes[n - 1].theta = theta;
+                self.nodes[n - 1].level = 0;
+                self.nodes.push_back(right);
+            }
             return;
         }
         let secant = (value - last.value) / (theta - last.theta);
@@ -366,10 +449,9 @@ impl Surface {
         // the new segment far out: the new segment leaves it with a limited slope (a kink)
         let steep = self.steep();
         if last.slope.is_finite() && last.slope.abs() > bound.max(steep) {
-            let n = self.nodes.len();
-            let paired = n >= 2 && self.nodes[n - 2].theta == last.theta;
             let right = Node {
                 slope: last.slope.clamp(-bound, bound),
+                curvature: f64::NAN,
                 level: 0,
                 ..last
             };
@@ -380,22 +462,50 @@ impl Surface {
                 self.nodes.push_back(right);
             }
         }
-        let slope = if slope.is_finite() {
-            slope.clamp(-bound, bound)
-        } else {
-            secant
-        };
+        let (slope, curvature) = limited(slope, curvature, secant, bound);
         self.nodes.push_back(Node {
             theta,
             value,
             slope,
+            curvature,
             level,
         });
+        self.mark_if_broken(self.nodes.len() - 2);
     }
 
-    /// At the front: make the surface continue from `value` (a jump if it differs from the
-    /// stored right limit, e.g. where a stuck bit indented or a run starts perturbed).
-    pub fn set_right_limit(&mut self, value: f64, slope: f64, level: u8) {
+    /// Lower the level of node `i` to what the interpolant does there: 0 if G′ differs on its
+    /// two sides (a slope read limited on one side only), 1 if G″ does (a curvature read as
+    /// the cubic's on a side). Such nodes are where the blade was near rest, d²Z/dΘ² ∝ 1/Θ′³
+    /// and G of the next pass nearly vertical (a square-root cusp at each stop and restart);
+    /// a step straddling them sees a right-hand side that its error estimate does not
+    /// describe, and on violent runs each such step cost up to 7e-7 of the energy balance.
+    /// Ended there like any other break, each step reads one polynomial piece.
+    fn mark_if_broken(&mut self, i: usize) {
+        let n = self.nodes.len();
+        if i == 0 || i + 1 >= n || self.nodes[i].level == 0 {
+            return;
+        }
+        let (p, a, b) = (self.nodes[i - 1], self.nodes[i], self.nodes[i + 1]);
+        if a.theta <= p.theta || b.theta <= a.theta {
+            return;
+        }
+        let steep = self.steep();
+        let (_, sl, cl) = segment(&p, &a, a.theta, steep);
+        let (_, sr, cr) = segment(&a, &b, a.theta, steep);
+        let level = if differs(sl, sr) {
+            0
+        } else if differs(cl, cr) {
+            1
+        } else {
+            return;
+        };
+        self.nodes[i].level = a.level.min(level);
+    }
+
+    /// At the front: make the surface continue from `value` with `slope` and `curvature` (a
+    /// jump if it differs from the stored right limit, e.g. where a stuck bit indented or a
+    /// run starts perturbed).
+    pub fn set_right_limit(&mut self, value: f64, slope: f64, curvature: f64, level: u8) {
         let n = self.nodes.len();
         let Some(&last) = self.nodes.back() else {
             return;
@@ -411,6 +521,7 @@ impl Surface {
             theta: last.theta,
             value,
             slope,
+            curvature,
             level,
         };
         if paired {
@@ -436,14 +547,14 @@ impl Surface {
             return;
         }
         let (from, to) = (front - self.spacing, theta - self.spacing);
-        let (Some((v_from, s_from)), Some((v_end, s_end))) =
-            (self.value_and_slope(from), self.value_and_slope(to))
+        let (Some((v_from, s_from, c_from)), Some((v_end, s_end, c_end))) =
+            (self.jet(from), self.jet(to))
         else {
             return;
         };
         // the previous blade's surface continues from the front (a step where the bit left
         // its own cut off level with it, e.g. lifting off after indenting while stuck)
-        self.set_right_limit(v_from, s_from, 0);
+        self.set_right_limit(v_from, s_from, c_from, 0);
         let start = self.nodes.partition_point(|n| n.theta <= from);
         let copied: Vec<Node> = self
             .nodes
@@ -460,30 +571,28 @@ impl Surface {
             theta,
             value: v_end,
             slope: s_end,
+            curvature: c_end,
             level: SMOOTH,
         });
     }
 
     /// Cut below the front (the bit turning forward again over its own track): the blade's
-    /// path `path` = [(lookup angle, depth, slope, level)], angles increasing within the
-    /// window, replaces the surface between its ends; it leaves the old surface at the start
+    /// path `path` (the cuts at lookup angles increasing within the window) replaces the surface between its ends; it leaves the old surface at the start
     /// and joins it at the end with jumps (the blade is below it: δ > 0). The stepper keeps the
     /// path aside while the blade moves on (it reads the old surface ahead of it, never the
     /// path it is writing) and writes it here when the pass ends.
-    pub fn recut(&mut self, path: &[(f64, f64, f64, u8)]) {
-        let (Some(&(a, za, sa, _)), Some(&(b, zb, _, _))) = (path.first(), path.last()) else {
+    pub fn recut(&mut self, path: &[Cut]) {
+        let (Some(first), Some(last)) = (path.first(), path.last()) else {
             return;
         };
+        let (a, za, sa, ca) = (first.theta, first.value, first.slope, first.curvature);
+        let (b, zb) = (last.theta, last.value);
         if b <= a {
             return;
         }
         let front = self.front();
-        let old_a = self.value_and_slope(a);
-        let old_b = if b < front {
-            self.value_and_slope(b)
-        } else {
-            None
-        };
+        let old_a = self.jet(a);
+        let old_b = if b < front { self.jet(b) } else { None };
         let i0 = self.nodes.partition_point(|n| n.theta < a);
         let i1 = self.nodes.partition_point(|n| n.theta <= b);
         let left_a = self
@@ -492,10 +601,11 @@ impl Surface {
             .filter(|n| n.theta == a)
             .copied()
             .or_else(|| {
-                old_a.map(|(v, s)| Node {
+                old_a.map(|(v, s, c)| Node {
                     theta: a,
                     value: v,
                     slope: s,
+                    curvature: c,
                     level: 0,
                 })
             });
@@ -508,26 +618,30 @@ impl Surface {
                     theta: a,
                     value: za,
                     slope: sa,
+                    curvature: ca,
                     level: 0,
                 });
             }
         }
         let mut last = (a, za);
-        for &(theta, value, slope, level) in &path[1..] {
+        for cut in &path[1..] {
+            let Cut {
+                theta,
+                value,
+                slope,
+                curvature,
+                level,
+            } = *cut;
             if theta <= last.0 {
                 continue;
             }
             let secant = (value - last.1) / (theta - last.0);
-            let bound = 3.0 * secant.abs();
-            let slope = if slope.is_finite() {
-                slope.clamp(-bound, bound)
-            } else {
-                secant
-            };
+            let (slope, curvature) = limited(slope, curvature, secant, 3.0 * secant.abs());
             new.push(Node {
                 theta,
                 value,
                 slope,
+                curvature,
                 level,
             });
             last = (theta, value);
@@ -535,18 +649,23 @@ impl Surface {
         if let Some(n) = new.last_mut() {
             n.level = 0;
         }
-        if let Some((v, s)) = old_b
+        if let Some((v, s, c)) = old_b
             && differs(v, zb)
         {
             new.push(Node {
                 theta: b,
                 value: v,
                 slope: s,
+                curvature: c,
                 level: 0,
             });
         }
+        let count = new.len();
         for (k, node) in new.into_iter().enumerate() {
             self.nodes.insert(i0 + k, node);
+        }
+        for i in i0..i0 + count {
+            self.mark_if_broken(i);
         }
     }
 
@@ -569,6 +688,7 @@ impl Surface {
                     theta: n.theta - dtheta,
                     value: (n.value - dvalue) * scale,
                     slope: n.slope * scale,
+                    curvature: n.curvature * scale,
                     level: n.level,
                 })
                 .collect(),
@@ -582,38 +702,91 @@ impl Surface {
     }
 }
 
-/// The cubic Hermite of the segment (a, b) at `theta` (beyond b: the cubic continued), with its
-/// slope; a NaN slope at an end is the secant (the cusp where a bit at rest starts to turn).
-/// An end slope beyond both three times the secant and the near-vertical limit `steep` (a
-/// tangent taken where the bit was nearly at rest, left at the end of a short segment by a
-/// jump, a copy or a re-cut) is read at that bound, as [`Surface::append_cut`] writes it: a
-/// cubic with such an end tangent would bend out by slope × length, 10⁶ d₀ and more.
-fn segment(a: &Node, b: &Node, theta: f64, steep: f64) -> (f64, f64) {
+/// A slope limited to `bound` (NaN: the secant) and the curvature with it: dropped (NaN) where
+/// the slope was limited, since it belongs to the unlimited tangent.
+fn limited(slope: f64, curvature: f64, secant: f64, bound: f64) -> (f64, f64) {
+    if !slope.is_finite() {
+        (secant, f64::NAN)
+    } else if slope.abs() > bound {
+        (slope.clamp(-bound, bound), f64::NAN)
+    } else {
+        (slope, curvature)
+    }
+}
+
+/// An end curvature is used while it departs from the cubic Hermite's curvature at that end
+/// by at most this many times the slopes' departures from the secant, per segment length:
+/// |c − c_cubic|·h ≤ K(|d₀ − s| + |d₁ − s|). On data from a smooth path the left side is
+/// O(h³) and the right O(h²) (any quartic passes at K = ½, any quintic at K = 1.2), and the
+/// quintic terms then bend the segment from the cubic by at most 0.07(|d₀ − s| + |d₁ − s|)h,
+/// the scale of the cubic's own departure from the chord (no overshoot beyond it); a curvature
+/// taken near a stop (d²Z/dΘ² ∝ 1/Θ′³) fails it and the end reads as the cubic's.
+const CURVATURE_TRUST: f64 = 2.0;
+
+/// The quintic Hermite of the segment (a, b) at `theta` (beyond b: the quintic continued), with
+/// its slope and curvature: the values, slopes and curvatures of both ends matched, so G is C²
+/// across a node and a step that straddles one sees a jump only in G‴ (module doc).
+///
+/// A NaN slope at an end is the secant (the cusp where a bit at rest starts to turn). An end
+/// slope beyond both three times the secant and the near-vertical limit `steep` (a tangent
+/// taken where the bit was nearly at rest, left at the end of a short segment by a jump, a copy
+/// or a re-cut) is read at that bound, as [`Surface::append_cut`] writes it: a cubic with such
+/// an end tangent would bend out by slope × length, 10⁶ d₀ and more. An end curvature that is
+/// unknown (NaN), belongs to a limited slope or fails [`CURVATURE_TRUST`] is read as that of
+/// the cubic Hermite of the end values and slopes, so that a segment with neither curvature is
+/// exactly that cubic.
+fn segment(a: &Node, b: &Node, theta: f64, steep: f64) -> (f64, f64, f64) {
     let h = b.theta - a.theta;
     let secant = (b.value - a.value) / h;
     let bound = (3.0 * secant.abs()).max(steep);
-    let (d0, d1) = (
-        if a.slope.is_finite() {
-            a.slope.clamp(-bound, bound)
+    let end_slope = |n: &Node| {
+        if !n.slope.is_finite() {
+            (secant, false)
+        } else if n.slope.abs() > bound {
+            (n.slope.clamp(-bound, bound), false)
         } else {
-            secant
-        },
-        if b.slope.is_finite() {
-            b.slope.clamp(-bound, bound)
+            (n.slope, true)
+        }
+    };
+    let ((d0, keep0), (d1, keep1)) = (end_slope(a), end_slope(b));
+    let trust = CURVATURE_TRUST * ((d0 - secant).abs() + (d1 - secant).abs());
+    let end_curvature = |n: &Node, keep: bool, cubic: f64| {
+        if keep && n.curvature.is_finite() && (n.curvature - cubic).abs() * h <= trust {
+            n.curvature
         } else {
-            secant
-        },
-    );
+            cubic
+        }
+    };
+    let c0 = end_curvature(a, keep0, (6.0 * secant - 4.0 * d0 - 2.0 * d1) / h);
+    let c1 = end_curvature(b, keep1, (-6.0 * secant + 2.0 * d0 + 4.0 * d1) / h);
     let s = (theta - a.theta) / h;
     let (s2, s3) = (s * s, s * s * s);
-    let value = (2.0 * s3 - 3.0 * s2 + 1.0) * a.value
-        + (s3 - 2.0 * s2 + s) * h * d0
-        + (-2.0 * s3 + 3.0 * s2) * b.value
-        + (s3 - s2) * h * d1;
-    let slope = ((6.0 * s2 - 6.0 * s) * a.value + (-6.0 * s2 + 6.0 * s) * b.value) / h
-        + (3.0 * s2 - 4.0 * s + 1.0) * d0
-        + (3.0 * s2 - 2.0 * s) * d1;
-    (value, slope)
+    let (s4, s5) = (s3 * s, s3 * s2);
+    // basis: values (p0, p1), slopes × h (q0, q1), curvatures × h² (r0, r1)
+    let p0 = 1.0 - 10.0 * s3 + 15.0 * s4 - 6.0 * s5;
+    let q0 = s - 6.0 * s3 + 8.0 * s4 - 3.0 * s5;
+    let r0 = 0.5 * (s2 - 3.0 * s3 + 3.0 * s4 - s5);
+    let r1 = 0.5 * (s3 - 2.0 * s4 + s5);
+    let q1 = -4.0 * s3 + 7.0 * s4 - 3.0 * s5;
+    let p1 = 10.0 * s3 - 15.0 * s4 + 6.0 * s5;
+    let dp0 = -30.0 * s2 + 60.0 * s3 - 30.0 * s4;
+    let dq0 = 1.0 - 18.0 * s2 + 32.0 * s3 - 15.0 * s4;
+    let dr0 = 0.5 * (2.0 * s - 9.0 * s2 + 12.0 * s3 - 5.0 * s4);
+    let dr1 = 0.5 * (3.0 * s2 - 8.0 * s3 + 5.0 * s4);
+    let dq1 = -12.0 * s2 + 28.0 * s3 - 15.0 * s4;
+    let ddp0 = -60.0 * s + 180.0 * s2 - 120.0 * s3;
+    let ddq0 = -36.0 * s + 96.0 * s2 - 60.0 * s3;
+    let ddr0 = 0.5 * (2.0 - 18.0 * s + 36.0 * s2 - 20.0 * s3);
+    let ddr1 = 0.5 * (6.0 * s - 24.0 * s2 + 20.0 * s3);
+    let ddq1 = -24.0 * s + 84.0 * s2 - 60.0 * s3;
+    let (v0, v1) = (a.value, b.value);
+    let (hd0, hd1) = (h * d0, h * d1);
+    let (hc0, hc1) = (h * h * c0, h * h * c1);
+    let value = p0 * v0 + p1 * v1 + q0 * hd0 + q1 * hd1 + r0 * hc0 + r1 * hc1;
+    let slope = (dp0 * (v0 - v1) + dq0 * hd0 + dq1 * hd1 + dr0 * hc0 + dr1 * hc1) / h;
+    let curvature =
+        (ddp0 * (v0 - v1) + ddq0 * hd0 + ddq1 * hd1 + ddr0 * hc0 + ddr1 * hc1) / (h * h);
+    (value, slope, curvature)
 }
 
 #[cfg(test)]
@@ -632,11 +805,18 @@ mod tests {
             theta: 0.0,
             value: f(0.0),
             slope: df(0.0),
+            curvature: f64::NAN,
             level: SMOOTH,
         });
         for k in 1..=100 {
             let t = k as f64 * 0.1;
-            s.append_cut(t, f(t), df(t), SMOOTH);
+            s.append_cut(Cut {
+                theta: t,
+                value: f(t),
+                slope: df(t),
+                curvature: f64::NAN,
+                level: SMOOTH,
+            });
         }
         for t in [0.05, 3.333, 7.77] {
             assert!((s.value_and_slope(t).unwrap().0 - f(t)).abs() < 1e-12);
@@ -666,7 +846,13 @@ mod tests {
         for k in 1..=400u32 {
             t += 1e-3 * (1 + (k * 7919) % 13) as f64;
             let level = if k % 37 == 0 { 0 } else { SMOOTH };
-            s.append_cut(t, (t * 3.0).sin(), 3.0 * (t * 3.0).cos(), level);
+            s.append_cut(Cut {
+                theta: t,
+                value: (t * 3.0).sin(),
+                slope: 3.0 * (t * 3.0).cos(),
+                curvature: f64::NAN,
+                level,
+            });
         }
         let (lo, hi) = (s.nodes[0].theta, s.front());
         let mut x = 0.123_f64;
@@ -687,8 +873,20 @@ mod tests {
         // a kink at θ = 1 (slope 1 → −2): with the ceiling there, lookups beyond it follow the
         // tangent of the left piece; the floor holds lookups on the break's far side
         let mut s = Surface::steady(SP, 0.0, 0.0, 1.0);
-        s.append_cut(1.0, 1.0, 1.0, 0);
-        s.append_cut(1.5, 0.0, -2.0, SMOOTH);
+        s.append_cut(Cut {
+            theta: 1.0,
+            value: 1.0,
+            slope: 1.0,
+            curvature: f64::NAN,
+            level: 0,
+        });
+        s.append_cut(Cut {
+            theta: 1.5,
+            value: 0.0,
+            slope: -2.0,
+            curvature: f64::NAN,
+            level: SMOOTH,
+        });
         s.set_pin(Pin::NewGround);
         let under = |s: &Surface, l: f64| s.under(l + SP).unwrap();
         assert!((under(&s, 1.2).0 - s.value_and_slope(1.2).unwrap().0).abs() < 1e-12);
@@ -730,20 +928,39 @@ mod tests {
         let mut s = Surface::steady(SP, 0.0, 0.0, 1.0);
         for k in 1..=10 {
             let t = k as f64 * SP / 10.0;
-            s.append_cut(t, f(t), df(t), SMOOTH);
+            s.append_cut(Cut {
+                theta: t,
+                value: f(t),
+                slope: df(t),
+                curvature: f64::NAN,
+                level: SMOOTH,
+            });
         }
         s.copy_ahead(SP + 0.77);
         for t in [SP + 0.1, SP + 0.5, SP + 0.77] {
+            // the copy is the stored surface a spacing back, to rounding
             let (v, d) = s.value_and_slope(t).unwrap();
-            assert!((v - f(t - SP)).abs() < 1e-14 && (d - df(t - SP)).abs() < 1e-12);
+            let (v0, d0) = s.value_and_slope(t - SP).unwrap();
+            assert!((v - v0).abs() < 1e-14 && (d - d0).abs() < 1e-12, "at {t}");
+            // which is the cubic past the first segment (that one leaves the steady past's
+            // node with its curvature 0, not the cubic's −1)
+            if t - SP > SP / 10.0 {
+                assert!((v - f(t - SP)).abs() < 1e-14 && (d - df(t - SP)).abs() < 1e-12);
+            }
         }
         // re-cut a piece of the own track 0.3 deeper: a jump back to the old surface at b
         let (a, b) = (SP + 0.2, SP + 0.4);
         let zb = f(b - SP) + 0.3;
-        let path: Vec<(f64, f64, f64, u8)> = (0..=4)
+        let path: Vec<Cut> = (0..=4)
             .map(|k| {
                 let t = a + (b - a) * k as f64 / 4.0;
-                (t, f(t - SP) + 0.3, df(t - SP), SMOOTH)
+                Cut {
+                    theta: t,
+                    value: f(t - SP) + 0.3,
+                    slope: df(t - SP),
+                    curvature: f64::NAN,
+                    level: SMOOTH,
+                }
             })
             .collect();
         s.recut(&path);
@@ -753,5 +970,125 @@ mod tests {
         assert!((s.value_and_slope(b).unwrap().0 - f(b - SP)).abs() < 1e-14);
         assert!((s.value_and_slope(b - 1e-9).unwrap().0 - zb).abs() < 1e-6);
         assert!(s.next_break(a - 1e-9, b).is_some());
+    }
+
+    fn cut(theta: f64, value: f64, slope: f64, curvature: f64) -> Cut {
+        Cut {
+            theta,
+            value,
+            slope,
+            curvature,
+            level: SMOOTH,
+        }
+    }
+
+    #[test]
+    fn quintic_hermite_is_exact_on_quintics_and_twice_differentiable_at_nodes() {
+        // a quintic from its values, slopes and curvatures at uneven nodes: exact between
+        // them, and G″ the same on both sides of each node (no break marked)
+        let f = |t: f64| 0.01 * t.powi(5) - 0.1 * t.powi(4) + 0.2 * t.powi(3) - t + 2.0;
+        let df = |t: f64| 0.05 * t.powi(4) - 0.4 * t.powi(3) + 0.6 * t * t - 1.0;
+        let ddf = |t: f64| 0.2 * t.powi(3) - 1.2 * t * t + 1.2 * t;
+        let mut s = Surface::steady(SP, 0.0, f(0.0), df(0.0));
+        s.nodes.clear();
+        s.nodes.push_back(Node {
+            theta: 0.0,
+            value: f(0.0),
+            slope: df(0.0),
+            curvature: ddf(0.0),
+            level: SMOOTH,
+        });
+        let mut t = 0.0;
+        for k in 1..=40 {
+            t += 0.05 + 0.03 * f64::from(k % 3);
+            s.append_cut(cut(t, f(t), df(t), ddf(t)));
+        }
+        for x in [0.013, 0.77, 1.91, 2.5, 3.0] {
+            let (v, d, c) = s.jet(x).unwrap();
+            assert!((v - f(x)).abs() < 1e-12, "value at {x}");
+            assert!((d - df(x)).abs() < 1e-10, "slope at {x}");
+            assert!((c - ddf(x)).abs() < 1e-8, "curvature at {x}");
+        }
+        assert_eq!(s.next_break(0.0, t), None);
+        // the cubic Hermite of the same values and slopes is only O(h⁴)
+        let mut cubic = s.clone();
+        for n in cubic.nodes.iter_mut() {
+            n.curvature = f64::NAN;
+        }
+        let quintic = (s.jet(1.91).unwrap().0 - f(1.91)).abs();
+        let err = (cubic.jet(1.91).unwrap().0 - f(1.91)).abs();
+        assert!(
+            err > 100.0 * quintic && err < 1e-8,
+            "cubic {err:e}, quintic {quintic:e}"
+        );
+    }
+
+    #[test]
+    fn an_untrusted_curvature_falls_back_to_the_cubic_and_is_a_break() {
+        // a node cut near a stop (curvature far off the cubic's) reads as the cubic on that
+        // side; G″ then differs across the node and it becomes a level-1 break
+        let mut s = Surface::steady(SP, 0.0, 0.0, 1.0);
+        s.append_cut(cut(0.1, 0.1, 1.0, 0.0));
+        s.append_cut(cut(0.2, 0.2, 1.0, 1e9));
+        s.append_cut(cut(0.3, 0.3, 1.0, 0.0));
+        let (v, _, c) = s.jet(0.25).unwrap();
+        assert!((v - 0.25).abs() < 1e-15 && c.abs() < 1e-9);
+        // data G = eˣ with exact curvatures up to θ = 1.1 and none after: at 1.2 both sides
+        // read a cubic's curvature, of different segments, so G″ jumps there (level 1); at
+        // 1.1 it does not
+        let mut s = Surface::steady(SP, 0.0, 0.0, 1.0);
+        s.nodes.clear();
+        let e = 1f64.exp();
+        s.nodes.push_back(Node {
+            theta: 1.0,
+            value: e,
+            slope: e,
+            curvature: e,
+            level: SMOOTH,
+        });
+        for (t, known) in [(1.1, true), (1.2, false), (1.3, false)] {
+            let g = f64::exp(t);
+            s.append_cut(cut(t, g, g, if known { g } else { f64::NAN }));
+        }
+        assert_eq!(s.next_break(1.05, 1.3), Some((1.2, 1)));
+    }
+
+    #[test]
+    fn a_wall_is_stored_as_one_jump() {
+        // a blade nearly at rest moving axially: cuts 1e-13 rad apart climbing 0.1 each are
+        // one jump at the last angle, met as one break
+        let mut s = Surface::steady(SP, 1.0, 0.0, 1.0);
+        let mut theta = 1.0;
+        for k in 1..=100 {
+            theta += 1e-13;
+            s.append_cut(cut(theta, 0.1 * f64::from(k), 1e12, f64::NAN));
+        }
+        assert_eq!(
+            s.len(),
+            3,
+            "the past's first node and the jump's two limits"
+        );
+        assert_eq!(s.front(), theta);
+        let (right, _) = s.value_and_slope(theta).unwrap();
+        assert!((right - 10.0).abs() < 1e-12);
+        let (left, _) = s.value_and_slope(theta - 1e-9).unwrap();
+        assert!(left.abs() < 1e-8);
+        assert_eq!(s.next_break(0.5, theta), Some((theta, 0)));
+    }
+
+    #[test]
+    fn at_its_ceiling_a_step_reads_the_left_limit_of_a_jump() {
+        // the last stage of a step that ends on a jump of G is on its near side; the next
+        // step (ceiling moved on, floor at the jump) reads the far side
+        let mut s = Surface::steady(SP, 0.0, 0.0, 1.0);
+        s.append_cut(cut(0.5, 0.5, 1.0, 0.0));
+        s.set_right_limit(2.5, 1.0, 0.0, 0);
+        s.append_cut(cut(1.0, 3.0, 1.0, 0.0));
+        s.set_pin(Pin::NewGround);
+        s.set_ceiling(Some(0.5));
+        assert!((s.under(0.5 + SP).unwrap().0 - 0.5).abs() < 1e-15);
+        s.set_ceiling(None);
+        s.set_floor(Some(0.5));
+        assert!((s.under(0.5 + SP).unwrap().0 - 2.5).abs() < 1e-15);
     }
 }
