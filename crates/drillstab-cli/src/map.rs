@@ -95,6 +95,10 @@ pub fn spec(a: &MapArgs) -> Result<(drillstab::params::rig::RigDescription, MapS
 }
 
 pub fn run(a: &MapArgs) -> Result<ExitCode> {
+    // a bad picture path is refused before the map is computed (a nonlinear map takes minutes)
+    if let Some(path) = &a.out {
+        crate::report::check_picture_path(path)?;
+    }
     if let Some(rig) = crate::distributed::distributed_rig(&a.config, a.model.as_deref())? {
         return crate::distributed::map(a, &rig);
     }

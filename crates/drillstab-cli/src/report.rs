@@ -199,12 +199,20 @@ pub fn with_temp(path: &Path, write: impl FnOnce(&Path) -> Result<()>) -> Result
     result
 }
 
+/// Refuse a picture path that [`write_picture`] cannot write, before any work is done.
+pub fn check_picture_path(path: &Path) -> Result<()> {
+    match path.extension().and_then(|e| e.to_str()) {
+        Some("svg" | "png") => Ok(()),
+        _ => anyhow::bail!("out must end in .svg or .png, got {}", path.display()),
+    }
+}
+
 /// Write a picture as SVG or PNG by the extension of `path` (atomically).
 pub fn write_picture(pic: &Picture, path: &Path) -> Result<()> {
+    check_picture_path(path)?;
     match path.extension().and_then(|e| e.to_str()) {
         Some("svg") => write_atomic(path, picture_svg(pic)?.as_bytes()),
-        Some("png") => picture_png(pic, path),
-        _ => anyhow::bail!("out must end in .svg or .png, got {}", path.display()),
+        _ => picture_png(pic, path),
     }
 }
 

@@ -296,6 +296,7 @@ fn chart_writes_picture_and_data_and_agrees_with_roots() {
 fn chart_bad_input_names_the_problem_and_writes_nothing() {
     let dir = temp_dir("chart-bad");
     let pdf = dir.join("c.pdf");
+    let rig = repo_file("examples/rgd_oil_well.toml");
     for (args, message) in [
         (
             vec!["chart", "--x", "speed:0:1", "--y", "psi:0:1"],
@@ -316,6 +317,21 @@ fn chart_bad_input_names_the_problem_and_writes_nothing() {
                 "omega:0.5:1:8",
                 "--y",
                 "psi:0:1:8",
+                "--out",
+                pdf.to_str().unwrap(),
+            ],
+            "out must end in .svg or .png",
+        ),
+        // refused before the map is computed: a nonlinear map of 200 x 200 cells would take
+        // ten minutes first
+        (
+            vec![
+                "map",
+                "--config",
+                rig.as_str(),
+                "--nonlinear",
+                "--cells",
+                "200x200",
                 "--out",
                 pdf.to_str().unwrap(),
             ],
