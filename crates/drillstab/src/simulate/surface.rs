@@ -29,7 +29,7 @@
 //! error of O(h⁵) that the error estimate of Dormand–Prince 5(4) does not see in its
 //! leading term: it showed as an energy residual of up to 3e-6 on violent runs (1.8e-8 with
 //! every step ended at every node). Where the curvature cannot be trusted (a bit near rest,
-//! d²Z/dΘ² ∝ 1/Θ′³) a segment falls back to the cubic ([`CURVATURE_TRUST`]).
+//! d²Z/dΘ² ∝ 1/Θ′³) a segment falls back to the cubic (`CURVATURE_TRUST`).
 //!
 //! Nodes carry a *break level*: 0 for a jump in G or G′ (a lift-off, a landing, a stick, the
 //! start of the run), L + 1 for the node cut when the lookup passed a break of level L (the
