@@ -208,48 +208,14 @@ pub fn roots(a: &RootsArgs, path: &Path, rig: &RigDescription) -> Result<ExitCod
     }
 }
 
-/// The names `critical --config` varies for the distributed model.
-pub const VARY: [&str; 5] = [
-    "rpm",
-    "wob",
-    "top_reflection",
-    "torsional_damping_per_s",
-    "axial_damping_per_s",
-];
-
-/// The rig with `name` set to `v`.
-fn varied(rig: &RigDescription, name: &str, v: f64) -> drillstab::Result<RigDescription> {
-    let mut r = *rig;
-    let mut d = r.distributed.unwrap_or_default();
-    let op = r.operating.as_mut();
-    match (name, op) {
-        ("rpm", Some(op)) => op.rpm = v,
-        ("wob", Some(op)) => {
-            op.weight_on_bit_n = Some(v);
-            op.rate_of_penetration_m_per_h = None;
-        }
-        ("top_reflection", _) => d.top_reflection = v,
-        ("torsional_damping_per_s", _) => d.torsional_damping_per_s = v,
-        ("axial_damping_per_s", _) => d.axial_damping_per_s = v,
-        _ => {
-            return Err(drillstab::Error::InvalidSystem(
-                "no operating point: give [operating] rpm and weight_on_bit_n or rate_of_penetration_m_per_h".into(),
-            ));
-        }
-    }
-    r.distributed = Some(d);
-    r.validate()?;
-    Ok(r)
-}
-
 /// `critical --config rig.toml --vary NAME` with the distributed model: every change of the
 /// count right of 0 along one physical parameter.
 pub fn critical(a: &CriticalArgs, path: &Path, rig: &RigDescription) -> Result<ExitCode> {
     use drillstab::quasi::chart::{CriticalConfig, critical_values_by, critical_values_of};
-    if !VARY.contains(&a.vary.as_str()) {
+    if !drillstab::distributed::VARY.contains(&a.vary.as_str()) {
         bail!(
             "vary must be one of {} for the distributed model, got {}",
-            VARY.join(", "),
+            drillstab::distributed::VARY.join(", "),
             a.vary
         );
     }
@@ -260,7 +226,7 @@ pub fn critical(a: &CriticalArgs, path: &Path, rig: &RigDescription) -> Result<E
     let t_u = time_unit(rig)?;
     let name = a.vary.clone();
     let family = |v: f64| -> drillstab::Result<QuasiPolynomial> {
-        let r = varied(rig, &name, v)?;
+        let r = drillstab::distributed::varied(rig, &name, v)?;
         DistributedModel::from_rig(&r, None)?.quasi_polynomial(t_u)
     };
     family(a.from).with_context(|| format!("{}: {} = {}", path.display(), a.vary, a.from))?;
@@ -273,7 +239,7 @@ pub fn critical(a: &CriticalArgs, path: &Path, rig: &RigDescription) -> Result<E
         DampingForm::HighFrequency => critical_values_of(&family, &a.vary, a.from, a.to, &config),
         DampingForm::Exact => {
             let state = |v: f64| {
-                let r = varied(rig, &name, v)?;
+                let r = drillstab::distributed::varied(rig, &name, v)?;
                 let m = DistributedModel::from_rig(&r, None)?;
                 ExactLoop::new(&m, t_u, None)?
                     .stability(config.marginal_tolerance, &config.budget.silent())

@@ -11,7 +11,7 @@
 //! lumped model's; everything else is SI with the unit in the name.
 
 use super::{
-    Column, column_to_py, columns, interruptible, json, json_to_py, py_err, to_py, value_error,
+    Column, columns, interruptible, json, json_to_py, named_column, py_err, to_py, value_error,
     variant_name,
 };
 use drillstab::Budget;
@@ -35,15 +35,6 @@ use pyo3::prelude::*;
 use pyo3::types::PyList;
 use serde::Serialize;
 use serde_json::Value;
-
-/// The names `critical` varies for the distributed model (the CLI's `distributed::VARY`).
-pub const VARY: [&str; 5] = [
-    "rpm",
-    "wob",
-    "top_reflection",
-    "torsional_damping_per_s",
-    "axial_damping_per_s",
-];
 
 /// 1/ω_T of the rig's lumped model (s): the time unit of λ.
 fn time_unit(rig: &RigDescription) -> PyResult<f64> {
@@ -443,31 +434,6 @@ pub fn roots(
 // ---------------------------------------------------------------------------------------------
 // critical
 
-/// The rig with `name` set to `v` (the CLI's `varied`).
-fn varied(rig: &RigDescription, name: &str, v: f64) -> drillstab::Result<RigDescription> {
-    let mut r = *rig;
-    let mut d = r.distributed.unwrap_or_default();
-    let op = r.operating.as_mut();
-    match (name, op) {
-        ("rpm", Some(op)) => op.rpm = v,
-        ("wob", Some(op)) => {
-            op.weight_on_bit_n = Some(v);
-            op.rate_of_penetration_m_per_h = None;
-        }
-        ("top_reflection", _) => d.top_reflection = v,
-        ("torsional_damping_per_s", _) => d.torsional_damping_per_s = v,
-        ("axial_damping_per_s", _) => d.axial_damping_per_s = v,
-        _ => {
-            return Err(drillstab::Error::InvalidSystem(
-                "no operating point: give [operating] rpm and weight_on_bit_n or rate_of_penetration_m_per_h".into(),
-            ));
-        }
-    }
-    r.distributed = Some(d);
-    r.validate()?;
-    Ok(r)
-}
-
 /// `critical --config --vary NAME [--damping FORM]` of a distributed rig: the CLI's JSON
 /// object. The exact form bisects the exact closed loop's own count
 /// (`ExactLoop::stability`), the high-frequency form the quasi-polynomial's.
@@ -482,10 +448,10 @@ pub fn critical<'py>(
     mode: &str,
     damping: Option<&str>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    if !VARY.contains(&vary) {
+    if !drillstab::distributed::VARY.contains(&vary) {
         return Err(value_error(format!(
             "vary must be one of {} for the distributed model, got {vary}",
-            VARY.join(", ")
+            drillstab::distributed::VARY.join(", ")
         )));
     }
     if mode != "all" {
@@ -501,7 +467,7 @@ pub fn critical<'py>(
     let scan = usize::try_from(scan).unwrap_or(usize::MAX);
     let t_u = time_unit(rig)?;
     let family = |v: f64| -> drillstab::Result<QuasiPolynomial> {
-        let r = varied(rig, vary, v)?;
+        let r = drillstab::distributed::varied(rig, vary, v)?;
         DistributedModel::from_rig(&r, None)?.quasi_polynomial(t_u)
     };
     let budget = Budget::new();
@@ -516,7 +482,7 @@ pub fn critical<'py>(
             DampingForm::HighFrequency => critical_values_of(&family, vary, start, stop, &config),
             DampingForm::Exact => {
                 let state = |v: f64| {
-                    let r = varied(rig, vary, v)?;
+                    let r = drillstab::distributed::varied(rig, vary, v)?;
                     let m = DistributedModel::from_rig(&r, None)?;
                     ExactLoop::new(&m, t_u, None)?
                         .stability(config.marginal_tolerance, &config.budget.silent())
@@ -760,18 +726,10 @@ impl DistributedSimulation {
     }
     /// One column by name (also an attribute: `run.bit_speed`).
     fn column<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyAny>> {
-        match self.columns.iter().find(|(k, _)| k == name) {
-            Some((_, c)) => column_to_py(py, c),
-            None => Err(pyo3::exceptions::PyKeyError::new_err(name.to_string())),
-        }
+        named_column(py, &self.columns, name, None)
     }
     fn __getattr__<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyAny>> {
-        match self.columns.iter().find(|(k, _)| k == name) {
-            Some((_, c)) => column_to_py(py, c),
-            None => Err(pyo3::exceptions::PyAttributeError::new_err(format!(
-                "'DistributedSimulation' object has no attribute '{name}'"
-            ))),
-        }
+        named_column(py, &self.columns, name, Some("DistributedSimulation"))
     }
     /// SSI, speed drop, stick and off-bottom fractions, stick-slip period (s), event counts,
     /// bit-speed range (over Ω₀), mean torques (N·m) and weight (N) over the second half.

@@ -1428,6 +1428,23 @@ fn column_to_py<'py>(py: Python<'py>, c: &Column) -> PyResult<Bound<'py, PyAny>>
     }
 }
 
+/// A run's column `name` as a numpy array; a missing one is a `KeyError` (`run.column(name)`),
+/// or, for an attribute lookup (`run.bit_speed`), the `AttributeError` of class `class`.
+fn named_column<'py>(
+    py: Python<'py>,
+    columns: &[(String, Column)],
+    name: &str,
+    attribute_of: Option<&str>,
+) -> PyResult<Bound<'py, PyAny>> {
+    match (columns.iter().find(|(k, _)| k == name), attribute_of) {
+        (Some((_, c)), _) => column_to_py(py, c),
+        (None, None) => Err(pyo3::exceptions::PyKeyError::new_err(name.to_string())),
+        (None, Some(class)) => Err(pyo3::exceptions::PyAttributeError::new_err(format!(
+            "'{class}' object has no attribute '{name}'"
+        ))),
+    }
+}
+
 /// The serde variant name of a serialised enum (`"finished"`, or the key of `{"stalled": …}`).
 fn variant_name(v: &Value) -> String {
     match v {
@@ -1451,18 +1468,10 @@ impl Simulation {
     }
     /// One column by name (also available as an attribute: `run.bit_speed`).
     fn column<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyAny>> {
-        match self.columns.iter().find(|(k, _)| k == name) {
-            Some((_, c)) => column_to_py(py, c),
-            None => Err(pyo3::exceptions::PyKeyError::new_err(name.to_string())),
-        }
+        named_column(py, &self.columns, name, None)
     }
     fn __getattr__<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyAny>> {
-        match self.columns.iter().find(|(k, _)| k == name) {
-            Some((_, c)) => column_to_py(py, c),
-            None => Err(pyo3::exceptions::PyAttributeError::new_err(format!(
-                "'Simulation' object has no attribute '{name}'"
-            ))),
-        }
+        named_column(py, &self.columns, name, Some("Simulation"))
     }
     /// Growth rate, frequency, SSI, stick and off-bottom fractions, … (the CLI's JSON names).
     #[getter]

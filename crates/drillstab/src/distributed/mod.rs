@@ -537,3 +537,42 @@ pub fn rig_waves(rig: &crate::params::rig::RigDescription, count: usize) -> Resu
         count,
     )
 }
+
+/// The rig parameters `critical --config --vary NAME` varies for the distributed model.
+pub const VARY: [&str; 5] = [
+    "rpm",
+    "wob",
+    "top_reflection",
+    "torsional_damping_per_s",
+    "axial_damping_per_s",
+];
+
+/// The rig with the parameter `name` (one of [`VARY`]) set to `v`, validated; a weight on bit
+/// replaces a rate of penetration.
+pub fn varied(
+    rig: &crate::params::rig::RigDescription,
+    name: &str,
+    v: f64,
+) -> Result<crate::params::rig::RigDescription> {
+    let mut r = *rig;
+    let mut d = r.distributed.unwrap_or_default();
+    let op = r.operating.as_mut();
+    match (name, op) {
+        ("rpm", Some(op)) => op.rpm = v,
+        ("wob", Some(op)) => {
+            op.weight_on_bit_n = Some(v);
+            op.rate_of_penetration_m_per_h = None;
+        }
+        ("top_reflection", _) => d.top_reflection = v,
+        ("torsional_damping_per_s", _) => d.torsional_damping_per_s = v,
+        ("axial_damping_per_s", _) => d.axial_damping_per_s = v,
+        _ => {
+            return Err(Error::InvalidSystem(
+                "no operating point: give [operating] rpm and weight_on_bit_n or rate_of_penetration_m_per_h".into(),
+            ));
+        }
+    }
+    r.distributed = Some(d);
+    r.validate()?;
+    Ok(r)
+}

@@ -478,7 +478,7 @@ impl Simulator {
             .rhs(0.0, &y, regime, &surface)
             .ok_or_else(|| lookup_error(&m, 0.0, &y, regime, &surface))?;
         let theta0 = m.angle(0.0, &y);
-        Ok(Self {
+        let mut sim = Self {
             stored_start: energy::stored(&m, &y),
             tracker: settle::Tracker::new(
                 config.settle,
@@ -510,7 +510,9 @@ impl Simulator {
             stuck: None,
             settled: None,
             stop: None,
-        })
+        };
+        sim.hold_lookups();
+        Ok(sim)
     }
 
     /// Current τ.
@@ -628,7 +630,7 @@ impl Simulator {
         }
         let m = self.m;
         let theta = m.angle(self.t, &self.y);
-        self.hold_lookups();
+        // the lookups are held for this step already (`new`, or the end of `accept`)
         // a stuck bit under a rigid top moves in closed form
         if self.regime == Regime::Stuck && m.stuck_in_closed_form() {
             let (height, _) = self

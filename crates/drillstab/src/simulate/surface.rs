@@ -624,27 +624,20 @@ impl Surface {
             }
         }
         let mut last = (a, za);
-        for cut in &path[1..] {
-            let Cut {
-                theta,
-                value,
-                slope,
-                curvature,
-                level,
-            } = *cut;
-            if theta <= last.0 {
+        for c in &path[1..] {
+            if c.theta <= last.0 {
                 continue;
             }
-            let secant = (value - last.1) / (theta - last.0);
-            let (slope, curvature) = limited(slope, curvature, secant, 3.0 * secant.abs());
+            let secant = (c.value - last.1) / (c.theta - last.0);
+            let (slope, curvature) = limited(c.slope, c.curvature, secant, 3.0 * secant.abs());
             new.push(Node {
-                theta,
-                value,
+                theta: c.theta,
+                value: c.value,
                 slope,
                 curvature,
-                level,
+                level: c.level,
             });
-            last = (theta, value);
+            last = (c.theta, c.value);
         }
         if let Some(n) = new.last_mut() {
             n.level = 0;
