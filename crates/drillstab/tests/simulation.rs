@@ -666,14 +666,24 @@ fn a_stuck_bit_holds_its_angle_exactly_through_long_sticks() {
     assert_eq!(run.stop, StopReason::Finished);
     let psi_s = 2.0 * PI * p.psi / f64::from(p.n_blades);
     let angle = |s: &drillstab::simulate::Sample| p.omega * s.t + psi_s * s.phi;
-    let (mut phases, mut held, mut worst) = (0, None, 0.0f64);
+    // a stick phase is told by the events, not by the samples: a slip shorter than the output
+    // interval falls between two stuck samples
+    let phase = |t: f64| {
+        run.events
+            .iter()
+            .filter(|e| e.time <= t && matches!(e.kind, EventKind::StickEnd | EventKind::LiftOff))
+            .count()
+    };
+    let (mut phases, mut held, mut worst) = (0, None::<(usize, f64)>, 0.0f64);
     for s in &run.samples {
         match (s.regime, held) {
-            (Regime::Stuck, None) => {
-                phases += 1;
-                held = Some(angle(s));
+            (Regime::Stuck, Some((k, a))) if k == phase(s.t) => {
+                worst = worst.max((angle(s) - a).abs() / a.abs());
             }
-            (Regime::Stuck, Some(a)) => worst = worst.max((angle(s) - a).abs() / a.abs()),
+            (Regime::Stuck, _) => {
+                phases += 1;
+                held = Some((phase(s.t), angle(s)));
+            }
             _ => held = None,
         }
     }

@@ -1,11 +1,14 @@
 //! Where in a step the regime changes or the lookup passes a breaking point: zero crossings of
-//! event functions on the step's dense output (cubic Hermite), sampled at eight points so
-//! that a crossing and its return within one step (a grazing landing, a short slip) are seen,
-//! then located by bisection (scipy's `solve_ivp` events do the same with `brentq`).
+//! event functions on the step's dense output, sampled at eight points so that a crossing and
+//! its return within one step (a grazing landing, a short slip) are seen, then located by
+//! bisection (scipy's `solve_ivp` events do the same with `brentq`). The dense output is the
+//! continuous extension of Dormand–Prince, O(h⁵) per step: located on the cubic Hermite of the
+//! ends, more step ends missed their hit and left slivers behind, and over 1000 periods at the
+//! typical point 2.4 times as many breaks of level 1 were met.
 
 use super::EventKind;
 use super::contact::Regime;
-use super::integrator::{State, hermite};
+use super::integrator::{State, dense};
 use super::model::Model;
 use super::surface::Surface;
 
@@ -36,13 +39,15 @@ pub(crate) struct StepView<'a> {
     pub f0: &'a State,
     pub y1: &'a State,
     pub f1: &'a State,
+    /// The dense coefficient of the step's continuous extension ([`dense`]).
+    pub r: &'a State,
 }
 
 impl StepView<'_> {
     fn at(&self, s: f64) -> (f64, State) {
         (
             self.t + s * self.h,
-            hermite(self.y0, self.f0, self.y1, self.f1, self.h, s),
+            dense(self.y0, self.f0, self.y1, self.f1, self.r, self.h, s),
         )
     }
 }
@@ -207,7 +212,9 @@ pub(crate) fn locate(m: &Model, regime: Regime, surface: &Surface, v: &StepView)
             push(Cond::Lifted, Hit::Event(EventKind::LiftOff));
         }
         Regime::OffBottom => {
-            push(Cond::Touching, Hit::Event(EventKind::Landing));
+            // the wraps first: a landing found at the same point is the depth jumping where ℓ
+            // does (off bottom no ceiling continues the surface across a wrap), and the step
+            // must end past the wrap, where the lookup that sees the rock is read
             if m.psi_s > 0.0 {
                 if !surface.on_new_ground(theta_a) {
                     let w = surface.next_wrap_above(theta_a);
@@ -228,6 +235,7 @@ pub(crate) fn locate(m: &Model, regime: Regime, surface: &Surface, v: &StepView)
                     },
                 );
             }
+            push(Cond::Touching, Hit::Event(EventKind::Landing));
         }
     }
     let candidates = &candidates[..n];
@@ -288,9 +296,9 @@ pub(crate) fn locate(m: &Model, regime: Regime, surface: &Surface, v: &StepView)
 /// closes: (g, dg/dτ) of the hit's event function at (`t`, `y`, y′ = `f`), for a Newton
 /// correction of the step's length (`None` where the hit has no smooth event function there:
 /// a jump of δ at a ledge, or the slip of a stuck bit). The bisection locates a hit on the
-/// step's cubic Hermite, which differs from the Runge–Kutta solution cut at that point by
-/// O(h⁴); the end was then put on the hit by moving the state there, which on a violent run
-/// cost up to 3e-7 of the energy balance at each landing.
+/// step's continuous extension, which differs from the Runge–Kutta solution cut at that point
+/// by O(h⁵) (on the cubic Hermite, O(h⁴)); the end was then put on the hit by moving the state
+/// there, which on a violent run cost up to 3e-7 of the energy balance at each landing.
 pub(crate) fn miss(
     m: &Model,
     surface: &Surface,

@@ -429,9 +429,22 @@ pub struct Simulator {
 
 const RESTART_STEP: f64 = 1e-3;
 
-/// Newton corrections of a step cut at a hit ([`events::miss`]): one takes the O(h⁴) miss of
-/// the Hermite to O(h⁸), a second to rounding.
+/// Newton corrections of a step cut at a hit ([`events::miss`]): one takes the O(h⁵) miss of
+/// the continuous extension to O(h¹⁰), a second to rounding.
 const REFINE: usize = 2;
+
+/// The Newton corrections a hit needs: none at a break of level ≥ 1. There G″ jumps, so a step
+/// end that misses the break by δ reads O(δ²) of the wrong segment's curvature (the segment
+/// before it continued, [`Surface::set_ceiling`]), and an end short of it is put on it by
+/// [`Simulator::accept`] at an O(δ) move of φ; δ is the O(h⁵) miss of the continuous
+/// extension, within the step's tolerance. Breaks of level 1 are most hits at the typical
+/// point (78k of 130k over 1000 periods), and each correction is one more Runge–Kutta step.
+fn corrections(hit: Hit) -> usize {
+    match hit {
+        Hit::Break { level: 1.., .. } => 0,
+        _ => REFINE,
+    }
+}
 
 impl Simulator {
     /// Set up a run from the perturbed steady state (or `config.resume`).
@@ -685,6 +698,7 @@ impl Simulator {
                 f0: &self.f0,
                 y1: &y1,
                 f1: &f1,
+                r: &r1,
             };
             let found = events::locate(&m, regime, surface, &view);
 
@@ -698,8 +712,9 @@ impl Simulator {
                         continue;
                     };
                     // put the end on the hit by Newton's method on the step's length (the
-                    // bisection ran on the cubic Hermite, not on the solution itself)
-                    for _ in 0..REFINE {
+                    // bisection ran on the step's continuous extension, not on the solution
+                    // cut there)
+                    for _ in 0..corrections(hit) {
                         let Some((g, rate)) = events::miss(
                             &m,
                             surface,
@@ -947,12 +962,18 @@ impl Simulator {
             }
             Some(Hit::Event(EventKind::StickStart)) => y1[3] = m.rest_dphi(),
             Some(Hit::Wrap { angle, forward }) if m.psi_s > 0.0 => {
-                let theta = m.angle(t1, &y1);
-                let nudge = 4.0 * f64::EPSILON * angle.abs().max(1.0);
-                if forward && theta < angle {
-                    y1[2] += (angle - theta) / m.psi_s;
-                } else if !forward && theta >= angle {
-                    y1[2] -= (theta - angle + nudge) / m.psi_s;
+                // on the far side in floating point (Θ = Ωτ + ψφ rounds): the lookup counts
+                // the wrap as passed exactly from its angle on
+                let ulp = 4.0 * f64::EPSILON * angle.abs().max(1.0);
+                for _ in 0..8 {
+                    let theta = m.angle(t1, &y1);
+                    if forward && theta < angle {
+                        y1[2] += (angle - theta + ulp) / m.psi_s;
+                    } else if !forward && theta >= angle {
+                        y1[2] -= (theta - angle + ulp) / m.psi_s;
+                    } else {
+                        break;
+                    }
                 }
             }
             Some(Hit::Break { angle, .. }) if m.psi_s > 0.0 => {

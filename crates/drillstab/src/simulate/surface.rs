@@ -54,6 +54,8 @@ pub const LAST_LEVEL: u8 = 1;
 /// the nearest one.
 const ANGLE_ROUNDING: f64 = 64.0 * f64::EPSILON;
 
+/// Relative distance within which breaks are one break (a lookup angle's rounding).
+const BREAK_ROUNDING: f64 = 4.0 * f64::EPSILON;
 /// Relative distance below the front still taken as on the front (rounding of Θ).
 const FRONT_TOLERANCE: f64 = 1e-13;
 
@@ -190,14 +192,53 @@ impl Surface {
 
     /// Keep the lookups of the next step at or above the lookup angle `floor` (the break the
     /// step starts on; `None`: no floor). Only for a bit in contact, which moves forward.
+    /// Breaks within rounding above the floor are one break ([`Self::next_break`] counts them
+    /// passed): the floor moves onto the last of them, so that lookups read the surface beyond
+    /// all of them (two jumps an ulp apart, written by a landing and the next event, read
+    /// from the first one's right limit gave a depth 16 d₀ off, corrected by the next step).
     pub fn set_floor(&mut self, floor: Option<f64>) {
-        self.floor = floor.unwrap_or(f64::NEG_INFINITY);
+        self.floor = floor.map_or(f64::NEG_INFINITY, |f| {
+            let within = f + BREAK_ROUNDING * f.abs().max(1.0);
+            let i = self.nodes.partition_point(|n| n.theta <= within);
+            match i.checked_sub(1).map(|j| self.nodes[j].theta) {
+                Some(last) if last > f => last,
+                _ => f,
+            }
+        });
     }
 
-    /// Whether `theta` is at (within rounding of) or beyond the front.
+    /// Whether `theta` is at (within rounding of) or beyond the front: at or above the wrap
+    /// point W₀ ([`Self::wrap_point`]).
     pub fn on_new_ground(&self, theta: f64) -> bool {
+        theta >= self.wrap_point(0.0)
+    }
+
+    /// The j-th wrap point W_j = Θ_max − ε − j·2π/N, where ε is the rounding of the front
+    /// ([`FRONT_TOLERANCE`]): ℓ(Θ) = Θ + k·2π/N for W_{k+1} ≤ Θ < W_k, and Θ ≥ W₀ is new
+    /// ground (k = −1). One formula serves the lookup and the events that end steps on a
+    /// wrap, so that a bit put on W_j by the stepper reads the lookup beyond it: computed
+    /// apart (ℓ by a division, the event's angle by a subtraction) the two disagreed by an ulp,
+    /// and a bit put on a wrap read the pass it had left, beyond the front.
+    fn wrap_point(&self, j: f64) -> f64 {
         let front = self.front();
-        theta >= front - FRONT_TOLERANCE * front.abs().max(1.0)
+        (front - FRONT_TOLERANCE * front.abs().max(1.0)) - j * self.spacing
+    }
+
+    /// The k of ℓ(Θ) = Θ + k·2π/N: −1 on new ground, else the j with W_{j+1} ≤ Θ < W_j.
+    fn wraps(&self, theta: f64) -> f64 {
+        let w0 = self.wrap_point(0.0);
+        if theta >= w0 {
+            return -1.0;
+        }
+        let mut k = ((w0 - theta) / self.spacing).floor().max(0.0);
+        // the division rounds: settle k on the wrap points themselves
+        while theta < self.wrap_point(k + 1.0) {
+            k += 1.0;
+        }
+        while k > 0.0 && theta >= self.wrap_point(k) {
+            k -= 1.0;
+        }
+        k
     }
 
     /// The slope dG/dθ beyond which a tangent is near-vertical: 100 d₀ per blade spacing.
@@ -227,13 +268,12 @@ impl Surface {
 
     /// The lookup angle ℓ(Θ) of the surface under a blade at `theta` (module doc).
     pub fn lookup_angle(&self, theta: f64) -> f64 {
-        let front = self.front();
         // within rounding of the front the bit is on new ground (a stuck bit's angle, exact in
         // exact arithmetic, wobbles by ulps)
-        if self.pin == Pin::NewGround || self.on_new_ground(theta) {
+        let k = self.wraps(theta);
+        if self.pin == Pin::NewGround || k < 0.0 {
             return (theta - self.spacing).max(self.floor);
         }
-        let k = ((front - theta) / self.spacing).ceil() - 1.0;
         let l = theta + k * self.spacing;
         match self.pin {
             // a trial stage past the next wrap (ℓ fell back by a spacing) reads on beyond the
@@ -248,27 +288,17 @@ impl Surface {
         }
     }
 
-    /// The next blade angle above `theta` where ℓ jumps (the front, or the front less a
-    /// whole number of spacings): a breaking point of the lookup.
+    /// The next wrap point above `theta` (where ℓ falls back by a spacing, [`Self::wrap_point`];
+    /// the front's own W₀ the last): a breaking point of the lookup. A bit at a wrap point is
+    /// past it.
     pub fn next_wrap_above(&self, theta: f64) -> f64 {
-        let front = self.front();
-        let j = ((front - theta) / self.spacing).ceil() - 1.0;
-        let w = front - j * self.spacing;
-        // a bit just put on a wrap point (by rounding on either side) looks for the next one
-        if w <= theta + FRONT_TOLERANCE * front.abs().max(1.0) {
-            w + self.spacing
-        } else {
-            w
-        }
+        self.wrap_point(self.wraps(theta))
     }
 
-    /// The next blade angle below `theta` where ℓ jumps, not within rounding of it.
+    /// The wrap point below `theta` that a bit turning backwards passes next (ℓ grows by a
+    /// spacing below it).
     pub fn next_wrap_below(&self, theta: f64) -> f64 {
-        let mut w = self.next_wrap_above(theta) - self.spacing;
-        while w >= theta - FRONT_TOLERANCE * self.front().abs().max(1.0) {
-            w -= self.spacing;
-        }
-        w
+        self.wrap_point(self.wraps(theta) + 1.0)
     }
 
     /// G(ℓ(Θ)) and dG/dθ there: the surface under a blade at `theta`. At the ceiling itself
@@ -303,10 +333,14 @@ impl Surface {
             return None;
         }
         let (a, b) = (&self.nodes[i - 1], &self.nodes[i]);
-        let slope = if b.slope.is_finite() {
+        // the slope the segment has at its end, as `segment` reads it (a NaN slope the
+        // secant, a near-vertical one limited): the stored slope of a node where the bit was
+        // nearly at rest (4.5e14 d₀/rad seen) continued a trial stage an ulp past the break
+        // by half a d₀, and the step size fell below rounding in front of it
+        let slope = if b.theta > a.theta {
+            segment(a, b, b.theta, self.steep()).1
+        } else if b.slope.is_finite() {
             b.slope
-        } else if b.theta > a.theta {
-            (b.value - a.value) / (b.theta - a.theta)
         } else {
             0.0
         };
@@ -390,7 +424,7 @@ impl Surface {
     pub fn next_break(&self, from: f64, to: f64) -> Option<(f64, u8)> {
         // a break within rounding of `from` has been passed (the one a step was put on is
         // held by the floor, so a few ulps suffice: breaks closer than that are one break)
-        let from = from + 4.0 * f64::EPSILON * from.abs().max(1.0);
+        let from = from + BREAK_ROUNDING * from.abs().max(1.0);
         let start = self.nodes.partition_point(|n| n.theta <= from);
         self.nodes
             .iter()
@@ -664,7 +698,9 @@ impl Surface {
 
     /// Drop nodes no lookup can reach any more (more than a blade spacing behind the front).
     pub fn forget(&mut self) {
-        let keep_from = self.front() - self.spacing;
+        // the lowest lookup is the first wrap point W₁, a rounding below Θ_max − 2π/N
+        let front = self.front();
+        let keep_from = self.wrap_point(1.0) - FRONT_TOLERANCE * front.abs().max(1.0);
         while self.nodes.len() > 2 && self.nodes[1].theta <= keep_from {
             self.nodes.pop_front();
         }
@@ -905,12 +941,54 @@ mod tests {
         assert!((s.lookup_angle(9.9) - 9.9).abs() < 1e-15);
         let back = 10.0 - 1.5 * SP;
         assert!((s.lookup_angle(back) - (back + SP)).abs() < 1e-12);
-        assert!((s.next_wrap_above(9.9) - 10.0).abs() < 1e-15);
-        assert!((s.next_wrap_above(back) - (10.0 - SP)).abs() < 1e-12);
-        assert!((s.next_wrap_below(9.9) - (10.0 - SP)).abs() < 1e-12);
-        // on a wrap point: the next one on either side
-        assert!((s.next_wrap_above(10.0 - SP) - 10.0).abs() < 1e-12);
-        assert!((s.next_wrap_below(10.0 - SP) - (10.0 - 2.0 * SP)).abs() < 1e-12);
+        // the wrap points W_j = front − ε − j·sp, ε the front's rounding
+        let w = |j: f64| (10.0 - FRONT_TOLERANCE * 10.0) - j * SP;
+        assert_eq!(s.next_wrap_above(9.9), w(0.0));
+        assert_eq!(s.next_wrap_above(back), w(1.0));
+        assert_eq!(s.next_wrap_below(9.9), w(1.0));
+        // on a wrap point: past it forward, so the next one above; turning back it passes
+        // this one at once
+        assert_eq!(s.next_wrap_above(w(1.0)), w(0.0));
+        assert_eq!(s.next_wrap_below(w(1.0)), w(1.0));
+        assert_eq!(s.next_wrap_below(w(1.0).next_down()), w(2.0));
+    }
+
+    #[test]
+    fn the_lookup_falls_back_exactly_at_the_wrap_points_the_events_use() {
+        // fronts and spacings of long runs (Θ up to 10⁴ rad, N 1..8): at W_j the lookup has
+        // fallen back, an ulp below it it has not, and either way it reads the stored spacing
+        // (down to a rounding below W₁, as `forget` keeps it, up to the front); from W_j the
+        // next wrap above is W_{j−1}, and turning back the bit passes W_j at once. A bit put
+        // on a wrap by the stepper once read a spacing beyond the front (ℓ by a division, the
+        // wrap by a subtraction, an ulp apart).
+        let mut checked = 0;
+        for &front in &[3.7, 98.55296952274452, 511.6204499516275, 9876.54321] {
+            for n in 1..=8 {
+                let sp = 2.0 * std::f64::consts::PI / f64::from(n);
+                let s = Surface::steady(sp, front, 0.0, 1.0);
+                // what `forget` keeps: down to a rounding below W₁ (θ + k·sp rounds)
+                let rounding = FRONT_TOLERANCE * front.abs().max(1.0);
+                let (lo, hi) = (s.wrap_point(1.0) - rounding, front);
+                for j in 1..=6 {
+                    let wj = s.wrap_point(f64::from(j));
+                    let below = wj.next_down();
+                    for (theta, k) in [(wj, j - 1), (below, j)] {
+                        let l = s.lookup_angle(theta);
+                        assert!(l >= lo && l <= hi, "front {front} N {n} j {j}: l {l}");
+                        assert_eq!(s.wraps(theta), f64::from(k), "front {front} N {n} j {j}");
+                    }
+                    assert_eq!(s.next_wrap_above(wj), s.wrap_point(f64::from(j - 1)));
+                    assert_eq!(s.next_wrap_below(wj), wj);
+                    assert_eq!(s.next_wrap_below(below), s.wrap_point(f64::from(j + 1)));
+                    assert_eq!(s.next_wrap_above(below), wj);
+                    checked += 1;
+                }
+                // on new ground from W₀ on, not an ulp below it
+                let w0 = s.wrap_point(0.0);
+                assert!(s.on_new_ground(w0) && !s.on_new_ground(w0.next_down()));
+            }
+        }
+        assert_eq!(checked, 4 * 8 * 6);
     }
 
     #[test]
