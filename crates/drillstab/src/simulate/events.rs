@@ -125,11 +125,99 @@ impl Reader<'_> {
         }
     }
 
-    fn holds_at(&self, c: Cond, s: f64) -> bool {
-        let p = self.probe(s, c.needs_depth());
-        self.holds(c, &p)
+    /// A continuous measure of how far the predicate is from changing, positive where it
+    /// holds (NaN where there is none, e.g. no depth), with its rounding: only to place the
+    /// next trial point of [`Reader::crossing`] and to stop it, which decides by
+    /// [`Reader::holds`] alone.
+    fn value(&self, c: Cond, p: &Probe) -> (f64, f64) {
+        let m = self.m;
+        let depth = p.depth.unwrap_or(f64::NAN);
+        let theta = m.angle(p.t, &p.y);
+        let rounding = |scale: f64| 16.0 * f64::EPSILON * scale.abs().max(1.0);
+        let speed = || rounding(m.p.omega.abs() + (m.psi_s * p.y[3]).abs());
+        let height = || rounding(m.position(p.t, &p.y));
+        match c {
+            Cond::Stopped => (-m.bit_speed(&p.y), speed()),
+            Cond::Lifted => (-depth, height()),
+            Cond::Touching => (depth, height()),
+            Cond::Slipping => (depth.min(m.excess(&p.y, depth)), height()),
+            Cond::ThetaAtLeast(w) => (theta - w, rounding(w)),
+            Cond::ThetaBelow(w) => (w - theta, rounding(w)),
+            Cond::LookupAtLeast {
+                l_a,
+                theta_a,
+                angle,
+            } => (
+                l_a + (theta - theta_a) - angle,
+                rounding(angle.abs() + theta.abs()),
+            ),
+        }
+    }
+
+    /// The crossing of `c` in (`lo`, `hi`], where it does not hold at `lo` (value `g_lo`) and
+    /// holds at `hi`: the bracket is narrowed by regula falsi with the Illinois modification
+    /// (Dowell & Jarratt 1971) on [`Reader::value`], superlinear where the predicate's function
+    /// is smooth, with a bisection wherever two trial points did not halve the bracket (a jump
+    /// of δ at a ledge, no value), until it is [`CROSSING_WIDTH`] wide or both ends are
+    /// within the rounding of the event function. Returns the bracket's right end, where `c`
+    /// holds. 52 bisections took as many probes as the eight samples of six steps.
+    fn crossing(&self, c: Cond, (mut lo, mut hi): (f64, f64), g_lo: f64, at_hi: &Probe) -> f64 {
+        let depth = c.needs_depth();
+        let (mut g_hi, noise) = self.value(c, at_hi);
+        let mut g_lo = g_lo;
+        // which end moved last (Illinois halves the other end's value when one end repeats)
+        let mut last = 0i8;
+        let mut width = hi - lo;
+        for k in 0..CROSSING_ITERATIONS {
+            if hi - lo <= CROSSING_WIDTH || (g_lo.abs() <= noise && g_hi.abs() <= noise) {
+                break;
+            }
+            if k % 2 == 0 {
+                width = hi - lo;
+            }
+            let secant = hi - g_hi * (hi - lo) / (g_hi - g_lo);
+            let margin = 1e-3 * (hi - lo);
+            let mid = if k % 2 == 1 && hi - lo > 0.5 * width || !secant.is_finite() {
+                0.5 * (lo + hi)
+            } else {
+                // not within 1e-3 of an end: there the root is likely just beside it, and a
+                // trial point on it would move that end by nothing
+                secant.clamp(lo + margin, hi - margin)
+            };
+            if mid <= lo || mid >= hi {
+                break;
+            }
+            let p = self.probe(mid, depth);
+            let g = self.value(c, &p).0;
+            if self.holds(c, &p) {
+                hi = mid;
+                g_hi = g.max(0.0);
+                if last == 1 {
+                    g_lo *= 0.5;
+                }
+                last = 1;
+            } else {
+                lo = mid;
+                g_lo = g.min(0.0);
+                if last == -1 {
+                    g_hi *= 0.5;
+                }
+                last = -1;
+            }
+        }
+        hi
     }
 }
+
+/// The bracket width (a fraction of the step) at which [`Reader::crossing`] stops. Where a hit
+/// has an event function the end is then put on it by Newton's method ([`miss`]); a break of
+/// level 1 is met within 1e-13 of the step's rotation (its O(δ²) error, see `corrections` in
+/// the stepper, is far below rounding). Narrower, the bracket is inside the rounding of the
+/// event function (|g| ~ 1e-16) and regula falsi degrades to bisection: 52 halvings took as
+/// many probes as the eight samples of six steps.
+const CROSSING_WIDTH: f64 = 1e-13;
+/// At most this many trial points per crossing (bisection alone needs 52).
+const CROSSING_ITERATIONS: usize = 64;
 
 /// Points at which [`depth_stays_positive`] reads its cubic.
 const CERTIFY_POINTS: usize = 32;
@@ -260,6 +348,7 @@ pub(crate) fn locate(m: &Model, regime: Regime, surface: &Surface, v: &StepView)
     let mut moving = m.bit_speed(v.y0) > 0.0 || m.bit_speed(v.y1) < 0.0;
     // the first sample at which some predicate holds
     let mut prev = 0.0;
+    let mut last: Option<Probe> = None;
     for k in 1..=SAMPLES {
         let s = k as f64 / SAMPLES as f64;
         let p = reader.probe(s, depth_needed);
@@ -271,15 +360,11 @@ pub(crate) fn locate(m: &Model, regime: Regime, surface: &Surface, v: &StepView)
                 continue;
             }
             // locate it on (prev, s] and keep the earliest
-            let (mut lo, mut hi) = (prev, s);
-            for _ in 0..52 {
-                let mid = 0.5 * (lo + hi);
-                if reader.holds_at(c, mid) {
-                    hi = mid;
-                } else {
-                    lo = mid;
-                }
-            }
+            let g_prev = match &last {
+                Some(q) => reader.value(c, q).0,
+                None => reader.value(c, &reader.probe(0.0, c.needs_depth())).0,
+            };
+            let hi = reader.crossing(c, (prev, s), g_prev, &p);
             if best.is_none_or(|b| hi < b.s) {
                 best = Some(Found { s: hi, hit });
             }
@@ -288,6 +373,7 @@ pub(crate) fn locate(m: &Model, regime: Regime, surface: &Surface, v: &StepView)
             return best;
         }
         prev = s;
+        last = Some(p);
     }
     None
 }
@@ -320,6 +406,82 @@ pub(crate) fn miss(
             let theta_a = m.angle(t0, y0);
             let l_a = surface.lookup_angle(theta_a);
             Some((l_a + (theta - theta_a) - angle, m.bit_speed(y)))
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::AxialBoundary;
+    use crate::presets;
+
+    #[test]
+    fn a_crossing_is_located_to_its_closed_form_by_regula_falsi() {
+        // φ(τ) = b τ + a τ²/2 over one step, exact in the dense output of its ends (a
+        // quadratic; r = 0 leaves the cubic Hermite): the bit's angle Θ = Ωτ + ψφ reaches w
+        // and its speed Ω + ψφ′ reaches 0 at the roots of a quadratic and a line
+        let p = presets::paper_typical();
+        let m = Model::new(&p, AxialBoundary::ImposedFeed, 0.0, 0.0);
+        let surface = Surface::steady(m.spacing, 100.0, 0.0, 1.0);
+        let (h, a, b) = (0.3, -5.0 * p.omega / m.psi_s, 0.2 * p.omega / m.psi_s);
+        let state = |t: f64| {
+            let mut y = [0.0; crate::simulate::integrator::DIM];
+            (y[2], y[3]) = (b * t + 0.5 * a * t * t, b + a * t);
+            y
+        };
+        let rate = |t: f64| {
+            let mut f = [0.0; crate::simulate::integrator::DIM];
+            (f[2], f[3]) = (b + a * t, a);
+            f
+        };
+        let (y0, y1, f0, f1) = (state(0.0), state(h), rate(0.0), rate(h));
+        let r = [0.0; crate::simulate::integrator::DIM];
+        let view = StepView {
+            t: 0.0,
+            h,
+            y0: &y0,
+            f0: &f0,
+            y1: &y1,
+            f1: &f1,
+            r: &r,
+        };
+        let reader = Reader {
+            m: &m,
+            surface: &surface,
+            view: &view,
+            fixed_height: None,
+        };
+        let theta = |t: f64| m.angle(t, &state(t));
+        // the speed Ω + ψ(b + aτ) is 0 at τ = −(Ω/ψ + b)/a
+        let t_stop = -(p.omega / m.psi_s + b) / a;
+        // Θ half way to the stop (Θ is symmetric about the stop: the step's end is beyond it)
+        let w = theta(0.5 * t_stop);
+        // Θ(τ) = w: (ψa/2)τ² + (Ω + ψb)τ − w = 0, the smaller root
+        let (qa, qb) = (0.5 * m.psi_s * a, p.omega + m.psi_s * b);
+        let t_w = (-qb + (qb * qb + 4.0 * qa * w).sqrt()) / (2.0 * qa);
+        for (c, want) in [
+            (Cond::Stopped, t_stop / h),
+            (Cond::ThetaAtLeast(w), t_w / h),
+        ] {
+            let (lo, hi) = (0.0, 1.0);
+            let at_hi = reader.probe(hi, false);
+            assert!(reader.holds(c, &at_hi) && !reader.holds(c, &reader.probe(lo, false)));
+            let g_lo = reader.value(c, &reader.probe(lo, false)).0;
+            let s = reader.crossing(c, (lo, hi), g_lo, &at_hi);
+            assert!(
+                reader.holds(c, &reader.probe(s, false)),
+                "{c:?}: holds at the returned end"
+            );
+            // to the bracket width, or to the event function's rounding over its slope
+            let slope = (reader.value(c, &reader.probe(s, false)).0
+                - reader.value(c, &reader.probe(s - 1e-6, false)).0)
+                / 1e-6;
+            let noise = reader.value(c, &at_hi).1 / slope.abs();
+            assert!(
+                (s - want).abs() <= CROSSING_WIDTH + 2.0 * noise,
+                "{c:?}: {s} vs {want} (noise {noise:e})"
+            );
         }
     }
 }
