@@ -851,3 +851,147 @@ fn the_issue_grid_runs_with_both_boundaries_and_the_balance_closes() {
     eprintln!("issue grid: {finished} finished, {stalled} stalled; worst residual {worst:.1e}");
     assert_eq!(finished + stalled, 120);
 }
+
+#[test]
+fn runs_over_the_whole_domain_reach_their_end_or_stall_where_the_theory_says() {
+    // A seeded set over the brief's full ranges (Ω 0.01–1000 log-uniform, Ψ 0–100, κ 0–1,
+    // ν 0.01–1, c 0–0.3, N 1–8), the corners of the Ω × Ψ plane added, both boundaries in
+    // turn (the hook load where it exists), 30 τ from u(0) = 1e-3: every run reaches its end
+    // or stalls where `the_issue_grid_runs_with_both_boundaries_and_the_balance_closes` says
+    // (feed, Ψκ ≥ 1), its energy balance closes to 1e-6 and no sample cuts backwards. The
+    // same draw over 200 points (examples/simulation_grid-like, τ = 100) found a landing on a
+    // wrap of the lookup off bottom, located an ulp of Θ before the wrap, that alternated with
+    // lift-offs without end (`events::SAME_POINT`): that point is added.
+    use drillstab::AxialBoundary;
+    use rayon::prelude::*;
+    let mut state: u64 = 0x2545_F491_4F6C_DD1D;
+    let mut next = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut cases: Vec<(DimensionlessParams, AxialBoundary)> = Vec::new();
+    for i in 0..64 {
+        let p = DimensionlessParams {
+            n_blades: 1 + (next() * 8.0) as u32 % 8,
+            nu: 0.01 * 100f64.powf(next()),
+            kappa: next(),
+            c_axial: 0.3 * next(),
+            c_torsional: 0.3 * next(),
+            psi: 100.0 * next(),
+            omega: 0.01 * 1e5f64.powf(next()),
+        };
+        cases.push((
+            p,
+            if i % 2 == 1 {
+                AxialBoundary::HookLoad
+            } else {
+                AxialBoundary::ImposedFeed
+            },
+        ));
+    }
+    cases.push((
+        DimensionlessParams {
+            n_blades: 3,
+            nu: 0.276658777746507,
+            kappa: 0.8887832169535578,
+            c_axial: 0.015268580197293546,
+            c_torsional: 0.10175938297172997,
+            psi: 24.848038778762703,
+            omega: 0.334859205039506,
+        },
+        AxialBoundary::HookLoad,
+    ));
+    for omega in [0.01, 1000.0] {
+        for psi in [0.0, 100.0] {
+            for boundary in [AxialBoundary::ImposedFeed, AxialBoundary::HookLoad] {
+                cases.push((point(0.5, psi, omega), boundary));
+            }
+        }
+    }
+    let cases: Vec<_> = cases
+        .into_iter()
+        .map(|(p, b)| {
+            (
+                p,
+                if b.validate(&p).is_ok() {
+                    b
+                } else {
+                    AxialBoundary::ImposedFeed
+                },
+            )
+        })
+        .collect();
+    let outcomes: Vec<(StopReason, f64, usize)> = cases
+        .par_iter()
+        .map(|(p, boundary)| {
+            let config = SimulationConfig {
+                duration: 30.0,
+                perturbation: 1e-3,
+                axial_boundary: *boundary,
+                ..SimulationConfig::default()
+            };
+            let run = simulate(p, &config).unwrap_or_else(|e| panic!("{p:?} {boundary:?}: {e}"));
+            (
+                run.stop,
+                run.energy.relative_residual(),
+                cuts_backwards(&run),
+            )
+        })
+        .collect();
+    let (mut finished, mut stalled, mut hook, mut worst) = (0, 0, 0, 0.0f64);
+    for ((p, boundary), (stop, residual, back)) in cases.iter().zip(&outcomes) {
+        match stop {
+            StopReason::Finished => finished += 1,
+            StopReason::Stalled { .. } => {
+                assert_eq!(*boundary, AxialBoundary::ImposedFeed, "{p:?}");
+                assert!(p.psi * p.kappa >= 1.0, "{p:?} stalled");
+                stalled += 1;
+            }
+            other => panic!("{p:?} {boundary:?}: {other:?}"),
+        }
+        hook += usize::from(*boundary == AxialBoundary::HookLoad);
+        assert!(
+            *residual <= 1e-6,
+            "{p:?} {boundary:?}: residual {residual:e}"
+        );
+        assert_eq!(*back, 0, "{p:?} {boundary:?}: cutting backwards");
+        worst = worst.max(*residual);
+    }
+    eprintln!(
+        "whole domain: {finished} finished, {stalled} stalled ({hook} under a hook load); worst residual {worst:.1e}"
+    );
+    assert_eq!(finished + stalled, 73);
+}
+
+#[test]
+fn a_bit_put_at_rest_by_rounding_slightly_forward_is_at_rest() {
+    // A bit put at rest (φ′ = −Ω/ψ) has Θ′ of an ulp of Ω either way. At +5.6e-17 it counted
+    // as turning, the continuous extension's φ′ dipped by that much just after the start of
+    // each step (at --rtol 1e-3), and each step ended there on a "stop" that the slipping bit
+    // (torque excess +2e-4) did not make: 41 million steps of 4e-8 τ, 150 s for this dense-grid
+    // point under a hook load. At rest now means within the rounding of Θ′.
+    use drillstab::AxialBoundary;
+    let p = DimensionlessParams {
+        n_blades: 5,
+        nu: 0.010796140806167228,
+        kappa: 0.1586620154012378,
+        c_axial: 0.023667042053880014,
+        c_torsional: 0.19257735423157638,
+        psi: 14.515652797834235,
+        omega: 0.4104906357234261,
+    };
+    let config = SimulationConfig {
+        duration: 300.0,
+        perturbation: 1e-3,
+        axial_boundary: AxialBoundary::HookLoad,
+        rtol: 1e-3,
+        atol: 1e-6,
+        ..SimulationConfig::default()
+    };
+    let run = simulate(&p, &config).unwrap();
+    assert_eq!(run.stop, StopReason::Finished);
+    // the run's own pace: about 100 steps per τ outside the crawl
+    assert!(run.steps < 300_000, "{} steps", run.steps);
+}

@@ -344,8 +344,12 @@ pub(crate) fn locate(m: &Model, regime: Regime, surface: &Surface, v: &StepView)
     // backwards: then it never got going (a bit put at rest by landing while turning
     // backwards, whose depth then grows faster than the string torque: the stepper rejects
     // such a step where the bit accelerates forward at its start), and the stop is an event
-    // from the start; missed, it cut backwards from then on.
-    let mut moving = m.bit_speed(v.y0) > 0.0 || m.bit_speed(v.y1) < 0.0;
+    // from the start; missed, it cut backwards from then on. At rest means within the rounding
+    // of Θ′ ([`Model::turning_forward`]): a bit put at rest with Θ′ = +5.6e-17 counted as
+    // moving, the continuous extension's φ′ dipped by that much just after the start, and each
+    // step stopped it there again: 41 million steps of 4e-8 τ, the bit slipping slowly all
+    // the while.
+    let mut moving = m.turning_forward(v.y0) || m.bit_speed(v.y1) < 0.0;
     // the first sample at which some predicate holds
     let mut prev = 0.0;
     let mut last: Option<Probe> = None;
@@ -365,7 +369,7 @@ pub(crate) fn locate(m: &Model, regime: Regime, surface: &Surface, v: &StepView)
                 None => reader.value(c, &reader.probe(0.0, c.needs_depth())).0,
             };
             let hi = reader.crossing(c, (prev, s), g_prev, &p);
-            if best.is_none_or(|b| hi < b.s) {
+            if best.is_none_or(|b| earlier(hi, hit, b)) {
                 best = Some(Found { s: hi, hit });
             }
         }
@@ -376,6 +380,24 @@ pub(crate) fn locate(m: &Model, regime: Regime, surface: &Surface, v: &StepView)
         last = Some(p);
     }
     None
+}
+
+/// Hits this close (a fraction of the step) are one point, where a breaking point of the
+/// lookup (a wrap, a break) comes first: off bottom the depth jumps where ℓ does, and the
+/// landing there, located on the jump to 1e-13 while the wrap stops at its angle's rounding,
+/// came an ulp of Θ before it: the bit landed short of the wrap, read the rock it had left
+/// (δ < 0), lifted off at once and landed again, without end. A change of regime put this
+/// much after its true point misses it by 1e-10 of the step's motion.
+const SAME_POINT: f64 = 1e-10;
+
+/// Whether a hit at `s` comes before the hit found so far.
+fn earlier(s: f64, hit: Hit, best: Found) -> bool {
+    let structural = |h: Hit| matches!(h, Hit::Wrap { .. } | Hit::Break { .. });
+    match (structural(hit), structural(best.hit)) {
+        (true, false) => s < best.s + SAME_POINT,
+        (false, true) => s < best.s - SAME_POINT,
+        _ => s < best.s,
+    }
 }
 
 /// How far the end of a step cut at a hit is from it, with the rate at which that distance

@@ -682,7 +682,7 @@ impl Simulator {
             // too long to show it (the stop after would be found at s ≈ 0, the slip again,
             // without end)
             if regime == Regime::Cutting
-                && m.bit_speed(&self.y) <= 0.0
+                && !m.turning_forward(&self.y)
                 && self.f0[3] > 0.0
                 && m.bit_speed(&y1) < 0.0
                 && h_try > 1e-12 * self.t.abs().max(1.0)

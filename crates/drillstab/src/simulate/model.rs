@@ -203,4 +203,9 @@ impl Model {
     pub fn rest_dphi(&self) -> f64 {
         -self.p.omega / self.psi_s
     }
+    /// Whether the bit turns forward by more than the rounding of Θ′ = Ω + ψφ′ (a bit put at
+    /// rest, φ′ = −Ω/ψ, has Θ′ of an ulp of Ω either way, 5.6e-17 seen).
+    pub fn turning_forward(&self, y: &State) -> bool {
+        self.bit_speed(y) > 16.0 * f64::EPSILON * (self.p.omega.abs() + (self.psi_s * y[3]).abs())
+    }
 }
