@@ -231,12 +231,16 @@ impl Surface {
             return -1.0;
         }
         let mut k = ((w0 - theta) / self.spacing).floor().max(0.0);
-        // the division rounds: settle k on the wrap points themselves
-        while theta < self.wrap_point(k + 1.0) {
-            k += 1.0;
-        }
-        while k > 0.0 && theta >= self.wrap_point(k) {
-            k -= 1.0;
+        // the division rounds: settle k on the wrap points themselves (a step or two; bounded,
+        // since beyond 2⁵³ spacings k + 1 = k and nothing would settle)
+        for _ in 0..4 {
+            if theta < self.wrap_point(k + 1.0) {
+                k += 1.0;
+            } else if k > 0.0 && theta >= self.wrap_point(k) {
+                k -= 1.0;
+            } else {
+                break;
+            }
         }
         k
     }
@@ -989,6 +993,14 @@ mod tests {
             }
         }
         assert_eq!(checked, 4 * 8 * 6);
+        // beyond 2⁵³ spacings behind the front k + 1 = k: the lookup still returns (the
+        // settling loop once ran forever there, on a run perturbed by 1e300)
+        let s = Surface::steady(SP, 10.0, 0.0, 1.0);
+        for theta in [-1e300, -1e20, f64::NAN] {
+            let _ = s.lookup_angle(theta);
+            let _ = s.next_wrap_above(theta);
+            let _ = s.next_wrap_below(theta);
+        }
     }
 
     #[test]
