@@ -799,7 +799,6 @@ fn the_issue_grid_runs_with_both_boundaries_and_the_balance_closes() {
     // (the feed imposed and Ψκ ≥ 1, `a_stuck_bit_stalls_exactly_when_psi_kappa_reaches_one`),
     // its energy balance closes to 1e-6 and no sample cuts backwards.
     use drillstab::AxialBoundary;
-    use rayon::prelude::*;
     let mut cases = Vec::new();
     for kappa in [0.01, 0.5, 1.0] {
         for omega in [0.3, 1.0, 3.0, 10.0] {
@@ -811,43 +810,7 @@ fn the_issue_grid_runs_with_both_boundaries_and_the_balance_closes() {
             }
         }
     }
-    let outcomes: Vec<(StopReason, f64, usize)> = cases
-        .par_iter()
-        .map(|(p, boundary)| {
-            let config = SimulationConfig {
-                duration: 300.0,
-                perturbation: 1e-3,
-                axial_boundary: *boundary,
-                ..SimulationConfig::default()
-            };
-            let run = simulate(p, &config).unwrap_or_else(|e| panic!("{p:?} {boundary:?}: {e}"));
-            (
-                run.stop,
-                run.energy.relative_residual(),
-                cuts_backwards(&run),
-            )
-        })
-        .collect();
-    let mut finished = 0;
-    let mut stalled = 0;
-    let mut worst: f64 = 0.0;
-    for ((p, boundary), (stop, residual, back)) in cases.iter().zip(&outcomes) {
-        match stop {
-            StopReason::Finished => finished += 1,
-            StopReason::Stalled { .. } => {
-                assert_eq!(*boundary, AxialBoundary::ImposedFeed, "{p:?}");
-                assert!(p.psi * p.kappa >= 1.0, "{p:?} stalled");
-                stalled += 1;
-            }
-            other => panic!("{p:?} {boundary:?}: {other:?}"),
-        }
-        assert!(
-            *residual <= 1e-6,
-            "{p:?} {boundary:?}: residual {residual:e}"
-        );
-        assert_eq!(*back, 0, "{p:?} {boundary:?}: cutting backwards");
-        worst = worst.max(*residual);
-    }
+    let (finished, stalled, _, worst) = run_and_check(&cases, 300.0);
     eprintln!("issue grid: {finished} finished, {stalled} stalled; worst residual {worst:.1e}");
     assert_eq!(finished + stalled, 120);
 }
@@ -863,7 +826,6 @@ fn runs_over_the_whole_domain_reach_their_end_or_stall_where_the_theory_says() {
     // wrap of the lookup off bottom, located an ulp of Θ before the wrap, that alternated with
     // lift-offs without end (`events::SAME_POINT`): that point is added.
     use drillstab::AxialBoundary;
-    use rayon::prelude::*;
     let mut state: u64 = 0x2545_F491_4F6C_DD1D;
     let mut next = move || {
         state ^= state << 13;
@@ -923,42 +885,7 @@ fn runs_over_the_whole_domain_reach_their_end_or_stall_where_the_theory_says() {
             )
         })
         .collect();
-    let outcomes: Vec<(StopReason, f64, usize)> = cases
-        .par_iter()
-        .map(|(p, boundary)| {
-            let config = SimulationConfig {
-                duration: 30.0,
-                perturbation: 1e-3,
-                axial_boundary: *boundary,
-                ..SimulationConfig::default()
-            };
-            let run = simulate(p, &config).unwrap_or_else(|e| panic!("{p:?} {boundary:?}: {e}"));
-            (
-                run.stop,
-                run.energy.relative_residual(),
-                cuts_backwards(&run),
-            )
-        })
-        .collect();
-    let (mut finished, mut stalled, mut hook, mut worst) = (0, 0, 0, 0.0f64);
-    for ((p, boundary), (stop, residual, back)) in cases.iter().zip(&outcomes) {
-        match stop {
-            StopReason::Finished => finished += 1,
-            StopReason::Stalled { .. } => {
-                assert_eq!(*boundary, AxialBoundary::ImposedFeed, "{p:?}");
-                assert!(p.psi * p.kappa >= 1.0, "{p:?} stalled");
-                stalled += 1;
-            }
-            other => panic!("{p:?} {boundary:?}: {other:?}"),
-        }
-        hook += usize::from(*boundary == AxialBoundary::HookLoad);
-        assert!(
-            *residual <= 1e-6,
-            "{p:?} {boundary:?}: residual {residual:e}"
-        );
-        assert_eq!(*back, 0, "{p:?} {boundary:?}: cutting backwards");
-        worst = worst.max(*residual);
-    }
+    let (finished, stalled, hook, worst) = run_and_check(&cases, 30.0);
     eprintln!(
         "whole domain: {finished} finished, {stalled} stalled ({hook} under a hook load); worst residual {worst:.1e}"
     );
@@ -994,4 +921,53 @@ fn a_bit_put_at_rest_by_rounding_slightly_forward_is_at_rest() {
     assert_eq!(run.stop, StopReason::Finished);
     // the run's own pace: about 100 steps per τ outside the crawl
     assert!(run.steps < 300_000, "{} steps", run.steps);
+}
+
+/// Runs each case for `duration` from u(0) = 1e-3 (in parallel) and checks what both grid
+/// tests require: it reaches its end or stalls where the theory says (the feed imposed and
+/// Ψκ ≥ 1), its energy balance closes to 1e-6 and no sample cuts backwards. Returns the
+/// finished and stalled counts, the runs under a hook load and the worst residual.
+fn run_and_check(
+    cases: &[(DimensionlessParams, drillstab::AxialBoundary)],
+    duration: f64,
+) -> (usize, usize, usize, f64) {
+    use drillstab::AxialBoundary;
+    use rayon::prelude::*;
+    let outcomes: Vec<(StopReason, f64, usize)> = cases
+        .par_iter()
+        .map(|(p, boundary)| {
+            let config = SimulationConfig {
+                duration,
+                perturbation: 1e-3,
+                axial_boundary: *boundary,
+                ..SimulationConfig::default()
+            };
+            let run = simulate(p, &config).unwrap_or_else(|e| panic!("{p:?} {boundary:?}: {e}"));
+            (
+                run.stop,
+                run.energy.relative_residual(),
+                cuts_backwards(&run),
+            )
+        })
+        .collect();
+    let (mut finished, mut stalled, mut hook, mut worst) = (0, 0, 0, 0.0f64);
+    for ((p, boundary), (stop, residual, back)) in cases.iter().zip(&outcomes) {
+        match stop {
+            StopReason::Finished => finished += 1,
+            StopReason::Stalled { .. } => {
+                assert_eq!(*boundary, AxialBoundary::ImposedFeed, "{p:?}");
+                assert!(p.psi * p.kappa >= 1.0, "{p:?} stalled");
+                stalled += 1;
+            }
+            other => panic!("{p:?} {boundary:?}: {other:?}"),
+        }
+        hook += usize::from(*boundary == AxialBoundary::HookLoad);
+        assert!(
+            *residual <= 1e-6,
+            "{p:?} {boundary:?}: residual {residual:e}"
+        );
+        assert_eq!(*back, 0, "{p:?} {boundary:?}: cutting backwards");
+        worst = worst.max(*residual);
+    }
+    (finished, stalled, hook, worst)
 }

@@ -208,7 +208,7 @@ impl Surface {
     }
 
     /// Whether `theta` is at (within rounding of) or beyond the front: at or above the wrap
-    /// point W₀ ([`Self::wrap_point`]).
+    /// point W₀ (`wrap_point`).
     pub fn on_new_ground(&self, theta: f64) -> bool {
         theta >= self.wrap_point(0.0)
     }
@@ -292,7 +292,7 @@ impl Surface {
         }
     }
 
-    /// The next wrap point above `theta` (where ℓ falls back by a spacing, [`Self::wrap_point`];
+    /// The next wrap point above `theta` (where ℓ falls back by a spacing, `wrap_point`;
     /// the front's own W₀ the last): a breaking point of the lookup. A bit at a wrap point is
     /// past it.
     pub fn next_wrap_above(&self, theta: f64) -> f64 {
