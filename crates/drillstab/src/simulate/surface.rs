@@ -843,13 +843,7 @@ mod tests {
         });
         for k in 1..=100 {
             let t = k as f64 * 0.1;
-            s.append_cut(Cut {
-                theta: t,
-                value: f(t),
-                slope: df(t),
-                curvature: f64::NAN,
-                level: SMOOTH,
-            });
+            s.append_cut(cut(t, f(t), df(t), f64::NAN));
         }
         for t in [0.05, 3.333, 7.77] {
             assert!((s.value_and_slope(t).unwrap().0 - f(t)).abs() < 1e-12);
@@ -1011,13 +1005,7 @@ mod tests {
         let mut s = Surface::steady(SP, 0.0, 0.0, 1.0);
         for k in 1..=10 {
             let t = k as f64 * SP / 10.0;
-            s.append_cut(Cut {
-                theta: t,
-                value: f(t),
-                slope: df(t),
-                curvature: f64::NAN,
-                level: SMOOTH,
-            });
+            s.append_cut(cut(t, f(t), df(t), f64::NAN));
         }
         s.copy_ahead(SP + 0.77);
         for t in [SP + 0.1, SP + 0.5, SP + 0.77] {
