@@ -247,14 +247,15 @@ where
     let current = app.slots.finish(&env.client, channel, env.seq);
     match (result, current) {
         (_, Err(s)) => superseded(env.seq, s),
-        (Ok(Ok(value)), Ok(())) => axum::Json(json!({
+        (Ok(Ok(value)), Ok(stamp)) => axum::Json(json!({
             "seq": env.seq,
+            "answered": stamp,
             "params": env.params,
             "result": value,
         }))
         .into_response(),
-        (Ok(Err(e)), Ok(())) => e.into_response(),
-        (Err(join), Ok(())) => ApiError {
+        (Ok(Err(e)), Ok(_)) => e.into_response(),
+        (Err(join), Ok(_)) => ApiError {
             status: StatusCode::INTERNAL_SERVER_ERROR,
             message: format!("computation failed: {join}"),
         }

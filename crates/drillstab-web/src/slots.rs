@@ -102,15 +102,19 @@ impl Slots {
         Ok(budget)
     }
 
-    /// The computation of `seq` has ended: `Ok` if it is still the newest of its slot (its
-    /// result may be answered), else the newer sequence number.
-    pub fn finish(&self, client: &str, channel: Channel, seq: u64) -> Result<(), Superseded> {
+    /// The computation of `seq` has ended: `Ok` with its answer stamp if it is still the
+    /// newest of its slot (its result may be answered), else the newer sequence number. Stamps
+    /// increase with every begin and finish, all clients together: the answers of one slot,
+    /// in stamp order, have increasing sequence numbers (a client that sees its answers
+    /// complete in another order, under load, can tell the server's order from the stamps).
+    pub fn finish(&self, client: &str, channel: Channel, seq: u64) -> Result<u64, Superseded> {
         let mut guard = self.inner.lock().unwrap_or_else(|e| e.into_inner());
-        let (map, _) = &mut *guard;
+        let (map, clock) = &mut *guard;
+        *clock += 1;
         match map.get_mut(&(client.to_string(), channel)) {
             Some(slot) if slot.seq == seq => {
                 slot.running = None;
-                Ok(())
+                Ok(*clock)
             }
             Some(slot) => Err(Superseded { newest: slot.seq }),
             // the slot was dropped (too many clients): the request is no longer tracked
@@ -150,7 +154,9 @@ mod tests {
             s.finish("tab", Channel::Map, 1),
             Err(Superseded { newest: 2 })
         );
-        assert_eq!(s.finish("tab", Channel::Map, 2), Ok(()));
+        let stamp = s.finish("tab", Channel::Map, 2).unwrap();
+        // the stamp follows every begin and finish before it
+        assert!(stamp > 3, "{stamp}");
         // an out-of-order (older) request is refused at once
         assert_eq!(
             s.begin("tab", Channel::Map, 1).unwrap_err(),

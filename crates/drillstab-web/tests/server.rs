@@ -9,8 +9,6 @@ use drillstab::params::rig::RigDescription;
 use drillstab_web::{EXAMPLE_RIG, example_rig};
 use http_body_util::BodyExt;
 use serde_json::{Value, json};
-use std::sync::Arc;
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Duration;
 use tower::ServiceExt;
 
@@ -228,19 +226,17 @@ fn rss_kb() -> Option<u64> {
 }
 
 /// `n` slider moves from seq `from`: nine sent without waiting (a drag sends faster than
-/// answers come), the tenth awaited (the hand pauses), with the order in which the answers
-/// complete.
-async fn burst(r: &Router, from: u64, n: u64) -> Vec<(u64, f64, StatusCode, Value, usize)> {
-    let order = Arc::new(AtomicUsize::new(0));
+/// answers come), the tenth awaited (the hand pauses).
+async fn burst(r: &Router, from: u64, n: u64) -> Vec<(u64, f64, StatusCode, Value)> {
     let mut tasks = Vec::new();
     let mut out = Vec::new();
     for seq in from..from + n {
         let wob = 40.0 + (seq % 100) as f64;
-        let (r, order) = (r.clone(), order.clone());
+        let r = r.clone();
         let request = async move {
             let (status, v) =
                 call(&r, "POST", "/api/point", point_request(seq, wob, [10, 8])).await;
-            (seq, wob, status, v, order.fetch_add(1, Ordering::SeqCst))
+            (seq, wob, status, v)
         };
         if (seq - from) % 10 == 9 {
             out.push(request.await);
@@ -264,10 +260,13 @@ async fn a_thousand_rapid_slider_requests_answer_nothing_stale_and_leak_nothing(
     let after = rss_kb();
     let mut stale = 0;
     let mut answered = 0;
-    let mut newest_answered = (0, 0); // (completion order, seq) of the latest 200 seen
+    let mut newest_answered = 0; // seq of the latest 200 in the server's order
+    // in the order the server answered (its stamps): the order in which the client's tasks
+    // see their answers complete differs under load, an older answer recorded after a newer
+    // one that the server sent later
     let mut by_order: Vec<_> = answers.iter().collect();
-    by_order.sort_by_key(|a| a.4);
-    for (seq, wob, status, v, _) in by_order {
+    by_order.sort_by_key(|a| a.3["answered"].as_u64().unwrap_or(u64::MAX));
+    for (seq, wob, status, v) in by_order {
         match *status {
             StatusCode::OK => {
                 answered += 1;
@@ -282,10 +281,10 @@ async fn a_thousand_rapid_slider_requests_answer_nothing_stale_and_leak_nothing(
                     stale += 1;
                 }
                 // an answer older than one already answered would put old parameters on screen
-                if *seq < newest_answered.1 {
+                if *seq < newest_answered {
                     stale += 1;
                 }
-                newest_answered = (newest_answered.0 + 1, *seq);
+                newest_answered = *seq;
             }
             StatusCode::CONFLICT => assert_eq!(v["superseded"], true, "{v}"),
             s => panic!("seq {seq}: {s} {v}"),
