@@ -26,7 +26,7 @@
 use super::contact::Regime;
 use super::integrator::State;
 use super::model::Model;
-use super::surface::Surface;
+use super::surface::{Heights, Surface};
 use crate::top_drive::linear::TopBoundary;
 use serde::Serialize;
 
@@ -121,6 +121,7 @@ impl EnergyBalance {
         path: &dyn Fn(f64) -> State,
     ) {
         let p = &m.p;
+        let heights = Heights::new(surface);
         let panels = panels.max(1);
         let width = 1.0 / panels as f64;
         let nodes =
@@ -130,7 +131,7 @@ impl EnergyBalance {
             let y = path(s);
             let depth = match regime {
                 Regime::OffBottom => 0.0,
-                _ => m.depth(ts, &y, surface).unwrap_or(0.0),
+                _ => m.depth(ts, &y, &heights).unwrap_or(0.0),
             };
             let (wb, tb) = m.contact_forces(regime, &y, depth);
             let wh = w * h;

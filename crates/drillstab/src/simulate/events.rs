@@ -10,7 +10,7 @@ use super::EventKind;
 use super::contact::Regime;
 use super::integrator::{State, dense};
 use super::model::Model;
-use super::surface::Surface;
+use super::surface::{Heights, Surface};
 
 /// What ends a step early.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -90,7 +90,7 @@ struct Probe {
 /// height is looked up once.
 struct Reader<'a> {
     m: &'a Model,
-    surface: &'a Surface,
+    heights: Heights<'a>,
     view: &'a StepView<'a>,
     fixed_height: Option<Option<f64>>,
 }
@@ -103,7 +103,7 @@ impl Reader<'_> {
         } else if let Some(g) = self.fixed_height {
             g.map(|g| self.m.position(t, &y) - g)
         } else {
-            self.m.depth(t, &y, self.surface)
+            self.m.depth(t, &y, &self.heights)
         };
         Probe { t, y, depth }
     }
@@ -329,7 +329,7 @@ pub(crate) fn locate(m: &Model, regime: Regime, surface: &Surface, v: &StepView)
     let candidates = &candidates[..n];
     let reader = Reader {
         m,
-        surface,
+        heights: Heights::new(surface),
         view: v,
         fixed_height: (regime == Regime::Stuck).then(|| surface.under(theta_a).map(|(g, _)| g)),
     };
@@ -470,7 +470,7 @@ mod tests {
         };
         let reader = Reader {
             m: &m,
-            surface: &surface,
+            heights: Heights::new(&surface),
             view: &view,
             fixed_height: None,
         };

@@ -46,7 +46,7 @@ use model::Model;
 use serde::Serialize;
 use std::collections::VecDeque;
 use stuck::StuckMotion;
-use surface::{Cut, Pin, SMOOTH, Surface};
+use surface::{Cut, Heights, Pin, SMOOTH, Surface};
 
 /// The continuous path of an accepted step.
 #[derive(Clone, Copy)]
@@ -661,7 +661,8 @@ impl Simulator {
             let cap = 0.25 * m.spacing / speed;
             let h_try = self.h.min(cap).min(self.config.duration - self.t);
             let (regime, surface) = (self.regime, &self.surface);
-            let mut rhs = |tt: f64, yy: &State| m.rhs(tt, yy, regime, surface);
+            let heights = Heights::new(surface);
+            let mut rhs = |tt: f64, yy: &State| m.rhs(tt, yy, regime, &heights);
             let Some((y1, f1, err, r1)) = dp5_step(&mut rhs, self.t, &self.y, &self.f0, h_try)
             else {
                 rejected_here = true;

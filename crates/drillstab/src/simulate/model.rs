@@ -28,7 +28,7 @@
 
 use super::contact::{self, Regime};
 use super::integrator::State;
-use super::surface::Surface;
+use super::surface::Ground;
 use crate::error::Result;
 use crate::params::{AxialBoundary, DimensionlessParams};
 use crate::top_drive::linear::TopBoundary;
@@ -157,8 +157,8 @@ impl Model {
         }
     }
     /// δ = Z/d₀ − G(ℓ(Θ)).
-    pub fn depth(&self, t: f64, y: &State, s: &Surface) -> Option<f64> {
-        Some(self.position(t, y) - s.under(self.angle(t, y))?.0)
+    pub fn depth(&self, t: f64, y: &State, s: &impl Ground) -> Option<f64> {
+        Some(self.position(t, y) - s.height_under(self.angle(t, y))?)
     }
     /// The contact's torque excess [`contact::slip_excess`] at depth δ.
     pub fn excess(&self, y: &State, depth: f64) -> f64 {
@@ -192,7 +192,7 @@ impl Model {
         [y[1], udd, y[3], pdd, y[5], tdd, wd]
     }
     /// y′ with the depth looked up on the surface.
-    pub fn rhs(&self, t: f64, y: &State, regime: Regime, s: &Surface) -> Option<State> {
+    pub fn rhs(&self, t: f64, y: &State, regime: Regime, s: &impl Ground) -> Option<State> {
         let depth = match regime {
             Regime::OffBottom => 0.0,
             _ => self.depth(t, y, s)?,

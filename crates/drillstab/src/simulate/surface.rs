@@ -40,6 +40,7 @@
 //! u⁗, the next (level 2) a jump of u⁽⁶⁾ (of u⁽⁵⁾ after a kink), which a step of a
 //! fifth-order method straddles at no loss of order (its local error is O(h⁶) either way).
 
+use std::cell::Cell;
 use std::collections::VecDeque;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -142,6 +143,70 @@ pub enum Pin {
     /// Below the front, not behind this lookup angle (the step's start): the blade re-cuts its
     /// own track and reads the old surface ahead of it, never the path it is writing.
     From(f64),
+}
+
+/// What the right-hand side reads of the surface: G(ℓ(Θ)) under a blade at Θ, as
+/// [`Surface::under`] gives it.
+pub(crate) trait Ground {
+    /// G(ℓ(Θ)), `None` outside the stored range.
+    fn height_under(&self, theta: f64) -> Option<f64>;
+}
+
+impl Ground for Surface {
+    fn height_under(&self, theta: f64) -> Option<f64> {
+        self.under(theta).map(|(v, _)| v)
+    }
+}
+
+/// The surface read over one step (its stages, event probes and quadrature points): the same
+/// values as [`Surface::under`], bit for bit, with the segment last read kept ready, since
+/// nearly every read of a step falls in it (six million reads over 1000 periods at the typical
+/// point, four in five in the segment of the read before). The surface cannot change while
+/// this borrows it.
+pub(crate) struct Heights<'a> {
+    surface: &'a Surface,
+    last: Cell<Option<Span>>,
+}
+
+/// A segment's lookup angles [from, to) and its quintic.
+#[derive(Debug, Clone, Copy)]
+struct Span {
+    from: f64,
+    to: f64,
+    quintic: Quintic,
+}
+
+impl<'a> Heights<'a> {
+    /// A reader of `surface`.
+    pub(crate) fn new(surface: &'a Surface) -> Self {
+        Self {
+            surface,
+            last: Cell::new(None),
+        }
+    }
+}
+
+impl Ground for Heights<'_> {
+    fn height_under(&self, theta: f64) -> Option<f64> {
+        let s = self.surface;
+        let l = s.lookup_angle(theta);
+        if l >= s.ceiling {
+            return s.continued_before(s.ceiling, l).map(|(v, _)| v);
+        }
+        if let Some(span) = self.last.get()
+            && span.from <= l
+            && l < span.to
+        {
+            return Some(span.quintic.value(l));
+        }
+        match s.span_at(l) {
+            Some(span) => {
+                self.last.set(Some(span));
+                Some(span.quintic.value(l))
+            }
+            None => s.value_and_slope(l).map(|(v, _)| v),
+        }
+    }
 }
 
 fn differs(a: f64, b: f64) -> bool {
@@ -387,6 +452,22 @@ impl Surface {
             return Some((b.value, b.slope, b.curvature));
         }
         Some(segment(&a, &b, theta, self.steep()))
+    }
+
+    /// The segment [θ_a, θ_b) of two distinct nodes that [`Self::jet`] reads at the lookup
+    /// angle `theta` inside the stored range (`None` elsewhere: the end node, a jump, outside).
+    fn span_at(&self, theta: f64) -> Option<Span> {
+        let n = self.nodes.len();
+        if n < 2 || !(theta >= self.nodes[0].theta && theta < self.nodes[n - 1].theta) {
+            return None;
+        }
+        let lo = self.last_at_or_below(theta);
+        let (a, b) = (self.nodes[lo], *self.nodes.get(lo + 1)?);
+        (b.theta > a.theta).then(|| Span {
+            from: a.theta,
+            to: b.theta,
+            quintic: Quintic::new(&a, &b, self.steep()),
+        })
     }
 
     /// Index of the last node with θ ≤ `theta` (0 if none): a short walk from the last
@@ -769,57 +850,115 @@ const CURVATURE_TRUST: f64 = 2.0;
 /// the cubic Hermite of the end values and slopes, so that a segment with neither curvature is
 /// exactly that cubic.
 fn segment(a: &Node, b: &Node, theta: f64, steep: f64) -> (f64, f64, f64) {
-    let h = b.theta - a.theta;
-    let secant = (b.value - a.value) / h;
-    let bound = (3.0 * secant.abs()).max(steep);
-    let end_slope = |n: &Node| {
-        if !n.slope.is_finite() {
-            (secant, false)
-        } else if n.slope.abs() > bound {
-            (n.slope.clamp(-bound, bound), false)
-        } else {
-            (n.slope, true)
+    Quintic::new(a, b, steep).jet(theta)
+}
+
+/// The quintic Hermite of one segment: its left end, length, end values and the end slopes
+/// and curvatures as [`segment`] reads them (× h and × h²).
+#[derive(Debug, Clone, Copy)]
+struct Quintic {
+    theta_a: f64,
+    h: f64,
+    v0: f64,
+    v1: f64,
+    hd0: f64,
+    hd1: f64,
+    hc0: f64,
+    hc1: f64,
+}
+
+impl Quintic {
+    fn new(a: &Node, b: &Node, steep: f64) -> Self {
+        let h = b.theta - a.theta;
+        let secant = (b.value - a.value) / h;
+        let bound = (3.0 * secant.abs()).max(steep);
+        let end_slope = |n: &Node| {
+            if !n.slope.is_finite() {
+                (secant, false)
+            } else if n.slope.abs() > bound {
+                (n.slope.clamp(-bound, bound), false)
+            } else {
+                (n.slope, true)
+            }
+        };
+        let ((d0, keep0), (d1, keep1)) = (end_slope(a), end_slope(b));
+        let trust = CURVATURE_TRUST * ((d0 - secant).abs() + (d1 - secant).abs());
+        let end_curvature = |n: &Node, keep: bool, cubic: f64| {
+            if keep && n.curvature.is_finite() && (n.curvature - cubic).abs() * h <= trust {
+                n.curvature
+            } else {
+                cubic
+            }
+        };
+        let c0 = end_curvature(a, keep0, (6.0 * secant - 4.0 * d0 - 2.0 * d1) / h);
+        let c1 = end_curvature(b, keep1, (-6.0 * secant + 2.0 * d0 + 4.0 * d1) / h);
+        Self {
+            theta_a: a.theta,
+            h,
+            v0: a.value,
+            v1: b.value,
+            hd0: h * d0,
+            hd1: h * d1,
+            hc0: h * h * c0,
+            hc1: h * h * c1,
         }
-    };
-    let ((d0, keep0), (d1, keep1)) = (end_slope(a), end_slope(b));
-    let trust = CURVATURE_TRUST * ((d0 - secant).abs() + (d1 - secant).abs());
-    let end_curvature = |n: &Node, keep: bool, cubic: f64| {
-        if keep && n.curvature.is_finite() && (n.curvature - cubic).abs() * h <= trust {
-            n.curvature
-        } else {
-            cubic
-        }
-    };
-    let c0 = end_curvature(a, keep0, (6.0 * secant - 4.0 * d0 - 2.0 * d1) / h);
-    let c1 = end_curvature(b, keep1, (-6.0 * secant + 2.0 * d0 + 4.0 * d1) / h);
-    let s = (theta - a.theta) / h;
-    let (s2, s3) = (s * s, s * s * s);
-    let (s4, s5) = (s3 * s, s3 * s2);
-    // basis: values (p0, p1), slopes × h (q0, q1), curvatures × h² (r0, r1)
-    let p0 = 1.0 - 10.0 * s3 + 15.0 * s4 - 6.0 * s5;
-    let q0 = s - 6.0 * s3 + 8.0 * s4 - 3.0 * s5;
-    let r0 = 0.5 * (s2 - 3.0 * s3 + 3.0 * s4 - s5);
-    let r1 = 0.5 * (s3 - 2.0 * s4 + s5);
-    let q1 = -4.0 * s3 + 7.0 * s4 - 3.0 * s5;
-    let p1 = 10.0 * s3 - 15.0 * s4 + 6.0 * s5;
-    let dp0 = -30.0 * s2 + 60.0 * s3 - 30.0 * s4;
-    let dq0 = 1.0 - 18.0 * s2 + 32.0 * s3 - 15.0 * s4;
-    let dr0 = 0.5 * (2.0 * s - 9.0 * s2 + 12.0 * s3 - 5.0 * s4);
-    let dr1 = 0.5 * (3.0 * s2 - 8.0 * s3 + 5.0 * s4);
-    let dq1 = -12.0 * s2 + 28.0 * s3 - 15.0 * s4;
-    let ddp0 = -60.0 * s + 180.0 * s2 - 120.0 * s3;
-    let ddq0 = -36.0 * s + 96.0 * s2 - 60.0 * s3;
-    let ddr0 = 0.5 * (2.0 - 18.0 * s + 36.0 * s2 - 20.0 * s3);
-    let ddr1 = 0.5 * (6.0 * s - 24.0 * s2 + 20.0 * s3);
-    let ddq1 = -24.0 * s + 84.0 * s2 - 60.0 * s3;
-    let (v0, v1) = (a.value, b.value);
-    let (hd0, hd1) = (h * d0, h * d1);
-    let (hc0, hc1) = (h * h * c0, h * h * c1);
-    let value = p0 * v0 + p1 * v1 + q0 * hd0 + q1 * hd1 + r0 * hc0 + r1 * hc1;
-    let slope = (dp0 * (v0 - v1) + dq0 * hd0 + dq1 * hd1 + dr0 * hc0 + dr1 * hc1) / h;
-    let curvature =
-        (ddp0 * (v0 - v1) + ddq0 * hd0 + ddq1 * hd1 + ddr0 * hc0 + ddr1 * hc1) / (h * h);
-    (value, slope, curvature)
+    }
+
+    /// G at `theta` (beyond the segment: the quintic continued).
+    fn value(&self, theta: f64) -> f64 {
+        let Self {
+            h,
+            v0,
+            v1,
+            hd0,
+            hd1,
+            hc0,
+            hc1,
+            ..
+        } = *self;
+        let s = (theta - self.theta_a) / h;
+        let (s2, s3) = (s * s, s * s * s);
+        let (s4, s5) = (s3 * s, s3 * s2);
+        // basis: values (p0, p1), slopes × h (q0, q1), curvatures × h² (r0, r1)
+        let p0 = 1.0 - 10.0 * s3 + 15.0 * s4 - 6.0 * s5;
+        let q0 = s - 6.0 * s3 + 8.0 * s4 - 3.0 * s5;
+        let r0 = 0.5 * (s2 - 3.0 * s3 + 3.0 * s4 - s5);
+        let r1 = 0.5 * (s3 - 2.0 * s4 + s5);
+        let q1 = -4.0 * s3 + 7.0 * s4 - 3.0 * s5;
+        let p1 = 10.0 * s3 - 15.0 * s4 + 6.0 * s5;
+        p0 * v0 + p1 * v1 + q0 * hd0 + q1 * hd1 + r0 * hc0 + r1 * hc1
+    }
+
+    /// G, dG/dθ and d²G/dθ² at `theta`.
+    fn jet(&self, theta: f64) -> (f64, f64, f64) {
+        let Self {
+            h,
+            v0,
+            v1,
+            hd0,
+            hd1,
+            hc0,
+            hc1,
+            ..
+        } = *self;
+        let s = (theta - self.theta_a) / h;
+        let (s2, s3) = (s * s, s * s * s);
+        let s4 = s3 * s;
+        let dp0 = -30.0 * s2 + 60.0 * s3 - 30.0 * s4;
+        let dq0 = 1.0 - 18.0 * s2 + 32.0 * s3 - 15.0 * s4;
+        let dr0 = 0.5 * (2.0 * s - 9.0 * s2 + 12.0 * s3 - 5.0 * s4);
+        let dr1 = 0.5 * (3.0 * s2 - 8.0 * s3 + 5.0 * s4);
+        let dq1 = -12.0 * s2 + 28.0 * s3 - 15.0 * s4;
+        let ddp0 = -60.0 * s + 180.0 * s2 - 120.0 * s3;
+        let ddq0 = -36.0 * s + 96.0 * s2 - 60.0 * s3;
+        let ddr0 = 0.5 * (2.0 - 18.0 * s + 36.0 * s2 - 20.0 * s3);
+        let ddr1 = 0.5 * (6.0 * s - 24.0 * s2 + 20.0 * s3);
+        let ddq1 = -24.0 * s + 84.0 * s2 - 60.0 * s3;
+        let slope = (dp0 * (v0 - v1) + dq0 * hd0 + dq1 * hd1 + dr0 * hc0 + dr1 * hc1) / h;
+        let curvature =
+            (ddp0 * (v0 - v1) + ddq0 * hd0 + ddq1 * hd1 + ddr0 * hc0 + ddr1 * hc1) / (h * h);
+        (self.value(theta), slope, curvature)
+    }
 }
 
 #[cfg(test)]
@@ -927,6 +1066,54 @@ mod tests {
         assert!((under(&s, 1.0 - 1e-13).0 - under(&s, 1.0).0).abs() < 1e-15);
         assert_eq!(s.next_break(1.0, 1.5), None);
         assert_eq!(s.next_break(0.9, 1.5), Some((1.0, 0)));
+    }
+
+    #[test]
+    fn a_step_reader_reads_the_surface_bit_for_bit() {
+        // a wavy path with a jump, a kink and a near-vertical tangent, read in a scattered
+        // order (the kept segment hit and missed) under each pin and with a ceiling: the same
+        // bits as `under`
+        let mut s = Surface::steady(SP, 0.0, 0.0, 0.3);
+        let mut theta = 0.0;
+        for k in 1..=60 {
+            theta += 0.02 + 0.01 * ((k * 7) % 5) as f64;
+            let value = 0.3 * theta + 0.2 * (3.0 * theta).sin();
+            let slope = 0.3 + 0.6 * (3.0 * theta).cos();
+            let curvature = -1.8 * (3.0 * theta).sin();
+            match k {
+                20 => s.set_right_limit(value + 0.5, slope, curvature, 0),
+                35 => s.append_cut(Cut {
+                    level: 0,
+                    ..cut(theta, value, f64::NAN, f64::NAN)
+                }),
+                50 => s.append_cut(cut(theta, value, 1e9, curvature)),
+                _ => s.append_cut(cut(theta, value, slope, curvature)),
+            }
+        }
+        let front = s.front();
+        let mut reads = 0;
+        for (pin, ceiling) in [
+            (Pin::NewGround, None),
+            (Pin::None, None),
+            (Pin::From(front - 0.7 * SP), Some(front - 0.2)),
+            (Pin::None, Some(front - 0.5)),
+        ] {
+            s.set_pin(pin);
+            s.set_ceiling(ceiling);
+            let heights = Heights::new(&s);
+            for k in 0..400 {
+                // a stride that revisits neighbouring segments out of order
+                let theta = front - 1.2 * SP + (k * 37 % 400) as f64 / 400.0 * 1.4 * SP;
+                let want = s.under(theta).map(|(v, _)| v.to_bits());
+                assert_eq!(
+                    heights.height_under(theta).map(f64::to_bits),
+                    want,
+                    "{theta}"
+                );
+                reads += usize::from(want.is_some());
+            }
+        }
+        assert!(reads > 1000, "{reads}");
     }
 
     #[test]
