@@ -923,6 +923,30 @@ fn a_bit_put_at_rest_by_rounding_slightly_forward_is_at_rest() {
     assert!(run.steps < 300_000, "{} steps", run.steps);
 }
 
+#[test]
+fn a_blade_that_meets_a_break_on_a_wrap_of_its_lookup_passes_the_wrap() {
+    // κ 0.5, Ψ 1.5, Ω 1 under the feed at rtol 1e-9, atol 1e-3 × rtol (what `--rtol 1e-9`
+    // sets, an ulp off the default atol): at τ 135.5 a blade re-cutting its own track met the
+    // track's end (a break at W₀, the front) at the same point as the wrap W₁ of its lookup.
+    // The break was taken, the wrap counted as passed without re-pinning the lookup, and the
+    // bit read the front's height for 0.4 rad on; at rest it then read 18 d₀ deeper than its
+    // stuck phase did, and stick and slip alternated without end ("events alternate" at
+    // τ = 135.67). Either rule alone (the wrap first at one point, a pass ending when its
+    // angle passes a wrap whatever hit ended the step) lets it run to the end.
+    let config = SimulationConfig {
+        duration: 300.0,
+        perturbation: 1e-3,
+        rtol: 1e-9,
+        atol: 1e-3 * 1e-9,
+        ..SimulationConfig::default()
+    };
+    let run = simulate(&point(0.5, 1.5, 1.0), &config).unwrap();
+    assert_eq!(run.stop, StopReason::Finished);
+    let residual = run.energy.relative_residual();
+    assert!(residual <= 1e-6, "energy residual {residual:e}");
+    assert_eq!(cuts_backwards(&run), 0);
+}
+
 /// Runs each case for `duration` from u(0) = 1e-3 (in parallel) and checks what both grid
 /// tests require: it reaches its end or stalls where the theory says (the feed imposed and
 /// Ψκ ≥ 1), its energy balance closes to 1e-6 and no sample cuts backwards. Returns the

@@ -391,12 +391,24 @@ pub(crate) fn locate(m: &Model, regime: Regime, surface: &Surface, v: &StepView)
 const SAME_POINT: f64 = 1e-10;
 
 /// Whether a hit at `s` comes before the hit found so far.
+///
+/// Of a wrap and a break at one point the wrap comes first: the lookup then falls back a
+/// spacing, and the break (the end of the own track at the front, W₀, met by a bit at W₁)
+/// is no longer ahead of it. Taken first, the break ended the step and the wrap counted as
+/// passed without its re-pinning: the bit read the front's height for 0.4 rad on, came to
+/// rest 18 d₀ deeper than its stuck phase read, and stick and slip alternated without end
+/// (κ 0.5, Ψ 1.5, Ω 1 at `--rtol 1e-9`).
 fn earlier(s: f64, hit: Hit, best: Found) -> bool {
-    let structural = |h: Hit| matches!(h, Hit::Wrap { .. } | Hit::Break { .. });
-    match (structural(hit), structural(best.hit)) {
-        (true, false) => s < best.s + SAME_POINT,
-        (false, true) => s < best.s - SAME_POINT,
-        _ => s < best.s,
+    // 2: a wrap, 1: a break, 0: an event
+    let rank = |h: Hit| match h {
+        Hit::Wrap { .. } => 2,
+        Hit::Break { .. } => 1,
+        Hit::Event(_) => 0,
+    };
+    match rank(hit).cmp(&rank(best.hit)) {
+        std::cmp::Ordering::Greater => s < best.s + SAME_POINT,
+        std::cmp::Ordering::Less => s < best.s - SAME_POINT,
+        std::cmp::Ordering::Equal => s < best.s,
     }
 }
 
@@ -437,6 +449,32 @@ mod tests {
     use super::*;
     use crate::params::AxialBoundary;
     use crate::presets;
+
+    #[test]
+    fn at_one_point_a_wrap_comes_before_a_break_and_both_before_an_event() {
+        let wrap = Hit::Wrap {
+            angle: 1.0,
+            forward: true,
+        };
+        let brk = Hit::Break {
+            angle: 2.0,
+            level: 0,
+        };
+        let event = Hit::Event(EventKind::Landing);
+        let at = |s: f64, hit: Hit| Found { s, hit };
+        let d = 0.1 * SAME_POINT;
+        // within SAME_POINT the higher rank wins, whichever was located first
+        assert!(earlier(0.5 + d, wrap, at(0.5, brk)));
+        assert!(!earlier(0.5 - d, brk, at(0.5, wrap)));
+        assert!(earlier(0.5 + d, brk, at(0.5, event)));
+        assert!(!earlier(0.5 - d, event, at(0.5, wrap)));
+        // beyond it the earlier point wins
+        let far = 10.0 * SAME_POINT;
+        assert!(!earlier(0.5 + far, wrap, at(0.5, brk)));
+        assert!(earlier(0.5 - far, brk, at(0.5, wrap)));
+        // the same kind: strictly earlier
+        assert!(earlier(0.4, brk, at(0.5, brk)) && !earlier(0.5, brk, at(0.5, brk)));
+    }
 
     #[test]
     fn a_crossing_is_located_to_its_closed_form_by_regula_falsi() {

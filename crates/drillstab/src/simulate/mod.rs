@@ -987,7 +987,19 @@ impl Simulator {
             }
             _ => {}
         }
+        // a blade re-cutting its own track whose step ended on another hit at a wrap of the
+        // lookup and on its far side (a break put on the track's end, nudged forward): it has
+        // passed the wrap all the same, and what a wrap ends ends here (its pass, the floor of
+        // the lookup before it); else the pass's lookup stayed pinned a spacing ahead of what
+        // its angle reads
+        let passed_wrap = regime == Regime::Cutting
+            && m.psi_s > 0.0
+            && !matches!(hit, Some(Hit::Wrap { .. }))
+            && !self.surface.on_new_ground(m.angle(t0, &y0))
+            && self.surface.wrap_count(m.angle(t1, &y1))
+                < self.surface.wrap_count(m.angle(t0, &y0));
         self.break_floor = match hit {
+            _ if passed_wrap => None,
             Some(Hit::Break { angle, .. }) if m.psi_s > 0.0 => Some(angle),
             _ => jump_floor,
         };
@@ -995,6 +1007,7 @@ impl Simulator {
         let level = match hit {
             Some(Hit::Event(_)) => 0,
             Some(Hit::Wrap { .. }) => 1,
+            _ if passed_wrap => 1,
             Some(Hit::Break { level, .. }) if level < surface::LAST_LEVEL => level + 1,
             _ => SMOOTH,
         };
@@ -1042,6 +1055,7 @@ impl Simulator {
         // a re-cutting pass ends where the blade leaves the rock, passes a wrap of the lookup
         // (its track continues at the other end of the window) or reaches the front
         if matches!(hit, Some(Hit::Event(EventKind::LiftOff) | Hit::Wrap { .. }))
+            || passed_wrap
             || self.surface.on_new_ground(theta_b)
         {
             self.end_recut();

@@ -310,6 +310,12 @@ impl Surface {
         k
     }
 
+    /// How many spacings ℓ(Θ) lies ahead of Θ (−1 on new ground; the k of `wrap_point`): it
+    /// falls by one where a bit turning forward passes a wrap.
+    pub fn wrap_count(&self, theta: f64) -> f64 {
+        self.wraps(theta)
+    }
+
     /// The slope dG/dθ beyond which a tangent is near-vertical: 100 d₀ per blade spacing.
     fn steep(&self) -> f64 {
         100.0 / self.spacing
