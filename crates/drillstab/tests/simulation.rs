@@ -947,6 +947,37 @@ fn a_blade_that_meets_a_break_on_a_wrap_of_its_lookup_passes_the_wrap() {
     assert_eq!(cuts_backwards(&run), 0);
 }
 
+#[test]
+fn a_bit_stuck_on_a_jump_at_its_stop_reads_one_height_all_through_its_stick() {
+    // Hook load, ν 0.95, Ψ 8.6, Ω 5.5 from u(0) = 0.3 (a point of the brief's whole-domain
+    // draw): at τ 82.6 the bit sticks at an angle where the surface it reads jumps by 1.07 d₀
+    // an ulp above. Its closed-form motion moves on the height at the stop, but Θ = Ωτ + ψφ
+    // wobbles by an ulp within each piece, and the works of the energy balance, read along
+    // the piece, took the far side at some quadrature points: 0.46 of the axial balance lost
+    // in one piece, 4.1e-4 of the whole run. A stuck bit's lookup is now held exactly
+    // (`Pin::At`): 7.6e-9.
+    use drillstab::AxialBoundary;
+    let p = DimensionlessParams {
+        n_blades: 4,
+        nu: 0.9461976012500647,
+        kappa: 0.3398785247826577,
+        c_axial: 0.015431172972905005,
+        c_torsional: 0.22255859393679822,
+        psi: 8.556030666605064,
+        omega: 5.466617695830226,
+    };
+    let config = SimulationConfig {
+        duration: 100.0,
+        perturbation: 0.3,
+        axial_boundary: AxialBoundary::HookLoad,
+        ..SimulationConfig::default()
+    };
+    let run = simulate(&p, &config).unwrap();
+    assert_eq!(run.stop, StopReason::Finished);
+    let residual = run.energy.relative_residual();
+    assert!(residual <= 1e-6, "energy residual {residual:e}");
+}
+
 /// Runs each case for `duration` from u(0) = 1e-3 (in parallel) and checks what both grid
 /// tests require: it reaches its end or stalls where the theory says (the feed imposed and
 /// Ψκ ≥ 1), its energy balance closes to 1e-6 and no sample cuts backwards. Returns the

@@ -593,14 +593,16 @@ impl Simulator {
                     .map_or_else(|| self.surface.lookup_angle(theta), |n| n.theta),
             ),
         };
-        // a stuck bit does not turn: its lookup is the one it had when it stuck (its angle,
-        // Ωτ + ψφ, wobbles by rounding, which must not move it between the front's new ground
-        // and its own track)
+        // a stuck bit does not turn: its lookup is the one it had when it stuck, exactly (its
+        // angle, Ωτ + ψφ, wobbles by rounding, which must not move it between the front's new
+        // ground and its own track, nor across a jump of G at its stop)
         let pin = match (self.regime, self.stuck) {
             (Regime::Stuck, Some((held, _))) => held,
             (Regime::Stuck, None) => {
-                self.stuck = Some((pin, theta));
-                pin
+                self.surface.set_pin(pin);
+                let held = Pin::At(self.surface.lookup_angle(theta));
+                self.stuck = Some((held, theta));
+                held
             }
             _ => {
                 self.stuck = None;

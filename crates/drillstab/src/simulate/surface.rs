@@ -143,6 +143,12 @@ pub enum Pin {
     /// Below the front, not behind this lookup angle (the step's start): the blade re-cuts its
     /// own track and reads the old surface ahead of it, never the path it is writing.
     From(f64),
+    /// At this lookup angle, whatever the angle: a stuck bit, whose Θ = Ωτ + ψφ wobbles by an
+    /// ulp or two within a piece of its stuck phase. On a jump of G at its stop (its own earlier
+    /// stop there) an ulp above read the far side, 1.07 d₀ off the height its closed-form
+    /// motion moves on, and the works of the energy balance, read along the piece, missed up
+    /// to 0.46 per piece: 4e-4 of the balance (hook load, ν 0.95, Ψ 8.6, Ω 5.5, u(0) = 0.3).
+    At(f64),
 }
 
 /// What the right-hand side reads of the surface: G(ℓ(Θ)) under a blade at Θ, as
@@ -343,6 +349,9 @@ impl Surface {
 
     /// The lookup angle ℓ(Θ) of the surface under a blade at `theta` (module doc).
     pub fn lookup_angle(&self, theta: f64) -> f64 {
+        if let Pin::At(l) = self.pin {
+            return l;
+        }
         // within rounding of the front the bit is on new ground (a stuck bit's angle, exact in
         // exact arithmetic, wobbles by ulps)
         let k = self.wraps(theta);
