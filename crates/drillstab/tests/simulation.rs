@@ -978,6 +978,48 @@ fn a_bit_stuck_on_a_jump_at_its_stop_reads_one_height_all_through_its_stick() {
     assert!(residual <= 1e-6, "energy residual {residual:e}");
 }
 
+#[test]
+fn a_blade_re_cutting_its_track_past_each_wrap_reads_beyond_the_joins_of_earlier_passes() {
+    // Feed, N 5, ν 0.25, Ψ 94.6, Ω 0.1, c_T 0.005 from u(0) = 0.3 (a point of the brief's
+    // whole-domain draw): the bit turns back 27 rad, then re-cuts its own track forward at
+    // 60 rad/τ, passing a wrap of its lookup 50 times per τ. Each pass leaves a jump at the
+    // window's start where it joined the old surface, and two passes' joins lay 2e-13 rad
+    // apart: read from between them, the step after each wrap stood on a jump of a whole
+    // cut's depth that no break marked (within rounding of the start), with 7 rejections and
+    // 7e-4 of torsional energy lost at each wrap: 1.1e-6 of the balance, 10 % of the trials
+    // rejected (7e-6 before the stuck bit's lookup was held). Past a wrap the lookups now
+    // stand on a floor there, beyond all of them.
+    let p = DimensionlessParams {
+        n_blades: 5,
+        nu: 0.25486985834931214,
+        kappa: 0.18617830623715292,
+        c_axial: 0.17089404118049953,
+        c_torsional: 0.00458021174578227,
+        psi: 94.6087228355353,
+        omega: 0.10316418465418738,
+    };
+    let config = SimulationConfig {
+        duration: 100.0,
+        perturbation: 0.3,
+        ..SimulationConfig::default()
+    };
+    let run = simulate(&p, &config).unwrap();
+    // Ψκ = 17.6 ≥ 1 under the feed: the stall is the model's
+    assert!(
+        matches!(run.stop, StopReason::Stalled { .. }),
+        "{:?}",
+        run.stop
+    );
+    let residual = run.energy.relative_residual();
+    assert!(residual <= 1e-6, "energy residual {residual:e}");
+    assert!(
+        run.rejected * 20 < run.steps,
+        "{} of {} steps rejected",
+        run.rejected,
+        run.steps
+    );
+}
+
 /// Runs each case for `duration` from u(0) = 1e-3 (in parallel) and checks what both grid
 /// tests require: it reaches its end or stalls where the theory says (the feed imposed and
 /// Ψκ ≥ 1), its energy balance closes to 1e-6 and no sample cuts backwards. Returns the

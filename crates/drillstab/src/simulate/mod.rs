@@ -1000,7 +1000,25 @@ impl Simulator {
             && !self.surface.on_new_ground(m.angle(t0, &y0))
             && self.surface.wrap_count(m.angle(t1, &y1))
                 < self.surface.wrap_count(m.angle(t0, &y0));
+        // past a forward wrap the lookup starts a new pass at the window's start, where each
+        // pass over the own track leaves the jump of its join (`Surface::recut`): two passes'
+        // joins an ulp or two apart (2e-13 rad seen) read from between them put a step on a
+        // jump of G of a whole cut's depth that no break marks (it is within rounding of the
+        // start), 7 rejections and 7e-4 of torsional energy lost at every wrap of a bit
+        // re-cutting its track at 60 rad/τ. Held on a floor there, lookups read beyond all of
+        // them ([`Surface::set_floor`]).
+        let wrap_floor = if regime == Regime::Cutting
+            && m.psi_s > 0.0
+            && (passed_wrap || matches!(hit, Some(Hit::Wrap { forward: true, .. })))
+        {
+            let theta = m.angle(t1, &y1);
+            let k = self.surface.wrap_count(theta);
+            (k >= 0.0).then_some(theta + k * m.spacing)
+        } else {
+            None
+        };
         self.break_floor = match hit {
+            _ if wrap_floor.is_some() => wrap_floor,
             _ if passed_wrap => None,
             Some(Hit::Break { angle, .. }) if m.psi_s > 0.0 => Some(angle),
             _ => jump_floor,
