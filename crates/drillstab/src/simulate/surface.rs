@@ -921,16 +921,8 @@ impl Quintic {
 
     /// G at `theta` (beyond the segment: the quintic continued).
     fn value(&self, theta: f64) -> f64 {
-        let Self {
-            h,
-            v0,
-            v1,
-            hd0,
-            hd1,
-            hc0,
-            hc1,
-            ..
-        } = *self;
+        let (h, v0, v1) = (self.h, self.v0, self.v1);
+        let (hd0, hd1, hc0, hc1) = (self.hd0, self.hd1, self.hc0, self.hc1);
         let s = (theta - self.theta_a) / h;
         let (s2, s3) = (s * s, s * s * s);
         let (s4, s5) = (s3 * s, s3 * s2);
@@ -946,16 +938,8 @@ impl Quintic {
 
     /// G, dG/dθ and d²G/dθ² at `theta`.
     fn jet(&self, theta: f64) -> (f64, f64, f64) {
-        let Self {
-            h,
-            v0,
-            v1,
-            hd0,
-            hd1,
-            hc0,
-            hc1,
-            ..
-        } = *self;
+        let (h, v0, v1) = (self.h, self.v0, self.v1);
+        let (hd0, hd1, hc0, hc1) = (self.hd0, self.hd1, self.hc0, self.hc1);
         let s = (theta - self.theta_a) / h;
         let (s2, s3) = (s * s, s * s * s);
         let s4 = s3 * s;
