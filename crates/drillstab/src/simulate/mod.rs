@@ -994,12 +994,12 @@ impl Simulator {
         // passed the wrap all the same, and what a wrap ends ends here (its pass, the floor of
         // the lookup before it); else the pass's lookup stayed pinned a spacing ahead of what
         // its angle reads
+        let (theta_a, theta_b) = (m.angle(t0, &y0), m.angle(t1, &y1));
         let passed_wrap = regime == Regime::Cutting
             && m.psi_s > 0.0
             && !matches!(hit, Some(Hit::Wrap { .. }))
-            && !self.surface.on_new_ground(m.angle(t0, &y0))
-            && self.surface.wrap_count(m.angle(t1, &y1))
-                < self.surface.wrap_count(m.angle(t0, &y0));
+            && !self.surface.on_new_ground(theta_a)
+            && self.surface.wrap_count(theta_b) < self.surface.wrap_count(theta_a);
         // past a forward wrap the lookup starts a new pass at the window's start, where each
         // pass over the own track leaves the jump of its join (`Surface::recut`): two passes'
         // joins an ulp or two apart (2e-13 rad seen) read from between them put a step on a
@@ -1011,9 +1011,8 @@ impl Simulator {
             && m.psi_s > 0.0
             && (passed_wrap || matches!(hit, Some(Hit::Wrap { forward: true, .. })))
         {
-            let theta = m.angle(t1, &y1);
-            let k = self.surface.wrap_count(theta);
-            (k >= 0.0).then_some(theta + k * m.spacing)
+            let k = self.surface.wrap_count(theta_b);
+            (k >= 0.0).then_some(theta_b + k * m.spacing)
         } else {
             None
         };
@@ -1031,7 +1030,6 @@ impl Simulator {
             Some(Hit::Break { level, .. }) if level < surface::LAST_LEVEL => level + 1,
             _ => SMOOTH,
         };
-        let (theta_a, theta_b) = (m.angle(t0, &y0), m.angle(t1, &y1));
         let front = self.surface.front();
         match regime {
             Regime::Cutting => {
