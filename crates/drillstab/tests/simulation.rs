@@ -1068,3 +1068,47 @@ fn run_and_check(
     }
     (finished, stalled, hook, worst)
 }
+
+#[test]
+fn a_blade_that_lands_on_a_wall_ends_its_step_on_the_wall_and_stays_in_contact() {
+    // The paper's typical point (κ 0.01, Ψ 10, Ω 1) from u(0) = 1e-3: each stick leaves a wall
+    // in the rock (the blade moved axially while at rest), and a blade flying forward off
+    // bottom lands by meeting such a wall, where δ jumps from −2.5 to +2.2 d₀. Located on the
+    // step's continuous extension, the cut step ended up to 4e-11 rad short of the wall and
+    // read the rock above it as air: a lift-off at once, a landing 1e-11 τ later (262 of the
+    // 884 lift-offs over 1000 τ were such, and each landing's next trials failed six times on
+    // the wall's steep face continued: 38 % of all trials rejected). The end of a step cut at
+    // a landing where δ jumps is now put on the jump of G (Newton on the lookup), and a
+    // rejected trial crossing a break is retried to just past it.
+    let p = point(0.01, 10.0, 1.0);
+    let config = SimulationConfig {
+        duration: 1000.0,
+        perturbation: 1e-3,
+        ..SimulationConfig::default()
+    };
+    let run = simulate(&p, &config).unwrap();
+    assert_eq!(run.stop, StopReason::Finished);
+    let lift_offs = run
+        .events
+        .iter()
+        .filter(|e| e.kind == EventKind::LiftOff)
+        .count();
+    let flickers = run
+        .events
+        .windows(2)
+        .filter(|w| w[0].kind == EventKind::LiftOff && w[1].time - w[0].time < 1e-6)
+        .count();
+    assert!(lift_offs > 100, "{lift_offs} lift-offs");
+    assert_eq!(
+        flickers, 0,
+        "{flickers} of {lift_offs} off-bottom phases shorter than 1e-6"
+    );
+    assert!(
+        run.rejected * 4 < run.steps,
+        "{} of {} steps rejected",
+        run.rejected,
+        run.steps
+    );
+    let residual = run.energy.relative_residual();
+    assert!(residual <= 1e-8, "energy residual {residual:e}");
+}

@@ -256,7 +256,45 @@ fn depth_stays_positive(m: &Model, surface: &Surface, v: &StepView) -> bool {
 
 /// The earliest hit within the step, if any.
 pub(crate) fn locate(m: &Model, regime: Regime, surface: &Surface, v: &StepView) -> Option<Found> {
+    search(m, regime, surface, v, Sought::All)
+}
+
+/// The earliest breaking point of the lookup within a step of a bit in contact (a break of
+/// the surface or a wrap of ℓ, both read from Θ alone), if any.
+///
+/// Beyond its ceiling the step reads the segment before the break continued
+/// ([`Surface::set_ceiling`]): where that segment is steep (a wall left by a stick, landed on
+/// or reached within a step) the continuation, not the motion before the break, can fail the
+/// step's error test, at an error that falls only as h. Halving the step then took six
+/// rejections after each such landing at the typical point; the stepper instead retries the
+/// step to just past the point found here, where the break is met as an event.
+pub(crate) fn breaking_point(
+    m: &Model,
+    regime: Regime,
+    surface: &Surface,
+    v: &StepView,
+) -> Option<Found> {
+    (regime == Regime::Cutting)
+        .then(|| search(m, regime, surface, v, Sought::BreakingPoints))
+        .flatten()
+}
+
+/// Which hits [`search`] looks for.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Sought {
+    All,
+    BreakingPoints,
+}
+
+fn search(
+    m: &Model,
+    regime: Regime,
+    surface: &Surface,
+    v: &StepView,
+    sought: Sought,
+) -> Option<Found> {
     let theta_a = m.angle(v.t, v.y0);
+    let all = sought == Sought::All;
     // Each candidate: a predicate true from the crossing on, and the hit it means.
     let mut candidates: [Option<(Cond, Hit)>; 4] = [None; 4];
     let mut n = 0;
@@ -266,10 +304,12 @@ pub(crate) fn locate(m: &Model, regime: Regime, surface: &Surface, v: &StepView)
     };
     match regime {
         Regime::Cutting => {
-            if m.psi_s > 0.0 {
+            if all && m.psi_s > 0.0 {
                 push(Cond::Stopped, Hit::Event(EventKind::StickStart));
             }
-            push(Cond::Lifted, Hit::Event(EventKind::LiftOff));
+            if all {
+                push(Cond::Lifted, Hit::Event(EventKind::LiftOff));
+            }
             let theta_b = m.angle(v.t + v.h, v.y1);
             if !surface.on_new_ground(theta_a) {
                 let w = surface.next_wrap_above(theta_a);
@@ -412,10 +452,16 @@ fn earlier(s: f64, hit: Hit, best: Found) -> bool {
     }
 }
 
+/// How near (a fraction of the step's rotation) a jump of G must be to the end of a step cut
+/// at a landing or lift-off where δ jumps for [`miss`] to put the end on it: the end is off
+/// by the continuous extension's error, far below this.
+const LEDGE_WINDOW: f64 = 1e-6;
+
 /// How far the end of a step cut at a hit is from it, with the rate at which that distance
 /// closes: (g, dg/dτ) of the hit's event function at (`t`, `y`, y′ = `f`), for a Newton
 /// correction of the step's length (`None` where the hit has no smooth event function there:
-/// a jump of δ at a ledge, or the slip of a stuck bit). The bisection locates a hit on the
+/// the slip of a stuck bit; at a jump of δ, a ledge, the lookup reaching the jump is the
+/// function). The bisection locates a hit on the
 /// step's continuous extension, which differs from the Runge–Kutta solution cut at that point
 /// by O(h⁵) (on the cubic Hermite, O(h⁴)); the end was then put on the hit by moving the state
 /// there, which on a violent run cost up to 3e-7 of the energy balance at each landing.
@@ -431,7 +477,20 @@ pub(crate) fn miss(
         Hit::Event(EventKind::Landing | EventKind::LiftOff) => {
             let (g, slope) = surface.under(theta)?;
             let depth = m.position(t, y) - g;
-            (depth.abs() <= 1e-6).then(|| (depth, m.axial_speed(y) - slope * m.bit_speed(y)))
+            if depth.abs() <= 1e-6 {
+                return Some((depth, m.axial_speed(y) - slope * m.bit_speed(y)));
+            }
+            // δ jumps here: the blade meets a ledge (a wall a stick left) or passes a drop, at
+            // the jump of G, whose lookup angle is the event function (located on the
+            // continuous extension, the cut step ended up to 4e-11 rad short of a wall, read
+            // the rock above it as 2.5 d₀ of air, and failed its next trials on the wall's
+            // steep face continued, six times per such landing at the typical point)
+            let theta_a = m.angle(t0, y0);
+            let l_a = surface.lookup_angle(theta_a);
+            let l = l_a + (theta - theta_a);
+            let window = LEDGE_WINDOW * (theta - theta_a).abs();
+            let angle = surface.nearest_jump(l, window)?;
+            Some((l - angle, m.bit_speed(y)))
         }
         Hit::Event(EventKind::StickStart) => Some((m.bit_speed(y), m.psi_s * f[3])),
         Hit::Event(EventKind::StickEnd) => None,

@@ -429,6 +429,16 @@ pub struct Simulator {
 
 const RESTART_STEP: f64 = 1e-3;
 
+/// A step shorter than this relative to τ is below its rounding (a run whose step falls below
+/// it fails).
+const STEP_ROUNDING: f64 = 1e-14;
+
+/// How far past a breaking point found in a rejected trial the next trial ends (a fraction of
+/// its length): far enough that the trial's own solution still crosses it, so that it is met
+/// as an event and the step cut there; the continuation read beyond it is then too short to
+/// matter.
+const PAST_BREAK: f64 = 1e-3;
+
 /// Newton corrections of a step cut at a hit ([`events::miss`]): one takes the O(h⁵) miss of
 /// the continuous extension to O(h¹⁰), a second to rounding.
 const REFINE: usize = 2;
@@ -657,6 +667,8 @@ impl Simulator {
         // after a rejection the step may not grow (Hairer–Nørsett–Wanner II.4, facmax = 1):
         // a step that just failed at a larger size would fail again
         let mut rejected_here = false;
+        // whether a trial was already put just past a breaking point found in a rejected one
+        let mut retried_to_break = false;
         loop {
             // cap the rotation per step so that lookups stay in the stored surface
             let speed = m.bit_speed(&self.y).abs().max(1e-3 * m.p.omega);
@@ -674,10 +686,31 @@ impl Simulator {
             let err_norm = self.error_norm(&err, &y1);
             // f64::max drops NaN: a step that produced one is rejected explicitly
             let finite = y1.iter().chain(f1.iter()).all(|v| v.is_finite());
+            let view = StepView {
+                t: self.t,
+                h: h_try,
+                y0: &self.y,
+                f0: &self.f0,
+                y1: &y1,
+                f1: &f1,
+                r: &r1,
+            };
 
             if (self.config.fixed_step.is_none() && err_norm > 1.0) || !finite {
                 rejected_here = true;
-                self.reject(h_try * (0.9 * err_norm.powf(-0.2)).max(0.2))?;
+                let shrunk = h_try * (0.9 * err_norm.powf(-0.2)).max(0.2);
+                // a breaking point inside the trial may be what failed it (the segment before
+                // it continued, [`events::breaking_point`]): the next trial ends just past it,
+                // once (failed again, the motion before it is what needs the shorter step)
+                let past_break = (finite && !retried_to_break)
+                    .then(|| events::breaking_point(&m, regime, surface, &view))
+                    .flatten()
+                    .map(|f| f.s * h_try * (1.0 + PAST_BREAK))
+                    // one the trial starts on (within rounding) is passed by the step ending
+                    // on it, which a trial of length 0 cannot be
+                    .filter(|&h| h < shrunk && h > 16.0 * STEP_ROUNDING * self.t.abs().max(1.0));
+                retried_to_break |= past_break.is_some();
+                self.reject(past_break.unwrap_or(shrunk))?;
                 continue;
             }
             // a bit at rest that accelerates forward (Θ″ ∝ the torque excess > 0) cannot end
@@ -694,15 +727,6 @@ impl Simulator {
                 self.reject(0.25 * h_try)?;
                 continue;
             }
-            let view = StepView {
-                t: self.t,
-                h: h_try,
-                y0: &self.y,
-                f0: &self.f0,
-                y1: &y1,
-                f1: &f1,
-                r: &r1,
-            };
             let found = events::locate(&m, regime, surface, &view);
 
             let (h_acc, y_new, f_new, r_new) = match found {
@@ -875,7 +899,7 @@ impl Simulator {
     fn reject(&mut self, h: f64) -> Result<()> {
         self.rejected += 1;
         self.h = h;
-        if h < 1e-14 * self.t.abs().max(1.0) {
+        if h < STEP_ROUNDING * self.t.abs().max(1.0) {
             return Err(self.failure("the step size fell below rounding"));
         }
         Ok(())
@@ -1006,13 +1030,16 @@ impl Simulator {
         // jump of G of a whole cut's depth that no break marks (it is within rounding of the
         // start), 7 rejections and 7e-4 of torsional energy lost at every wrap of a bit
         // re-cutting its track at 60 rad/τ. Held on a floor there, lookups read beyond all of
-        // them ([`Surface::set_floor`]).
+        // them ([`Surface::set_floor`]). The same past the last wrap, W₀, onto new ground
+        // (k = −1, ℓ = Θ − 2π/N): three joins within 6 ulps there, passed as one break, left
+        // the lookup on the first, and the next step straddled a jump of 0.12 d₀ at an error
+        // linear in its length, 11 rejections and 3e-4 of the axial energy (κ 0.5, Ψ 1.5,
+        // Ω 0.3 at τ 284).
         let wrap_floor = if regime == Regime::Cutting
             && m.psi_s > 0.0
             && (passed_wrap || matches!(hit, Some(Hit::Wrap { forward: true, .. })))
         {
-            let k = self.surface.wrap_count(theta_b);
-            (k >= 0.0).then_some(theta_b + k * m.spacing)
+            Some(theta_b + self.surface.wrap_count(theta_b) * m.spacing)
         } else {
             None
         };

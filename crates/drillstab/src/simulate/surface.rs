@@ -355,6 +355,17 @@ impl Surface {
         // within rounding of the front the bit is on new ground (a stuck bit's angle, exact in
         // exact arithmetic, wobbles by ulps)
         let k = self.wraps(theta);
+        // a trial stage of a re-cutting pass past its last wrap, W₀ at the front, reads on
+        // beyond the front, where the ceiling continues the pass's surface, as past any other
+        // wrap (below); read on new ground (Θ − 2π/N), the last stages of a step ending on W₀
+        // met a jump of G there inside the step (0.12 d₀: 3e-4 of the axial balance in one
+        // step, κ 0.5, Ψ 1.5, Ω 0.3 at τ 284)
+        if let Pin::From(_) = self.pin
+            && k < 0.0
+            && self.ceiling.is_finite()
+        {
+            return theta;
+        }
         if self.pin == Pin::NewGround || k < 0.0 {
             return (theta - self.spacing).max(self.floor);
         }
@@ -534,6 +545,19 @@ impl Surface {
             .map(|n| (n.theta, n.level))
     }
 
+    /// The break of level 0 (a jump or kink of G) nearest to lookup angle `theta` within
+    /// `window` of it, if any.
+    pub fn nearest_jump(&self, theta: f64, window: f64) -> Option<f64> {
+        let start = self.nodes.partition_point(|n| n.theta < theta - window);
+        self.nodes
+            .iter()
+            .skip(start)
+            .take_while(|n| n.theta <= theta + window)
+            .filter(|n| n.level == 0)
+            .map(|n| n.theta)
+            .min_by(|a, b| (a - theta).abs().total_cmp(&(b - theta).abs()))
+    }
+
     /// Cut beyond the front: the blade at `cut.theta` > front is at depth `cut.value`;
     /// `cut.slope` is dZ/dΘ of its path, limited to three times the secant of the new segment
     /// (the Fritsch–Carlson bound: no overshoot where the bit nearly stops and the slope is
@@ -626,9 +650,20 @@ impl Surface {
         let steep = self.steep();
         let (_, sl, cl) = segment(&p, &a, a.theta, steep);
         let (_, sr, cr) = segment(&a, &b, a.theta, steep);
-        let level = if differs(sl, sr) {
+        // a difference within the rounding of the two interpolants is none: a slope read as
+        // the secant carries the values' rounding over the segment, 2εG/h, a curvature read
+        // as the cubic's six times that over h (both × 4). Taken for breaks, the rounding of
+        // short segments (1e-3 rad at G = 10: 1e-8 in the curvature) made breaks of a smooth
+        // surface, the steps cut there short segments of their own, and in a linear-limit run
+        // (u ~ 1e-160, atol 1e-16) each pass bred more: 393 000 nodes and 50 million steps by
+        // τ = 722, where 37 nodes describe the surface
+        let g = p.value.abs().max(a.value.abs()).max(b.value.abs()).max(1.0);
+        let h = (a.theta - p.theta).min(b.theta - a.theta);
+        let slope_noise = 8.0 * f64::EPSILON * g / h;
+        let curvature_noise = 48.0 * f64::EPSILON * g / (h * h);
+        let level = if differs(sl, sr) && (sl - sr).abs() > slope_noise {
             0
-        } else if differs(cl, cr) {
+        } else if differs(cl, cr) && (cl - cr).abs() > curvature_noise {
             1
         } else {
             return;
@@ -1065,6 +1100,64 @@ mod tests {
         assert!((under(&s, 1.0 - 1e-13).0 - under(&s, 1.0).0).abs() < 1e-15);
         assert_eq!(s.next_break(1.0, 1.5), None);
         assert_eq!(s.next_break(0.9, 1.5), Some((1.0, 0)));
+    }
+
+    #[test]
+    fn the_rounding_of_short_segments_is_no_break() {
+        // G = 10 + θ cut in segments of 1e-6 rad with the curvature unknown (read as the
+        // cubic's): the secants carry the values' rounding, εG/h ≈ 2e-9, and the cubic's
+        // curvature six times that over h, up to 1e-2 apart on the two sides of a node; a
+        // straight line has no break for all that
+        let mut s = Surface::steady(SP, 1.0, 11.0, 1.0);
+        let h = 1e-6;
+        for k in 1..=2000 {
+            let theta = 1.0 + f64::from(k) * h;
+            s.append_cut(Cut {
+                theta,
+                value: 10.0 + theta,
+                slope: 1.0,
+                curvature: f64::NAN,
+                level: SMOOTH,
+            });
+        }
+        assert_eq!(s.next_break(1.0 + 1.5 * h, s.front()), None);
+        // a kink of 1e-6 in the slope is far above that rounding, and is one
+        let theta = s.front() + h;
+        s.append_cut(Cut {
+            theta,
+            value: 10.0 + theta,
+            slope: 1.0 + 1e-6,
+            curvature: f64::NAN,
+            level: SMOOTH,
+        });
+        s.append_cut(Cut {
+            theta: theta + h,
+            value: 10.0 + theta + (1.0 + 1e-6) * h,
+            slope: 1.0 + 1e-6,
+            curvature: f64::NAN,
+            level: SMOOTH,
+        });
+        assert!(s.next_break(1.0 + 1.5 * h, s.front()).is_some());
+    }
+
+    #[test]
+    fn a_re_cutting_pass_reads_past_the_front_on_its_own_surface_continued() {
+        // G = θ − 10 up to the front at 10: a trial stage of a pass re-cutting the own track
+        // (pinned From, its ceiling at the front) that overshoots W₀ reads the pass's surface
+        // continued, not the new ground a spacing back, which is 1·SP lower
+        let mut s = Surface::steady(SP, 10.0, 0.0, 1.0);
+        let past = 10.0 + 1e-6;
+        s.set_pin(Pin::From(9.8));
+        s.set_ceiling(Some(s.front()));
+        let (v, d) = s.under(past).unwrap();
+        assert!(
+            (v - (past - 10.0)).abs() < 1e-12 && (d - 1.0).abs() < 1e-12,
+            "{v} {d}"
+        );
+        s.set_ceiling(None);
+        s.set_pin(Pin::NewGround);
+        let (v, _) = s.under(past).unwrap();
+        assert!((v - (past - SP - 10.0)).abs() < 1e-12, "{v}");
     }
 
     #[test]
