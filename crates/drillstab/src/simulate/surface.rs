@@ -536,10 +536,12 @@ impl Surface {
         // a break within rounding of `from` has been passed (the one a step was put on is
         // held by the floor, so a few ulps suffice: breaks closer than that are one break)
         let from = from + BREAK_ROUNDING * from.abs().max(1.0);
-        let start = self.nodes.partition_point(|n| n.theta <= from);
+        // the first node above `from`, found from the last lookup's segment (`from` is a
+        // step's lookup: a binary search here was 5 % of a run)
+        let i = self.last_at_or_below(from);
+        let start = i + usize::from(self.nodes.get(i).is_some_and(|n| n.theta <= from));
         self.nodes
-            .iter()
-            .skip(start)
+            .range(start..)
             .take_while(|n| n.theta <= to)
             .find(|n| n.level != SMOOTH)
             .map(|n| (n.theta, n.level))
