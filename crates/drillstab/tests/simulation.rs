@@ -810,6 +810,7 @@ fn the_issue_grid_runs_with_both_boundaries_and_the_balance_closes() {
             }
         }
     }
+    let cases: Vec<_> = cases.into_iter().map(|(p, b)| (p, b, 1e-3)).collect();
     let (finished, stalled, _, worst) = run_and_check(&cases, 300.0);
     eprintln!("issue grid: {finished} finished, {stalled} stalled; worst residual {worst:.1e}");
     assert_eq!(finished + stalled, 120);
@@ -819,7 +820,8 @@ fn the_issue_grid_runs_with_both_boundaries_and_the_balance_closes() {
 fn runs_over_the_whole_domain_reach_their_end_or_stall_where_the_theory_says() {
     // A seeded set over the brief's full ranges (Ω 0.01–1000 log-uniform, Ψ 0–100, κ 0–1,
     // ν 0.01–1, c 0–0.3, N 1–8), the corners of the Ω × Ψ plane added, both boundaries in
-    // turn (the hook load where it exists), 30 τ from u(0) = 1e-3: every run reaches its end
+    // turn (the hook load where it exists), 30 τ from u(0) log-uniform in [1e-3, 1] (drawn
+    // apart: three defects of session 9 showed only from u(0) = 0.3): every run reaches its end
     // or stalls where `the_issue_grid_runs_with_both_boundaries_and_the_balance_closes` says
     // (feed, Ψκ ≥ 1), its energy balance closes to 1e-6 and no sample cuts backwards. The
     // same draw over 200 points (examples/simulation_grid-like, τ = 100) found a landing on a
@@ -883,6 +885,17 @@ fn runs_over_the_whole_domain_reach_their_end_or_stall_where_the_theory_says() {
                     AxialBoundary::ImposedFeed
                 },
             )
+        })
+        .collect();
+    let mut seed: u64 = 0x9E37_79B9_7F4A_7C15;
+    let cases: Vec<_> = cases
+        .into_iter()
+        .map(|(p, b)| {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            let u = (seed >> 11) as f64 / (1u64 << 53) as f64;
+            (p, b, 1e-3 * 1e3f64.powf(u))
         })
         .collect();
     let (finished, stalled, hook, worst) = run_and_check(&cases, 30.0);
@@ -1020,22 +1033,22 @@ fn a_blade_re_cutting_its_track_past_each_wrap_reads_beyond_the_joins_of_earlier
     );
 }
 
-/// Runs each case for `duration` from u(0) = 1e-3 (in parallel) and checks what both grid
+/// Runs each case for `duration` from its u(0) (in parallel) and checks what both grid
 /// tests require: it reaches its end or stalls where the theory says (the feed imposed and
 /// Ψκ ≥ 1), its energy balance closes to 1e-6 and no sample cuts backwards. Returns the
 /// finished and stalled counts, the runs under a hook load and the worst residual.
 fn run_and_check(
-    cases: &[(DimensionlessParams, drillstab::AxialBoundary)],
+    cases: &[(DimensionlessParams, drillstab::AxialBoundary, f64)],
     duration: f64,
 ) -> (usize, usize, usize, f64) {
     use drillstab::AxialBoundary;
     use rayon::prelude::*;
     let outcomes: Vec<(StopReason, f64, usize)> = cases
         .par_iter()
-        .map(|(p, boundary)| {
+        .map(|(p, boundary, perturbation)| {
             let config = SimulationConfig {
                 duration,
-                perturbation: 1e-3,
+                perturbation: *perturbation,
                 axial_boundary: *boundary,
                 ..SimulationConfig::default()
             };
@@ -1048,7 +1061,7 @@ fn run_and_check(
         })
         .collect();
     let (mut finished, mut stalled, mut hook, mut worst) = (0, 0, 0, 0.0f64);
-    for ((p, boundary), (stop, residual, back)) in cases.iter().zip(&outcomes) {
+    for ((p, boundary, _), (stop, residual, back)) in cases.iter().zip(&outcomes) {
         match stop {
             StopReason::Finished => finished += 1,
             StopReason::Stalled { .. } => {
