@@ -784,7 +784,15 @@ impl Surface {
         let mut new = Vec::with_capacity(path.len() + 3);
         if let Some(l) = left_a {
             new.push(Node { level: 0, ..l });
-            if differs(l.value, za) {
+            // the path leaves the old surface with a jump, or level with it at a kink (a
+            // blade landing on its own track: δ = 0 but its path's slope is its own): its
+            // first node is the right limit either way. Kept only at a jump, a pass that
+            // began at a landing read the old surface's slope at its start (38 where its path
+            // had 100, over 1.5e-3 rad): the quintic bulged between, and the step over it,
+            // copied off bottom four revolutions later, lost 4e-4 of the axial balance at an
+            // error norm of 0.36 (hook load, κ 0.5, Ψ 0.5, Ω 0.3)
+            let same = |x: f64, y: f64| (x.is_nan() && y.is_nan()) || !differs(x, y);
+            if differs(l.value, za) || !same(l.slope, sa) || !same(l.curvature, ca) {
                 new.push(Node {
                     theta: a,
                     value: za,
@@ -1102,6 +1110,29 @@ mod tests {
         assert!((under(&s, 1.0 - 1e-13).0 - under(&s, 1.0).0).abs() < 1e-15);
         assert_eq!(s.next_break(1.0, 1.5), None);
         assert_eq!(s.next_break(0.9, 1.5), Some((1.0, 0)));
+    }
+
+    #[test]
+    fn a_pass_that_leaves_the_old_surface_level_with_it_keeps_its_own_slope() {
+        // G = θ − 10 below the front at 10; a pass re-cuts [9.5, 9.6] starting level with it
+        // (a landing on the own track, δ = 0) along a path of slope 3: just after 9.5 the
+        // surface is the path's (slope 3), not the old surface's slope 1 bent over to it
+        let mut s = Surface::steady(SP, 10.0, 0.0, 1.0);
+        let path = [
+            cut(9.5, -0.5, 3.0, 0.0),
+            cut(9.55, -0.35, 3.0, 0.0),
+            cut(9.6, -0.2, 3.0, 0.0),
+        ];
+        s.recut(&path);
+        let (v, d) = s.value_and_slope(9.5 + 1e-9).unwrap();
+        assert!(
+            (v - (-0.5 + 3e-9)).abs() < 1e-12 && (d - 3.0).abs() < 1e-9,
+            "{v} {d}"
+        );
+        assert!((s.value_and_slope(9.525).unwrap().0 - (-0.425)).abs() < 1e-12);
+        // the old surface up to the start, and a break there
+        assert!((s.value_and_slope(9.4).unwrap().1 - 1.0).abs() < 1e-12);
+        assert_eq!(s.next_break(9.4, 9.51).map(|b| b.1), Some(0));
     }
 
     #[test]
