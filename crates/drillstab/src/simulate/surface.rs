@@ -782,6 +782,7 @@ impl Surface {
             });
         self.nodes.drain(i0..i1);
         let mut new = Vec::with_capacity(path.len() + 3);
+        let same = |x: f64, y: f64| (x.is_nan() && y.is_nan()) || !differs(x, y);
         if let Some(l) = left_a {
             new.push(Node { level: 0, ..l });
             // the path leaves the old surface with a jump, or level with it at a kink (a
@@ -791,7 +792,6 @@ impl Surface {
             // had 100, over 1.5e-3 rad): the quintic bulged between, and the step over it,
             // copied off bottom four revolutions later, lost 4e-4 of the axial balance at an
             // error norm of 0.36 (hook load, κ 0.5, Ψ 0.5, Ω 0.3)
-            let same = |x: f64, y: f64| (x.is_nan() && y.is_nan()) || !differs(x, y);
             if differs(l.value, za) || !same(l.slope, sa) || !same(l.curvature, ca) {
                 new.push(Node {
                     theta: a,
@@ -821,8 +821,13 @@ impl Surface {
         if let Some(n) = new.last_mut() {
             n.level = 0;
         }
+        // the old surface's right limit where the pass joins it, at a jump or level with it
+        // at a kink (a lift-off on the own track), as at its start
+        let (sb, cb) = new
+            .last()
+            .map_or((f64::NAN, f64::NAN), |n| (n.slope, n.curvature));
         if let Some((v, s, c)) = old_b
-            && differs(v, zb)
+            && (differs(v, zb) || !same(s, sb) || !same(c, cb))
         {
             new.push(Node {
                 theta: b,
@@ -1133,6 +1138,16 @@ mod tests {
         // the old surface up to the start, and a break there
         assert!((s.value_and_slope(9.4).unwrap().1 - 1.0).abs() < 1e-12);
         assert_eq!(s.next_break(9.4, 9.51).map(|b| b.1), Some(0));
+        // and a pass that joins it level at its end (a lift-off on the own track) with a
+        // slope of its own leaves the old surface's beyond: slope 1 after 9.8, not the
+        // path's 2 bent over to it
+        let mut s = Surface::steady(SP, 10.0, 0.0, 1.0);
+        s.recut(&[cut(9.7, -0.3, 1.0, 0.0), cut(9.8, -0.2, 2.0, 0.0)]);
+        let (v, d) = s.value_and_slope(9.8 + 1e-9).unwrap();
+        assert!(
+            (v - (-0.2 + 1e-9)).abs() < 1e-12 && (d - 1.0).abs() < 1e-9,
+            "{v} {d}"
+        );
     }
 
     #[test]
