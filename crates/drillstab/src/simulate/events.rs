@@ -473,6 +473,12 @@ pub(crate) fn miss(
     (t, y, f): (f64, &State, &State),
 ) -> Option<(f64, f64)> {
     let theta = m.angle(t, y);
+    // the lookup carried along the step from its start (recomputed at the end it would fall
+    // back at a wrap, or read the far side of a break by rounding)
+    let lookup = || {
+        let theta_a = m.angle(t0, y0);
+        surface.lookup_angle(theta_a) + (theta - theta_a)
+    };
     match hit {
         Hit::Event(EventKind::Landing | EventKind::LiftOff) => {
             let (g, slope) = surface.under(theta)?;
@@ -485,21 +491,15 @@ pub(crate) fn miss(
             // continuous extension, the cut step ended up to 4e-11 rad short of a wall, read
             // the rock above it as 2.5 d₀ of air, and failed its next trials on the wall's
             // steep face continued, six times per such landing at the typical point)
-            let theta_a = m.angle(t0, y0);
-            let l_a = surface.lookup_angle(theta_a);
-            let l = l_a + (theta - theta_a);
-            let window = LEDGE_WINDOW * (theta - theta_a).abs();
+            let l = lookup();
+            let window = LEDGE_WINDOW * (theta - m.angle(t0, y0)).abs();
             let angle = surface.nearest_jump(l, window)?;
             Some((l - angle, m.bit_speed(y)))
         }
         Hit::Event(EventKind::StickStart) => Some((m.bit_speed(y), m.psi_s * f[3])),
         Hit::Event(EventKind::StickEnd) => None,
         Hit::Wrap { angle, .. } => Some((theta - angle, m.bit_speed(y))),
-        Hit::Break { angle, .. } => {
-            let theta_a = m.angle(t0, y0);
-            let l_a = surface.lookup_angle(theta_a);
-            Some((l_a + (theta - theta_a) - angle, m.bit_speed(y)))
-        }
+        Hit::Break { angle, .. } => Some((lookup() - angle, m.bit_speed(y))),
     }
 }
 

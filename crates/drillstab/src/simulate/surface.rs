@@ -552,8 +552,7 @@ impl Surface {
     pub fn nearest_jump(&self, theta: f64, window: f64) -> Option<f64> {
         let start = self.nodes.partition_point(|n| n.theta < theta - window);
         self.nodes
-            .iter()
-            .skip(start)
+            .range(start..)
             .take_while(|n| n.theta <= theta + window)
             .filter(|n| n.level == 0)
             .map(|n| n.theta)
