@@ -267,13 +267,21 @@ impl Surface {
     /// passed): the floor moves onto the last of them, so that lookups read the surface beyond
     /// all of them (two jumps an ulp apart, written by a landing and the next event, read
     /// from the first one's right limit gave a depth 16 d₀ off, corrected by the next step).
+    /// It moves on until no node is within rounding above it, since that is what
+    /// [`Self::next_break`] counts as passed from the floor: moved once, onto the third of four
+    /// joins that passes over the own track had left at the window's start within 3e-13 rad,
+    /// the floor left the fourth 1.7e-13 above it, passed for `next_break` but read from its
+    /// near side, and the step after the wrap straddled a jump of 0.002 d₀ (7e-4 of the
+    /// torsional energy lost in one step, six times in a run of the whole-domain draw).
     pub fn set_floor(&mut self, floor: Option<f64>) {
-        self.floor = floor.map_or(f64::NEG_INFINITY, |f| {
-            let within = f + BREAK_ROUNDING * f.abs().max(1.0);
-            let i = self.nodes.partition_point(|n| n.theta <= within);
-            match i.checked_sub(1).map(|j| self.nodes[j].theta) {
-                Some(last) if last > f => last,
-                _ => f,
+        self.floor = floor.map_or(f64::NEG_INFINITY, |mut f| {
+            loop {
+                let within = f + BREAK_ROUNDING * f.abs().max(1.0);
+                let i = self.nodes.partition_point(|n| n.theta <= within);
+                match i.checked_sub(1).map(|j| self.nodes[j].theta) {
+                    Some(last) if last > f => f = last,
+                    _ => return f,
+                }
             }
         });
     }
@@ -1471,6 +1479,47 @@ mod tests {
         let (left, _) = s.value_and_slope(theta - 1e-9).unwrap();
         assert!(left.abs() < 1e-8);
         assert_eq!(s.next_break(0.5, theta), Some((theta, 0)));
+    }
+
+    #[test]
+    fn the_floor_passes_every_join_that_next_break_counts_as_passed() {
+        // four joins that passes over the own track left at the window's start within 3e-13
+        // rad (the run of the whole-domain draw that lost 7e-4 of torsional energy per wrap):
+        // put on the first, the floor must read beyond all of them, and no break is ahead
+        let f = 227.509_815_931_059_28_f64;
+        let mut s = Surface::steady(SP, f + 1.0, 5.577_5, 7.7e-4);
+        let (lo, hi) = (s.nodes[0], s.nodes[1]);
+        s.nodes.clear();
+        s.nodes.push_back(lo);
+        let join = |theta: f64, value: f64| Node {
+            theta,
+            value,
+            slope: 7.7e-4,
+            curvature: 0.0,
+            level: 0,
+        };
+        let pile = [
+            (0.0, 5.536_709_9),
+            (0.0, 5.536_944_4),
+            (5.7e-14, 5.536_944_4),
+            (5.7e-14, 5.547_124_8),
+            (8.5e-14, 5.547_124_8),
+            (8.5e-14, 5.574_807_0),
+            (2.56e-13, 5.574_807_0),
+            (2.56e-13, 5.576_755_1),
+        ];
+        for (d, v) in pile {
+            s.nodes.push_back(join(f + d, v));
+        }
+        s.nodes.push_back(Node {
+            level: SMOOTH,
+            value: 5.576_755_1 + 7.7e-4 * (hi.theta - f),
+            ..hi
+        });
+        s.set_floor(Some(f));
+        let at_floor = s.value_and_slope(s.floor).unwrap().0;
+        assert!((at_floor - 5.576_755_1).abs() < 1e-9, "{at_floor}");
+        assert_eq!(s.next_break(s.floor, f + 0.5), None);
     }
 
     #[test]
