@@ -219,13 +219,67 @@ const CROSSING_WIDTH: f64 = 1e-13;
 /// At most this many trial points per crossing (bisection alone needs 52).
 const CROSSING_ITERATIONS: usize = 64;
 
-/// Points at which [`depth_stays_positive`] reads its cubic.
-const CERTIFY_POINTS: usize = 32;
+/// The least value over s ∈ [0, 1] of the cubic Hermite with end values `p0`, `p1` and end
+/// rates (× the step) `m0`, `m1`: at an end or where its derivative, a quadratic, vanishes.
+fn hermite_min(p0: f64, m0: f64, p1: f64, m1: f64) -> f64 {
+    // p(s) = p0 + m0·s + c·s² + d·s³
+    let c = -3.0 * p0 - 2.0 * m0 + 3.0 * p1 - m1;
+    let d = 2.0 * p0 + m0 - 2.0 * p1 + m1;
+    let at = |s: f64| p0 + s * (m0 + s * (c + s * d));
+    let mut least = p0.min(p1);
+    // p′(s) = m0 + 2c·s + 3d·s²
+    let (qa, qb, qc) = (3.0 * d, 2.0 * c, m0);
+    let mut visit = |s: f64| {
+        if s > 0.0 && s < 1.0 {
+            least = least.min(at(s));
+        }
+    };
+    if qa == 0.0 {
+        if qb != 0.0 {
+            visit(-qc / qb);
+        }
+    } else {
+        let disc = qb * qb - 4.0 * qa * qc;
+        if disc >= 0.0 {
+            // the root of the larger magnitude first, the other from the product (no
+            // cancellation)
+            let q = -0.5 * (qb + qb.signum() * disc.sqrt());
+            if q != 0.0 {
+                visit(q / qa);
+                visit(qc / q);
+            } else {
+                visit(0.0);
+            }
+        }
+    }
+    least
+}
+
+/// Whether the cubic Hermite of a quantity from its end values and rates (× the step) stays
+/// above half the smaller end value, both ends positive: the certificate of
+/// [`depth_stays_positive`] and [`speed_stays_positive`].
+fn stays_positive(p0: f64, m0: f64, p1: f64, m1: f64) -> bool {
+    let floor = 0.5 * p0.min(p1);
+    floor > 0.0 && hermite_min(p0, m0, p1, m1) >= floor
+}
+
+/// Whether the bit certainly turns forward throughout the step: Θ′ > 0 at both ends and the
+/// cubic Hermite of Θ′(s) from its values and rates Θ″ = ψφ″ there stays above half the
+/// smaller end speed (the argument of [`depth_stays_positive`], for φ′). Then Θ rises through
+/// the step, the bit cannot stop in it, and a predicate on Θ alone (a wrap, a break of the
+/// lookup) holds from its one crossing on.
+fn speed_stays_positive(m: &Model, v: &StepView) -> bool {
+    let w0 = m.bit_speed(v.y0);
+    let w1 = m.bit_speed(v.y1);
+    let (r0, r1) = (m.psi_s * v.f0[3] * v.h, m.psi_s * v.f1[3] * v.h);
+    (w0.is_finite() && w1.is_finite() && r0.is_finite() && r1.is_finite())
+        && stays_positive(w0, r0, w1, r1)
+}
 
 /// Whether the depth of a bit in contact certainly stays positive over the step: δ > 0 at
 /// both ends and the cubic Hermite of δ(s) from its values and rates there
 /// (δ′ = Z′ − G′(ℓ(Θ))·Θ′, the surface's slope under the bit) stays above half the smaller
-/// end depth at [`CERTIFY_POINTS`] points. Within a step G is smooth (steps end at its
+/// end depth (its least value, [`hermite_min`]). Within a step G is smooth (steps end at its
 /// breaks, [`Surface::set_ceiling`]), so δ differs from that cubic by O(h⁴) of its fourth
 /// derivative, far below the margin; a step where the cubic comes near zero is probed at
 /// the [`SAMPLES`] points as before. Two surface lookups instead of eight.
@@ -239,19 +293,7 @@ fn depth_stays_positive(m: &Model, surface: &Surface, v: &StepView) -> bool {
     let (Some((d0, r0)), Some((d1, r1))) = (end(v.t, v.y0), end(v.t + v.h, v.y1)) else {
         return false;
     };
-    let floor = 0.5 * d0.min(d1);
-    if floor <= 0.0 {
-        return false;
-    }
-    (1..CERTIFY_POINTS).all(|k| {
-        let s = k as f64 / CERTIFY_POINTS as f64;
-        let (s2, s3) = (s * s, s * s * s);
-        let h00 = 2.0 * s3 - 3.0 * s2 + 1.0;
-        let h10 = s3 - 2.0 * s2 + s;
-        let h01 = -2.0 * s3 + 3.0 * s2;
-        let h11 = s3 - s2;
-        h00 * d0 + h10 * r0 + h01 * d1 + h11 * r1 >= floor
-    })
+    stays_positive(d0, r0, d1, r1)
 }
 
 /// The earliest hit within the step, if any.
@@ -377,6 +419,29 @@ fn search(
     // probes then read the state only (no surface lookups)
     let depth_needed = candidates.iter().flatten().any(|(c, _)| c.needs_depth())
         && !(regime == Regime::Cutting && depth_stays_positive(m, surface, v));
+    // and a bit that certainly turns forward throughout neither stops nor meets a breaking
+    // point of the lookup other than where Θ crosses it once: no samples are needed, each
+    // such point the step's end reaches is located on the whole step (most steps in contact
+    // end on none: eight probes saved)
+    if regime == Regime::Cutting && !depth_needed && speed_stays_positive(m, v) {
+        let mut best: Option<Found> = None;
+        let at_end = |y: &State, t: f64| Probe {
+            t,
+            y: *y,
+            depth: None,
+        };
+        let (start, end) = (at_end(v.y0, v.t), at_end(v.y1, v.t + v.h));
+        for &(c, hit) in candidates.iter().flatten() {
+            if matches!(c, Cond::Stopped | Cond::Lifted) || !reader.holds(c, &end) {
+                continue;
+            }
+            let hi = reader.crossing(c, (0.0, 1.0), reader.value(c, &start).0, &end);
+            if best.is_none_or(|b| earlier(hi, hit, b)) {
+                best = Some(Found { s: hi, hit });
+            }
+        }
+        return best;
+    }
     // A bit that starts the step at rest (it has just slipped) stops again only after it has
     // turned: until a sample shows it moving, "stopped" is where it started, not an event (a
     // cubic of φ′ from a near-zero start slope can dip below zero there by interpolation alone,

@@ -1399,9 +1399,6 @@ fn weighted_max(v: &State, sk: &State) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// Whether the step after this one starts afresh ([`Simulator::starting_step`]): after a
-/// change of regime, and after a jump or kink of the surface under the bit (a break of
-/// level 0), where the motion's time scale may have changed at once.
 /// How far past the breaking point a trial aimed at it ends (a fraction of its length): the
 /// prediction below errs by O(h³) of Θ‴, far less than this, so the trial crosses it and the
 /// crossing is located ([`events::locate`]); the stages past it read the segment before it
@@ -1436,6 +1433,9 @@ fn aimed_step(to_ceiling: f64, speed: f64, accel: f64) -> Option<f64> {
     (h.is_finite() && h > 0.0).then_some(h * (1.0 + AIM_PAST))
 }
 
+/// Whether the step after this one starts afresh ([`Simulator::starting_step`]): after a
+/// change of regime, and after a jump or kink of the surface under the bit (a break of
+/// level 0), where the motion's time scale may have changed at once.
 fn restarts(outcome: StepOutcome, found: Option<Found>) -> bool {
     matches!(outcome, StepOutcome::Event(_))
         || matches!(

@@ -113,6 +113,28 @@ pub struct Surface {
     /// Where the last lookup landed: the next one is usually in the same or a neighbouring
     /// segment (stages and samples of one step), so it starts there.
     hint: Hint,
+    /// The quintic of each segment, kept with the nodes (`Self::resegment`).
+    segments: Segments,
+}
+
+/// The quintic of segment i (nodes i and i + 1; `None` at a jump, two nodes at one angle),
+/// built when the nodes are written rather than at each read: 2.8 million quintics were built
+/// over 1000 periods at the typical point, eight per accepted step, for the stages, probes
+/// and quadrature points that read them. Derived from the nodes, so not part of the
+/// surface's value.
+#[derive(Clone, Default)]
+struct Segments(VecDeque<Option<Quintic>>);
+
+impl PartialEq for Segments {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+impl std::fmt::Debug for Segments {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{} segments", self.0.len())
+    }
 }
 
 /// Index of the segment of the last lookup: only a starting point (checked before use, so a
@@ -237,7 +259,7 @@ impl Surface {
                 level: SMOOTH,
             });
         }
-        Self {
+        let mut s = Self {
             nodes,
             spacing,
             pin: Pin::None,
@@ -245,7 +267,41 @@ impl Surface {
             ceiling: f64::INFINITY,
             tangent: None,
             hint: Hint::default(),
+            segments: Segments::default(),
+        };
+        s.resegment(0);
+        s
+    }
+
+    /// Rebuild the quintics of the segments from node `from` on (the nodes before it are
+    /// unchanged).
+    fn resegment(&mut self, from: usize) {
+        let n = self.nodes.len();
+        let from = from.min(self.segments.0.len());
+        self.segments.0.truncate(from);
+        let steep = self.steep();
+        for i in from..n.saturating_sub(1) {
+            let (a, b) = (&self.nodes[i], &self.nodes[i + 1]);
+            let q = (b.theta > a.theta).then(|| Quintic::new(a, b, steep));
+            self.segments.0.push_back(q);
         }
+    }
+
+    /// The quintic of segment `i` (between nodes i and i + 1), if they are apart.
+    fn quintic(&self, i: usize) -> Option<&Quintic> {
+        let q = self.segments.0.get(i).and_then(Option::as_ref);
+        debug_assert!(
+            self.segments.0.len() + 1 == self.nodes.len().max(1)
+                && q.is_none_or(|q| {
+                    let (a, b) = (&self.nodes[i], &self.nodes[i + 1]);
+                    q.theta_a == a.theta
+                        && q.h == b.theta - a.theta
+                        && q.v0 == a.value
+                        && q.v1 == b.value
+                }),
+            "segment {i} was not rebuilt with its nodes"
+        );
+        q
     }
 
     /// Hold the lookups of the next step (see [`Pin`]).
@@ -435,13 +491,13 @@ impl Surface {
         if i == 0 || i >= self.nodes.len() {
             return None;
         }
-        let (a, b) = (&self.nodes[i - 1], &self.nodes[i]);
+        let b = &self.nodes[i];
         // the slope the segment has at its end, as `segment` reads it (a NaN slope the
         // secant, a near-vertical one limited): the stored slope of a node where the bit was
         // nearly at rest (4.5e14 d₀/rad seen) continued a trial stage an ulp past the break
         // by half a d₀, and the step size fell below rounding in front of it
-        let slope = if b.theta > a.theta {
-            segment(a, b, b.theta, self.steep()).1
+        let slope = if let Some(q) = self.quintic(i - 1) {
+            q.jet(b.theta).1
         } else if b.slope.is_finite() {
             b.slope
         } else {
@@ -482,10 +538,10 @@ impl Surface {
         let Some(&b) = self.nodes.get(lo + 1) else {
             return Some((a.value, a.slope, a.curvature));
         };
-        if b.theta - a.theta <= 0.0 {
-            return Some((b.value, b.slope, b.curvature));
+        match self.quintic(lo) {
+            Some(q) => Some(q.jet(theta)),
+            None => Some((b.value, b.slope, b.curvature)),
         }
-        Some(segment(&a, &b, theta, self.steep()))
     }
 
     /// The segment [θ_a, θ_b) of two distinct nodes that [`Self::jet`] reads at the lookup
@@ -497,10 +553,10 @@ impl Surface {
         }
         let lo = self.last_at_or_below(theta);
         let (a, b) = (self.nodes[lo], *self.nodes.get(lo + 1)?);
-        (b.theta > a.theta).then(|| Span {
+        self.quintic(lo).map(|&quintic| Span {
             from: a.theta,
             to: b.theta,
-            quintic: Quintic::new(&a, &b, self.steep()),
+            quintic,
         })
     }
 
@@ -539,11 +595,16 @@ impl Surface {
     }
 
     /// The first break (level < [`SMOOTH`]) at a lookup angle in (`from`, `to`], with its
-    /// level (one within rounding above `from` counts as passed).
+    /// level.
     pub fn next_break(&self, from: f64, to: f64) -> Option<(f64, u8)> {
-        // a break within rounding of `from` has been passed (the one a step was put on is
-        // held by the floor, so a few ulps suffice: breaks closer than that are one break)
-        let from = from + BREAK_ROUNDING * from.abs().max(1.0);
+        // a break at `from` has been passed (the one a step was put on is held by the floor,
+        // which lookups never read below, `Self::set_floor`); one above it, however near, has
+        // not: the lookups at `from` read the segment before it. Counted as passed within a
+        // rounding of `from` (4 ulps), a node 8.8e-14 rad ahead of a step's start, the far end
+        // of a wall face stored as a segment 1.6e-13 rad long, was read across from its near
+        // side at a slope of 1e11 d₀/rad, and the step over it failed its error test ten
+        // times and lost 1.3e-3 of torsional energy (N 3, ν 0.79, κ 0.6, Ψ 84, Ω 0.3 from
+        // u(0) = 1, a run of the whole-domain draw)
         // the first node above `from`, found from the last lookup's segment (`from` is a
         // step's lookup: a binary search here was 5 % of a run)
         let i = self.last_at_or_below(from);
@@ -573,6 +634,13 @@ impl Surface {
     /// near-vertical; smooth paths are not touched), and `cut.curvature` d²Z/dΘ² (dropped
     /// with a limited slope).
     pub fn append_cut(&mut self, cut: Cut) {
+        // a wall moves the last two nodes (`append_cut_nodes`)
+        let n0 = self.nodes.len();
+        self.append_cut_nodes(cut);
+        self.resegment(n0.saturating_sub(3));
+    }
+
+    fn append_cut_nodes(&mut self, cut: Cut) {
         let Cut {
             theta,
             value,
@@ -684,6 +752,12 @@ impl Surface {
     /// jump if it differs from the stored right limit, e.g. where a stuck bit indented or a
     /// run starts perturbed).
     pub fn set_right_limit(&mut self, value: f64, slope: f64, curvature: f64, level: u8) {
+        let n0 = self.nodes.len();
+        self.set_right_limit_nodes(value, slope, curvature, level);
+        self.resegment(n0.saturating_sub(2));
+    }
+
+    fn set_right_limit_nodes(&mut self, value: f64, slope: f64, curvature: f64, level: u8) {
         let n = self.nodes.len();
         let Some(&last) = self.nodes.back() else {
             return;
@@ -720,6 +794,12 @@ impl Surface {
     /// Off bottom on new ground, from the front to `theta`: the surface ahead is the previous
     /// blade's, G(θ) = G(θ − 2π/N), copied exactly.
     pub fn copy_ahead(&mut self, theta: f64) {
+        let n0 = self.nodes.len();
+        self.copy_ahead_nodes(theta);
+        self.resegment(n0.saturating_sub(2));
+    }
+
+    fn copy_ahead_nodes(&mut self, theta: f64) {
         let front = self.front();
         if theta <= front {
             return;
@@ -732,7 +812,7 @@ impl Surface {
         };
         // the previous blade's surface continues from the front (a step where the bit left
         // its own cut off level with it, e.g. lifting off after indenting while stuck)
-        self.set_right_limit(v_from, s_from, c_from, 0);
+        self.set_right_limit_nodes(v_from, s_from, c_from, 0);
         let start = self.nodes.partition_point(|n| n.theta <= from);
         let copied: Vec<Node> = self
             .nodes
@@ -760,6 +840,15 @@ impl Surface {
     /// path aside while the blade moves on (it reads the old surface ahead of it, never the
     /// path it is writing) and writes it here when the pass ends.
     pub fn recut(&mut self, path: &[Cut]) {
+        let Some(first) = path.first() else {
+            return;
+        };
+        let i0 = self.nodes.partition_point(|n| n.theta < first.theta);
+        self.recut_nodes(path);
+        self.resegment(i0.saturating_sub(1));
+    }
+
+    fn recut_nodes(&mut self, path: &[Cut]) {
         let (Some(first), Some(last)) = (path.first(), path.last()) else {
             return;
         };
@@ -860,13 +949,14 @@ impl Surface {
         let keep_from = self.wrap_point(1.0) - FRONT_TOLERANCE * front.abs().max(1.0);
         while self.nodes.len() > 2 && self.nodes[1].theta <= keep_from {
             self.nodes.pop_front();
+            self.segments.0.pop_front();
         }
     }
 
     /// The surface in another frame: angles shifted by −`dtheta`, heights by −`dvalue`, then
     /// heights and slopes scaled by `scale` (a new depth-of-cut unit).
     pub fn shifted(&self, dtheta: f64, dvalue: f64, scale: f64) -> Surface {
-        Surface {
+        let mut s = Surface {
             nodes: self
                 .nodes
                 .iter()
@@ -884,7 +974,10 @@ impl Surface {
             ceiling: f64::INFINITY,
             tangent: None,
             hint: Hint::default(),
-        }
+            segments: Segments::default(),
+        };
+        s.resegment(0);
+        s
     }
 }
 
@@ -1420,6 +1513,7 @@ mod tests {
         for n in cubic.nodes.iter_mut() {
             n.curvature = f64::NAN;
         }
+        cubic.resegment(0);
         let quintic = (s.jet(1.91).unwrap().0 - f(1.91)).abs();
         let err = (cubic.jet(1.91).unwrap().0 - f(1.91)).abs();
         assert!(
@@ -1482,22 +1576,104 @@ mod tests {
     }
 
     #[test]
+    fn the_stored_quintics_are_those_of_the_nodes_after_every_kind_of_write() {
+        // walls, steep tangents, jumps, copies off bottom, re-cuts below the front and
+        // forgetting, in a seeded random order: every read equals the quintic built from the
+        // two nodes at that moment
+        let mut s = Surface::steady(SP, 0.0, 0.0, 1.0);
+        let mut x = 0x2545_f491_4f6c_dd1d_u64;
+        let mut next = move || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for _ in 0..3000 {
+            let front = s.front();
+            let g = s.jet(front).unwrap().0;
+            match (next() * 6.0) as u32 {
+                0 => s.append_cut(cut(front * (1.0 + 1e-12), g + 0.1, f64::NAN, f64::NAN)),
+                1 => s.append_cut(cut(front + 1e-4, g + 0.3, 1e7, 1.0)),
+                2 => s.set_right_limit(g + next() - 0.5, next(), f64::NAN, 0),
+                3 => s.copy_ahead(front + 0.3 * next()),
+                4 => {
+                    let (a, b) = (front - 0.9 * SP * next(), front - 0.05 * SP * next());
+                    let path = [
+                        cut(a, s.jet(a).unwrap().0 + 0.2, 1.0, 0.0),
+                        cut(0.5 * (a + b), s.jet(b).unwrap().0 + 0.2, 1.0, 0.0),
+                        cut(b, s.jet(b).unwrap().0 + 0.1, 1.0, 0.0),
+                    ];
+                    s.recut(&path);
+                }
+                _ => {
+                    let t = front + 0.05 + 0.1 * next();
+                    s.append_cut(cut(t, g + (t - front) * 2.0, 2.0, 0.5));
+                }
+            }
+            s.forget();
+            let (lo, hi) = (s.nodes[0].theta, s.front());
+            for _ in 0..8 {
+                let q = lo + (hi - lo) * next();
+                let i = s.nodes.partition_point(|n| n.theta <= q).saturating_sub(1);
+                let (a, b) = (s.nodes[i], s.nodes[(i + 1).min(s.len() - 1)]);
+                if b.theta > a.theta {
+                    let want = segment(&a, &b, q, s.steep());
+                    assert_eq!(s.jet(q), Some(want), "at {q}");
+                }
+            }
+        }
+    }
+
+    /// A surface of slope `slope` through (`f`, `value`) with the jumps `joins` (angles
+    /// relative to `f`, two nodes per jump: left then right limit) and a node a spacing on.
+    fn with_joins(f: f64, value: f64, slope: f64, joins: &[(f64, f64)]) -> Surface {
+        let mut s = Surface::steady(SP, f + 1.0, value, slope);
+        let (lo, hi) = (s.nodes[0], s.nodes[1]);
+        s.nodes.clear();
+        s.nodes.push_back(lo);
+        for &(d, value) in joins {
+            s.nodes.push_back(Node {
+                theta: f + d,
+                value,
+                slope,
+                curvature: f64::NAN,
+                level: 0,
+            });
+        }
+        let last = joins.last().map_or(value, |j| j.1);
+        s.nodes.push_back(Node {
+            value: last + slope * (hi.theta - f),
+            ..hi
+        });
+        s.resegment(0);
+        s
+    }
+
+    #[test]
+    fn a_break_an_ulp_ahead_of_the_lookup_is_not_passed() {
+        // a wall face stored as a segment 1.6e-13 rad long, the lookup 8.8e-14 rad before its
+        // far end: that end is the next break, and the lookup reads the segment before it
+        let f = 113.097_591_947_601_03_f64;
+        let d = 1.56e-13;
+        let joins = [
+            (0.0, 1.000_242_6),
+            (0.0, 0.022_008),
+            (d, 0.036_091),
+            (d, 0.050_354),
+        ];
+        let s = with_joins(f, 0.05, 6.8e-3, &joins);
+        let (l, end) = (f + 7e-14, f + d);
+        assert!(l > f && l < end);
+        assert_eq!(s.next_break(l, l + 0.5), Some((end, 0)));
+        assert_eq!(s.next_break(end, end + 0.5), None);
+    }
+
+    #[test]
     fn the_floor_passes_every_join_that_next_break_counts_as_passed() {
         // four joins that passes over the own track left at the window's start within 3e-13
         // rad (the run of the whole-domain draw that lost 7e-4 of torsional energy per wrap):
         // put on the first, the floor must read beyond all of them, and no break is ahead
         let f = 227.509_815_931_059_28_f64;
-        let mut s = Surface::steady(SP, f + 1.0, 5.577_5, 7.7e-4);
-        let (lo, hi) = (s.nodes[0], s.nodes[1]);
-        s.nodes.clear();
-        s.nodes.push_back(lo);
-        let join = |theta: f64, value: f64| Node {
-            theta,
-            value,
-            slope: 7.7e-4,
-            curvature: 0.0,
-            level: 0,
-        };
         let pile = [
             (0.0, 5.536_709_9),
             (0.0, 5.536_944_4),
@@ -1508,14 +1684,7 @@ mod tests {
             (2.56e-13, 5.574_807_0),
             (2.56e-13, 5.576_755_1),
         ];
-        for (d, v) in pile {
-            s.nodes.push_back(join(f + d, v));
-        }
-        s.nodes.push_back(Node {
-            level: SMOOTH,
-            value: 5.576_755_1 + 7.7e-4 * (hi.theta - f),
-            ..hi
-        });
+        let mut s = with_joins(f, 5.577_5, 7.7e-4, &pile);
         s.set_floor(Some(f));
         let at_floor = s.value_and_slope(s.floor).unwrap().0;
         assert!((at_floor - 5.576_755_1).abs() < 1e-9, "{at_floor}");
