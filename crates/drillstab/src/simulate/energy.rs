@@ -99,34 +99,63 @@ pub(crate) fn stored(m: &Model, y: &State) -> (f64, f64) {
     (axial, 0.5 * w * w + 0.5 * twist * twist + top)
 }
 
-const GAUSS: [(f64, f64); 4] = [
+/// The 4-point Gauss–Legendre rule on [0, 1] (nodes, weights): a Runge–Kutta step's works.
+pub(crate) const GAUSS: [(f64, f64); 4] = [
     (0.069_431_844_202_973_71, 0.173_927_422_568_726_93),
     (0.330_009_478_207_571_9, 0.326_072_577_431_273_07),
     (0.669_990_521_792_428_1, 0.326_072_577_431_273_07),
     (0.930_568_155_797_026_3, 0.173_927_422_568_726_93),
 ];
 
+/// The n-point Gauss–Legendre rule on [0, 1]: the roots of the Legendre polynomial Pₙ by
+/// Newton's method from Chebyshev's approximations cos(π(i − ¼)/(n + ½)), weights
+/// 2/((1 − x²)Pₙ′(x)²), both mapped from [−1, 1] (Davis & Rabinowitz, *Methods of Numerical
+/// Integration*, §2.7).
+pub(crate) fn gauss_legendre<const N: usize>() -> [(f64, f64); N] {
+    let n = N as f64;
+    let mut rule = [(0.0, 0.0); N];
+    for (i, node) in rule.iter_mut().enumerate() {
+        // P_n(x) and P_n′(x) by the three-term recurrence
+        let legendre = |x: f64| {
+            let (mut p0, mut p1) = (1.0, x);
+            for k in 2..=N {
+                let k = k as f64;
+                (p0, p1) = (p1, ((2.0 * k - 1.0) * x * p1 - (k - 1.0) * p0) / k);
+            }
+            (p1, n * (x * p1 - p0) / (x * x - 1.0))
+        };
+        let mut x = (std::f64::consts::PI * (i as f64 + 0.75) / (n + 0.5)).cos();
+        for _ in 0..100 {
+            let (p, dp) = legendre(x);
+            let dx = p / dp;
+            x -= dx;
+            if dx.abs() <= 1e-16 {
+                break;
+            }
+        }
+        let dp = legendre(x).1;
+        *node = (0.5 * (1.0 - x), 1.0 / ((1.0 - x * x) * dp * dp));
+    }
+    rule
+}
+
 impl EnergyBalance {
     /// Add the works of one step [t, t + h] in `regime` (before the step's cut is written),
     /// its path read at fractions s ∈ [0, 1] from `path` (a Runge–Kutta step's continuous
-    /// extension [`super::integrator::dense`], or a closed-form stuck phase), by the 4-point
-    /// Gauss rule on each of `panels` equal parts of the step.
+    /// extension [`super::integrator::dense`], or a closed-form stuck phase), by the Gauss
+    /// rule `rule` (nodes and weights on [0, 1]).
     pub(crate) fn add_step(
         &mut self,
         m: &Model,
         regime: Regime,
         surface: &Surface,
         (t, h): (f64, f64),
-        panels: usize,
+        rule: &[(f64, f64)],
         path: &dyn Fn(f64) -> State,
     ) {
         let p = &m.p;
         let heights = Heights::new(surface);
-        let panels = panels.max(1);
-        let width = 1.0 / panels as f64;
-        let nodes =
-            (0..panels).flat_map(|k| GAUSS.map(|(s, w)| ((k as f64 + s) * width, w * width)));
-        for (s, w) in nodes {
+        for &(s, w) in rule {
             let ts = t + s * h;
             let y = path(s);
             let depth = match regime {
@@ -146,6 +175,48 @@ impl EnergyBalance {
                 _ => m.bit_speed(&y),
             };
             self.torsional_bit_rock_work += wh * speed * m.psi_s * tb;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_gauss_legendre_rules_integrate_polynomials_to_their_degree_exactly() {
+        // ∫₀¹ sᵏ ds = 1/(k + 1) for k < 2n, and the 4-point rule is the tabulated one
+        fn check<const N: usize>() {
+            let rule = gauss_legendre::<N>();
+            for k in 0..2 * N as i32 {
+                let sum: f64 = rule.iter().map(|&(s, w)| w * s.powi(k)).sum();
+                let want = 1.0 / f64::from(k + 1);
+                // the rounding of a sum of N terms of size up to 1
+                let rounding = N as f64 * f64::EPSILON;
+                assert!(
+                    (sum - want).abs() <= rounding,
+                    "n {N}, degree {k}: {sum} vs {want}"
+                );
+            }
+            // and degree 2n is missed by the rule's error term, (n!)⁴/((2n + 1)((2n)!)²) on
+            // [0, 1] (Davis & Rabinowitz §2.7), where it is above rounding
+            let k = 2 * N as i32;
+            let sum: f64 = rule.iter().map(|&(s, w)| w * s.powi(k)).sum();
+            let fact = |m: usize| (1..=m).map(|j| j as f64).product::<f64>();
+            let term = fact(N).powi(4) / ((2.0 * N as f64 + 1.0) * fact(2 * N).powi(2));
+            let miss = 1.0 / f64::from(k + 1) - sum;
+            if term > 1e-12 {
+                assert!(
+                    (miss - term).abs() <= 1e-4 * term,
+                    "n {N}: {miss:e} vs {term:e}"
+                );
+            }
+        }
+        check::<4>();
+        check::<8>();
+        check::<12>();
+        for (a, b) in gauss_legendre::<4>().iter().zip(GAUSS.iter()) {
+            assert!((a.0 - b.0).abs() < 1e-15 && (a.1 - b.1).abs() < 1e-15);
         }
     }
 }

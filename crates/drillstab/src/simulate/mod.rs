@@ -433,6 +433,10 @@ pub struct Simulator {
 
 const RESTART_STEP: f64 = 1e-3;
 
+/// The Gauss rule of a closed-form stuck piece's works (8 points: exact to degree 15).
+static STUCK_GAUSS: std::sync::LazyLock<[(f64, f64); 8]> =
+    std::sync::LazyLock::new(energy::gauss_legendre::<8>);
+
 /// A step shorter than this relative to τ is below its rounding (a run whose step falls below
 /// it fails).
 const STEP_ROUNDING: f64 = 1e-14;
@@ -954,15 +958,16 @@ impl Simulator {
             Path::Stuck(motion) => motion.state(s * h),
         };
         // works and samples over the step, on the surface as it was during the step; a stuck
-        // piece spans up to π/4 of its fastest oscillation, over which 4-point Gauss errs by
-        // ~1e-7 of the piece's work (a fast axial bounce, ν = 0.01, summed over hundreds of
-        // sticks showed as 7e-7 of the balance): three panels cut that by 3⁸
-        let panels = match path {
-            Path::RungeKutta(_) => 1,
-            Path::Stuck(_) => 3,
+        // piece spans up to a quarter period of its fastest oscillation, over which the
+        // 8-point Gauss rule errs by ~1e-15 of the piece's work (`stuck`; the 4-point rule
+        // erred by ~1e-7 over an eighth, which on a fast axial bounce, ν = 0.01, summed over
+        // hundreds of sticks showed as 7e-7 of the balance)
+        let rule: &[(f64, f64)] = match path {
+            Path::RungeKutta(_) => &energy::GAUSS[..],
+            Path::Stuck(_) => &STUCK_GAUSS[..],
         };
         self.energy
-            .add_step(&m, regime, &self.surface, (t0, h), panels, &continuous);
+            .add_step(&m, regime, &self.surface, (t0, h), rule, &continuous);
         self.record_samples(t0, h, &interpolated);
         let observed = self.tracker.observe((t0, h), &y0, &y1, &interpolated);
         self.surface.set_ceiling(None);

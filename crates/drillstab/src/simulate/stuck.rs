@@ -28,7 +28,7 @@
 
 use super::integrator::{DIM, State};
 use super::model::Model;
-use std::f64::consts::FRAC_PI_4;
+use std::f64::consts::FRAC_PI_2;
 
 /// The exact motion of a stuck bit from (τ₀, y₀), for s = τ − τ₀ ≥ 0.
 #[derive(Debug, Clone, Copy)]
@@ -52,7 +52,8 @@ pub(crate) struct StuckMotion {
     kind: Damping,
     /// A bound on |u″| for all s ≥ 0.
     curvature: f64,
-    /// The longest piece: an eighth of the axial time scale 2π/max(ω₀, d).
+    /// The longest piece: a quarter of the axial time scale 2π/max(ω₀, d) (the energy
+    /// quadrature's resolution, see `Simulator::accept`).
     piece: f64,
 }
 
@@ -106,7 +107,7 @@ impl StuckMotion {
             q: disc.abs().sqrt(),
             kind,
             curvature: (2.0 * energy).sqrt() * (w0 + d),
-            piece: if scale > 0.0 { FRAC_PI_4 / scale } else { 1.0 },
+            piece: if scale > 0.0 { FRAC_PI_2 / scale } else { 1.0 },
         }
     }
 

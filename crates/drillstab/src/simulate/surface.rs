@@ -193,15 +193,15 @@ impl Ground for Surface {
 /// this borrows it.
 pub(crate) struct Heights<'a> {
     surface: &'a Surface,
-    last: Cell<Option<Span>>,
+    last: Cell<Option<Span<'a>>>,
 }
 
 /// A segment's lookup angles [from, to) and its quintic.
 #[derive(Debug, Clone, Copy)]
-struct Span {
+struct Span<'a> {
     from: f64,
     to: f64,
-    quintic: Quintic,
+    quintic: &'a Quintic,
 }
 
 impl<'a> Heights<'a> {
@@ -492,7 +492,7 @@ impl Surface {
             return None;
         }
         let b = &self.nodes[i];
-        // the slope the segment has at its end, as `segment` reads it (a NaN slope the
+        // the slope the segment has at its end, as its quintic reads it (a NaN slope the
         // secant, a near-vertical one limited): the stored slope of a node where the bit was
         // nearly at rest (4.5e14 d₀/rad seen) continued a trial stage an ulp past the break
         // by half a d₀, and the step size fell below rounding in front of it
@@ -546,14 +546,14 @@ impl Surface {
 
     /// The segment [θ_a, θ_b) of two distinct nodes that [`Self::jet`] reads at the lookup
     /// angle `theta` inside the stored range (`None` elsewhere: the end node, a jump, outside).
-    fn span_at(&self, theta: f64) -> Option<Span> {
+    fn span_at(&self, theta: f64) -> Option<Span<'_>> {
         let n = self.nodes.len();
         if n < 2 || !(theta >= self.nodes[0].theta && theta < self.nodes[n - 1].theta) {
             return None;
         }
         let lo = self.last_at_or_below(theta);
         let (a, b) = (self.nodes[lo], *self.nodes.get(lo + 1)?);
-        self.quintic(lo).map(|&quintic| Span {
+        self.quintic(lo).map(|quintic| Span {
             from: a.theta,
             to: b.theta,
             quintic,
@@ -636,11 +636,16 @@ impl Surface {
     pub fn append_cut(&mut self, cut: Cut) {
         // a wall moves the last two nodes (`append_cut_nodes`)
         let n0 = self.nodes.len();
-        self.append_cut_nodes(cut);
+        let appended = self.append_cut_nodes(cut);
         self.resegment(n0.saturating_sub(3));
+        if appended {
+            self.mark_if_broken(self.nodes.len() - 2);
+        }
     }
 
-    fn append_cut_nodes(&mut self, cut: Cut) {
+    /// The nodes of [`Self::append_cut`]; whether a segment was appended (to be marked once
+    /// its quintic is built).
+    fn append_cut_nodes(&mut self, cut: Cut) -> bool {
         let Cut {
             theta,
             value,
@@ -649,10 +654,10 @@ impl Surface {
             level,
         } = cut;
         let Some(&last) = self.nodes.back() else {
-            return;
+            return false;
         };
         if theta <= last.theta {
-            return;
+            return false;
         }
         let n = self.nodes.len();
         let paired = n >= 2 && self.nodes[n - 2].theta == last.theta;
@@ -676,7 +681,7 @@ impl Surface {
                 self.nodes[n - 1].level = 0;
                 self.nodes.push_back(right);
             }
-            return;
+            return false;
         }
         let secant = (value - last.value) / (theta - last.theta);
         let bound = 3.0 * secant.abs();
@@ -705,7 +710,7 @@ impl Surface {
             curvature,
             level,
         });
-        self.mark_if_broken(self.nodes.len() - 2);
+        true
     }
 
     /// Lower the level of node `i` to what the interpolant does there: 0 if G′ differs on its
@@ -724,9 +729,11 @@ impl Surface {
         if a.theta <= p.theta || b.theta <= a.theta {
             return;
         }
-        let steep = self.steep();
-        let (_, sl, cl) = segment(&p, &a, a.theta, steep);
-        let (_, sr, cr) = segment(&a, &b, a.theta, steep);
+        let (Some(left), Some(right)) = (self.quintic(i - 1), self.quintic(i)) else {
+            return;
+        };
+        let (_, sl, cl) = left.jet(a.theta);
+        let (_, sr, cr) = right.jet(a.theta);
         // a difference within the rounding of the two interpolants is none: a slope read as
         // the secant carries the values' rounding over the segment, 2εG/h, a curvature read
         // as the cubic's six times that over h (both × 4). Taken for breaks, the rounding of
@@ -844,18 +851,23 @@ impl Surface {
             return;
         };
         let i0 = self.nodes.partition_point(|n| n.theta < first.theta);
-        self.recut_nodes(path);
+        let count = self.recut_nodes(path);
         self.resegment(i0.saturating_sub(1));
+        for i in i0..i0 + count {
+            self.mark_if_broken(i);
+        }
     }
 
-    fn recut_nodes(&mut self, path: &[Cut]) {
+    /// The nodes of [`Self::recut`]; how many it wrote from the pass's start on (to be marked
+    /// once their quintics are built).
+    fn recut_nodes(&mut self, path: &[Cut]) -> usize {
         let (Some(first), Some(last)) = (path.first(), path.last()) else {
-            return;
+            return 0;
         };
         let (a, za, sa, ca) = (first.theta, first.value, first.slope, first.curvature);
         let (b, zb) = (last.theta, last.value);
         if b <= a {
-            return;
+            return 0;
         }
         let front = self.front();
         let old_a = self.jet(a);
@@ -937,9 +949,7 @@ impl Surface {
         for (k, node) in new.into_iter().enumerate() {
             self.nodes.insert(i0 + k, node);
         }
-        for i in i0..i0 + count {
-            self.mark_if_broken(i);
-        }
+        count
     }
 
     /// Drop nodes no lookup can reach any more (more than a blade spacing behind the front).
@@ -1002,9 +1012,9 @@ fn limited(slope: f64, curvature: f64, secant: f64, bound: f64) -> (f64, f64) {
 /// taken near a stop (d²Z/dΘ² ∝ 1/Θ′³) fails it and the end reads as the cubic's.
 const CURVATURE_TRUST: f64 = 2.0;
 
-/// The quintic Hermite of the segment (a, b) at `theta` (beyond b: the quintic continued), with
-/// its slope and curvature: the values, slopes and curvatures of both ends matched, so G is C²
-/// across a node and a step that straddles one sees a jump only in G‴ (module doc).
+/// The quintic Hermite of the segment (a, b) (beyond b: the quintic continued): the values,
+/// slopes and curvatures of both ends matched, so G is C² across a node and a step that
+/// straddles one sees a jump only in G‴ (module doc).
 ///
 /// A NaN slope at an end is the secant (the cusp where a bit at rest starts to turn). An end
 /// slope beyond both three times the secant and the near-vertical limit `steep` (a tangent
@@ -1014,22 +1024,17 @@ const CURVATURE_TRUST: f64 = 2.0;
 /// unknown (NaN), belongs to a limited slope or fails [`CURVATURE_TRUST`] is read as that of
 /// the cubic Hermite of the end values and slopes, so that a segment with neither curvature is
 /// exactly that cubic.
-fn segment(a: &Node, b: &Node, theta: f64, steep: f64) -> (f64, f64, f64) {
-    Quintic::new(a, b, steep).jet(theta)
-}
-
-/// The quintic Hermite of one segment: its left end, length, end values and the end slopes
-/// and curvatures as [`segment`] reads them (× h and × h²).
+///
+/// Held as its left end, length, end values and the end slopes and curvatures as read
+/// (× h and × h²).
 #[derive(Debug, Clone, Copy)]
 struct Quintic {
     theta_a: f64,
     h: f64,
     v0: f64,
     v1: f64,
-    hd0: f64,
-    hd1: f64,
-    hc0: f64,
-    hc1: f64,
+    /// The coefficients of G in powers of s = (θ − θ_a)/h, for Horner's rule.
+    c: [f64; 6],
 }
 
 impl Quintic {
@@ -1057,55 +1062,44 @@ impl Quintic {
         };
         let c0 = end_curvature(a, keep0, (6.0 * secant - 4.0 * d0 - 2.0 * d1) / h);
         let c1 = end_curvature(b, keep1, (-6.0 * secant + 2.0 * d0 + 4.0 * d1) / h);
+        // the Hermite basis (values p, slopes × h q, curvatures × h² r) in powers of s:
+        // p₁ = 10s³ − 15s⁴ + 6s⁵ (p₀ = 1 − p₁), q₀ = s − 6s³ + 8s⁴ − 3s⁵,
+        // q₁ = −4s³ + 7s⁴ − 3s⁵, r₀ = (s² − 3s³ + 3s⁴ − s⁵)/2, r₁ = (s³ − 2s⁴ + s⁵)/2
+        let (dv, hd0, hd1) = (b.value - a.value, h * d0, h * d1);
+        let (hc0, hc1) = (h * h * c0, h * h * c1);
+        let c = [
+            a.value,
+            hd0,
+            0.5 * hc0,
+            10.0 * dv - 6.0 * hd0 - 4.0 * hd1 - 1.5 * hc0 + 0.5 * hc1,
+            -15.0 * dv + 8.0 * hd0 + 7.0 * hd1 + 1.5 * hc0 - hc1,
+            6.0 * dv - 3.0 * hd0 - 3.0 * hd1 - 0.5 * hc0 + 0.5 * hc1,
+        ];
         Self {
             theta_a: a.theta,
             h,
             v0: a.value,
             v1: b.value,
-            hd0: h * d0,
-            hd1: h * d1,
-            hc0: h * h * c0,
-            hc1: h * h * c1,
+            c,
         }
     }
 
     /// G at `theta` (beyond the segment: the quintic continued).
     fn value(&self, theta: f64) -> f64 {
-        let (h, v0, v1) = (self.h, self.v0, self.v1);
-        let (hd0, hd1, hc0, hc1) = (self.hd0, self.hd1, self.hc0, self.hc1);
-        let s = (theta - self.theta_a) / h;
-        let (s2, s3) = (s * s, s * s * s);
-        let (s4, s5) = (s3 * s, s3 * s2);
-        // basis: values (p0, p1), slopes × h (q0, q1), curvatures × h² (r0, r1)
-        let p0 = 1.0 - 10.0 * s3 + 15.0 * s4 - 6.0 * s5;
-        let q0 = s - 6.0 * s3 + 8.0 * s4 - 3.0 * s5;
-        let r0 = 0.5 * (s2 - 3.0 * s3 + 3.0 * s4 - s5);
-        let r1 = 0.5 * (s3 - 2.0 * s4 + s5);
-        let q1 = -4.0 * s3 + 7.0 * s4 - 3.0 * s5;
-        let p1 = 10.0 * s3 - 15.0 * s4 + 6.0 * s5;
-        p0 * v0 + p1 * v1 + q0 * hd0 + q1 * hd1 + r0 * hc0 + r1 * hc1
+        let s = (theta - self.theta_a) / self.h;
+        let c = &self.c;
+        c[0] + s * (c[1] + s * (c[2] + s * (c[3] + s * (c[4] + s * c[5]))))
     }
 
     /// G, dG/dθ and d²G/dθ² at `theta`.
     fn jet(&self, theta: f64) -> (f64, f64, f64) {
-        let (h, v0, v1) = (self.h, self.v0, self.v1);
-        let (hd0, hd1, hc0, hc1) = (self.hd0, self.hd1, self.hc0, self.hc1);
+        let h = self.h;
         let s = (theta - self.theta_a) / h;
-        let (s2, s3) = (s * s, s * s * s);
-        let s4 = s3 * s;
-        let dp0 = -30.0 * s2 + 60.0 * s3 - 30.0 * s4;
-        let dq0 = 1.0 - 18.0 * s2 + 32.0 * s3 - 15.0 * s4;
-        let dr0 = 0.5 * (2.0 * s - 9.0 * s2 + 12.0 * s3 - 5.0 * s4);
-        let dr1 = 0.5 * (3.0 * s2 - 8.0 * s3 + 5.0 * s4);
-        let dq1 = -12.0 * s2 + 28.0 * s3 - 15.0 * s4;
-        let ddp0 = -60.0 * s + 180.0 * s2 - 120.0 * s3;
-        let ddq0 = -36.0 * s + 96.0 * s2 - 60.0 * s3;
-        let ddr0 = 0.5 * (2.0 - 18.0 * s + 36.0 * s2 - 20.0 * s3);
-        let ddr1 = 0.5 * (6.0 * s - 24.0 * s2 + 20.0 * s3);
-        let ddq1 = -24.0 * s + 84.0 * s2 - 60.0 * s3;
-        let slope = (dp0 * (v0 - v1) + dq0 * hd0 + dq1 * hd1 + dr0 * hc0 + dr1 * hc1) / h;
+        let c = &self.c;
+        let slope =
+            (c[1] + s * (2.0 * c[2] + s * (3.0 * c[3] + s * (4.0 * c[4] + s * 5.0 * c[5])))) / h;
         let curvature =
-            (ddp0 * (v0 - v1) + ddq0 * hd0 + ddq1 * hd1 + ddr0 * hc0 + ddr1 * hc1) / (h * h);
+            (2.0 * c[2] + s * (6.0 * c[3] + s * (12.0 * c[4] + s * 20.0 * c[5]))) / (h * h);
         (self.value(theta), slope, curvature)
     }
 }
@@ -1468,6 +1462,11 @@ mod tests {
         assert!((s.value_and_slope(b).unwrap().0 - f(b - SP)).abs() < 1e-14);
         assert!((s.value_and_slope(b - 1e-9).unwrap().0 - zb).abs() < 1e-6);
         assert!(s.next_break(a - 1e-9, b).is_some());
+    }
+
+    /// G, G′ and G″ of the segment (a, b) at `theta`, built afresh.
+    fn segment(a: &Node, b: &Node, theta: f64, steep: f64) -> (f64, f64, f64) {
+        Quintic::new(a, b, steep).jet(theta)
     }
 
     fn cut(theta: f64, value: f64, slope: f64, curvature: f64) -> Cut {
