@@ -634,18 +634,16 @@ impl Surface {
     /// near-vertical; smooth paths are not touched), and `cut.curvature` d²Z/dΘ² (dropped
     /// with a limited slope).
     pub fn append_cut(&mut self, cut: Cut) {
-        // a wall moves the last two nodes (`append_cut_nodes`)
-        let n0 = self.nodes.len();
-        let appended = self.append_cut_nodes(cut);
-        self.resegment(n0.saturating_sub(3));
+        let (appended, changed) = self.append_cut_nodes(cut);
+        self.resegment(changed.saturating_sub(1));
         if appended {
             self.mark_if_broken(self.nodes.len() - 2);
         }
     }
 
-    /// The nodes of [`Self::append_cut`]; whether a segment was appended (to be marked once
-    /// its quintic is built).
-    fn append_cut_nodes(&mut self, cut: Cut) -> bool {
+    /// The nodes of [`Self::append_cut`]: whether a segment was appended (to be marked once
+    /// its quintic is built), and the first node written.
+    fn append_cut_nodes(&mut self, cut: Cut) -> (bool, usize) {
         let Cut {
             theta,
             value,
@@ -653,13 +651,13 @@ impl Surface {
             curvature,
             level,
         } = cut;
+        let n = self.nodes.len();
         let Some(&last) = self.nodes.back() else {
-            return false;
+            return (false, n);
         };
         if theta <= last.theta {
-            return false;
+            return (false, n);
         }
-        let n = self.nodes.len();
         let paired = n >= 2 && self.nodes[n - 2].theta == last.theta;
         // a wall: a cut within rounding-scale of the last node (a blade nearly at rest moving
         // axially, its nodes 1e-11 rad apart at tight tolerances, 10⁴ of them) is stored as a
@@ -676,19 +674,21 @@ impl Surface {
             if paired {
                 self.nodes[n - 2].theta = theta;
                 self.nodes[n - 1] = right;
-            } else {
-                self.nodes[n - 1].theta = theta;
-                self.nodes[n - 1].level = 0;
-                self.nodes.push_back(right);
+                return (false, n - 2);
             }
-            return false;
+            self.nodes[n - 1].theta = theta;
+            self.nodes[n - 1].level = 0;
+            self.nodes.push_back(right);
+            return (false, n - 1);
         }
         let secant = (value - last.value) / (theta - last.theta);
         let bound = 3.0 * secant.abs();
         // a near-vertical tangent at the last node (the bit nearly at rest there) would bend
         // the new segment far out: the new segment leaves it with a limited slope (a kink)
         let steep = self.steep();
+        let mut changed = n;
         if last.slope.is_finite() && last.slope.abs() > bound.max(steep) {
+            changed = n - 1;
             let right = Node {
                 slope: last.slope.clamp(-bound, bound),
                 curvature: f64::NAN,
@@ -710,7 +710,7 @@ impl Surface {
             curvature,
             level,
         });
-        true
+        (true, changed)
     }
 
     /// Lower the level of node `i` to what the interpolant does there: 0 if G′ differs on its
