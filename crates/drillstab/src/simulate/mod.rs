@@ -409,7 +409,7 @@ pub struct Simulator {
     next_sample: f64,
     energy: EnergyBalance,
     stored_start: (f64, f64),
-    angle_log: VecDeque<(f64, f64)>,
+    angle_log: AngleLog,
     stick_onset: f64,
     /// The path of a blade re-cutting its own track below the front, written to the surface
     /// when the pass ends ([`Surface::recut`]); its last angle is where the blade reads.
@@ -533,7 +533,7 @@ impl Simulator {
             rejected: 0,
             next_sample: 0.0,
             energy: EnergyBalance::default(),
-            angle_log: VecDeque::from([(0.0, theta0)]),
+            angle_log: AngleLog::new(0.0, theta0),
             stick_onset: 0.0,
             recut_path: Vec::new(),
             zero_steps: 0,
@@ -1136,10 +1136,7 @@ impl Simulator {
         }
         self.surface.forget();
         self.max_nodes = self.max_nodes.max(self.surface.len());
-        self.angle_log.push_back((t1, theta_b));
-        while self.angle_log.len() > 2 && self.angle_log[1].1 < theta_b - 1.5 * m.spacing {
-            self.angle_log.pop_front();
-        }
+        self.angle_log.push(t1, theta_b, 1.5 * m.spacing);
         self.t = t1;
         self.y = y1;
         self.steps += 1;
@@ -1285,7 +1282,7 @@ impl Simulator {
             let delay = self
                 .surface
                 .on_new_ground(theta)
-                .then(|| delay_at(&self.angle_log, ts, theta - m.spacing))
+                .then(|| self.angle_log.delay_at(ts, theta - m.spacing))
                 .flatten();
             self.samples.push(Sample {
                 t: ts,
@@ -1452,19 +1449,107 @@ fn restarts(outcome: StepOutcome, found: Option<Found>) -> bool {
         )
 }
 
-/// Time since the bit was at angle `past` (linear interpolation of the angle log).
-fn delay_at(log: &VecDeque<(f64, f64)>, t: f64, past: f64) -> Option<f64> {
-    for (&(t0, a0), &(t1, a1)) in log.iter().zip(log.iter().skip(1)) {
-        if past >= a0 && past <= a1 && a1 > a0 {
-            return Some(t - (t0 + (past - a0) / (a1 - a0) * (t1 - t0)));
+/// The bit's angle over the last one and a half blade spacings of rotation, for the delay of
+/// the samples: (τ, Θ) at each step's end.
+struct AngleLog {
+    log: VecDeque<(f64, f64)>,
+    /// Adjacent pairs in the log where Θ falls (the bit turned back).
+    descents: usize,
+}
+
+impl AngleLog {
+    fn new(t: f64, theta: f64) -> Self {
+        Self {
+            log: VecDeque::from([(t, theta)]),
+            descents: 0,
         }
     }
-    None
+
+    /// Log (τ, Θ) and drop what lies more than `keep` below Θ.
+    fn push(&mut self, t: f64, theta: f64, keep: f64) {
+        if self.log.back().is_some_and(|&(_, a)| theta < a) {
+            self.descents += 1;
+        }
+        self.log.push_back((t, theta));
+        while self.log.len() > 2 && self.log[1].1 < theta - keep {
+            let (_, a0) = self.log[0];
+            let (_, a1) = self.log[1];
+            if a1 < a0 {
+                self.descents -= 1;
+            }
+            self.log.pop_front();
+        }
+    }
+
+    /// Time since the bit was at angle `past`: the first logged step over it (linear in
+    /// between), found by bisection where Θ never fell in the log, else by a scan.
+    fn delay_at(&self, t: f64, past: f64) -> Option<f64> {
+        let log = &self.log;
+        let at = |i: usize| {
+            let ((t0, a0), (t1, a1)) = (log[i], log[i + 1]);
+            (past >= a0 && past <= a1 && a1 > a0)
+                .then(|| t - (t0 + (past - a0) / (a1 - a0) * (t1 - t0)))
+        };
+        if log.len() < 2 {
+            return None;
+        }
+        if self.descents == 0 {
+            // the first entry at or above `past` ends the first step over it
+            let j = log.partition_point(|&(_, a)| a < past);
+            return at(j.saturating_sub(1).min(log.len() - 2));
+        }
+        (0..log.len() - 1).find_map(at)
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_delay_by_bisection_is_the_first_step_over_the_angle() {
+        // non-decreasing logs (a stuck bit stands: plateaus) by bisection, and logs where the
+        // bit turned back by the scan, both against the first logged step over the angle
+        let first_over = |log: &VecDeque<(f64, f64)>, t: f64, past: f64| {
+            log.iter()
+                .zip(log.iter().skip(1))
+                .find_map(|(&(t0, a0), &(t1, a1))| {
+                    (past >= a0 && past <= a1 && a1 > a0)
+                        .then(|| t - (t0 + (past - a0) / (a1 - a0) * (t1 - t0)))
+                })
+        };
+        let mut x = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut next = move || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for back in [false, true] {
+            let mut log = AngleLog::new(0.0, 0.0);
+            let (mut t, mut theta) = (0.0, 0.0);
+            for _ in 0..2000 {
+                t += 0.01;
+                let r = next();
+                theta += if r < 0.2 {
+                    0.0
+                } else if back && r < 0.3 {
+                    -0.05
+                } else {
+                    0.1 * r
+                };
+                log.push(t, theta, 3.0);
+                for _ in 0..4 {
+                    let past = theta - 3.5 * next();
+                    assert_eq!(log.delay_at(t, past), first_over(&log.log, t, past));
+                }
+                // an angle the log holds exactly
+                let (_, a) = log.log[log.log.len() / 2];
+                assert_eq!(log.delay_at(t, a), first_over(&log.log, t, a));
+            }
+            assert_eq!(log.descents > 0, back);
+        }
+    }
 
     #[test]
     fn a_trial_aimed_at_a_breaking_point_ends_just_past_it() {

@@ -732,6 +732,10 @@ impl Surface {
         let (Some(left), Some(right)) = (self.quintic(i - 1), self.quintic(i)) else {
             return;
         };
+        // both sides take the node's own slope and curvature: no break by construction
+        if left.kept[1] && right.kept[0] {
+            return;
+        }
         let (_, sl, cl) = left.jet(a.theta);
         let (_, sr, cr) = right.jet(a.theta);
         // a difference within the rounding of the two interpolants is none: a slope read as
@@ -1035,6 +1039,9 @@ struct Quintic {
     v1: f64,
     /// The coefficients of G in powers of s = (θ − θ_a)/h, for Horner's rule.
     c: [f64; 6],
+    /// Whether each end's stored slope and curvature are the quintic's there (neither
+    /// replaced: a secant, a limited slope, a cubic's curvature).
+    kept: [bool; 2],
 }
 
 impl Quintic {
@@ -1055,13 +1062,13 @@ impl Quintic {
         let trust = CURVATURE_TRUST * ((d0 - secant).abs() + (d1 - secant).abs());
         let end_curvature = |n: &Node, keep: bool, cubic: f64| {
             if keep && n.curvature.is_finite() && (n.curvature - cubic).abs() * h <= trust {
-                n.curvature
+                (n.curvature, true)
             } else {
-                cubic
+                (cubic, false)
             }
         };
-        let c0 = end_curvature(a, keep0, (6.0 * secant - 4.0 * d0 - 2.0 * d1) / h);
-        let c1 = end_curvature(b, keep1, (-6.0 * secant + 2.0 * d0 + 4.0 * d1) / h);
+        let (c0, kept0) = end_curvature(a, keep0, (6.0 * secant - 4.0 * d0 - 2.0 * d1) / h);
+        let (c1, kept1) = end_curvature(b, keep1, (-6.0 * secant + 2.0 * d0 + 4.0 * d1) / h);
         // the Hermite basis (values p, slopes × h q, curvatures × h² r) in powers of s:
         // p₁ = 10s³ − 15s⁴ + 6s⁵ (p₀ = 1 − p₁), q₀ = s − 6s³ + 8s⁴ − 3s⁵,
         // q₁ = −4s³ + 7s⁴ − 3s⁵, r₀ = (s² − 3s³ + 3s⁴ − s⁵)/2, r₁ = (s³ − 2s⁴ + s⁵)/2
@@ -1081,6 +1088,7 @@ impl Quintic {
             v0: a.value,
             v1: b.value,
             c,
+            kept: [kept0, kept1],
         }
     }
 
