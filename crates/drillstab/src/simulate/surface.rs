@@ -123,7 +123,11 @@ pub struct Surface {
 /// and quadrature points that read them. Derived from the nodes, so not part of the
 /// surface's value.
 #[derive(Clone, Default)]
-struct Segments(VecDeque<Option<Quintic>>);
+struct Segments {
+    quintics: VecDeque<Option<Quintic>>,
+    /// The wrap point W₀ of the front (`Surface::wrap_point`), read at every lookup.
+    w0: f64,
+}
 
 impl PartialEq for Segments {
     fn eq(&self, _: &Self) -> bool {
@@ -133,7 +137,7 @@ impl PartialEq for Segments {
 
 impl std::fmt::Debug for Segments {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{} segments", self.0.len())
+        write!(f, "{} segments", self.quintics.len())
     }
 }
 
@@ -277,21 +281,28 @@ impl Surface {
     /// unchanged).
     fn resegment(&mut self, from: usize) {
         let n = self.nodes.len();
-        let from = from.min(self.segments.0.len());
-        self.segments.0.truncate(from);
+        let from = from.min(self.segments.quintics.len());
+        self.segments.quintics.truncate(from);
         let steep = self.steep();
         for i in from..n.saturating_sub(1) {
             let (a, b) = (&self.nodes[i], &self.nodes[i + 1]);
             let q = (b.theta > a.theta).then(|| Quintic::new(a, b, steep));
-            self.segments.0.push_back(q);
+            self.segments.quintics.push_back(q);
         }
+        self.segments.w0 = self.front_wrap_point();
+    }
+
+    /// W₀ = Θ_max − ε from the nodes (kept in `Segments::w0` by [`Self::resegment`]).
+    fn front_wrap_point(&self) -> f64 {
+        let front = self.front();
+        front - FRONT_TOLERANCE * front.abs().max(1.0)
     }
 
     /// The quintic of segment `i` (between nodes i and i + 1), if they are apart.
     fn quintic(&self, i: usize) -> Option<&Quintic> {
-        let q = self.segments.0.get(i).and_then(Option::as_ref);
+        let q = self.segments.quintics.get(i).and_then(Option::as_ref);
         debug_assert!(
-            self.segments.0.len() + 1 == self.nodes.len().max(1)
+            self.segments.quintics.len() + 1 == self.nodes.len().max(1)
                 && q.is_none_or(|q| {
                     let (a, b) = (&self.nodes[i], &self.nodes[i + 1]);
                     q.theta_a == a.theta
@@ -355,8 +366,12 @@ impl Surface {
     /// apart (ℓ by a division, the event's angle by a subtraction) the two disagreed by an ulp,
     /// and a bit put on a wrap read the pass it had left, beyond the front.
     fn wrap_point(&self, j: f64) -> f64 {
-        let front = self.front();
-        (front - FRONT_TOLERANCE * front.abs().max(1.0)) - j * self.spacing
+        debug_assert_eq!(
+            self.segments.w0.to_bits(),
+            self.front_wrap_point().to_bits(),
+            "W0 was not updated with the front"
+        );
+        self.segments.w0 - j * self.spacing
     }
 
     /// The k of ℓ(Θ) = Θ + k·2π/N: −1 on new ground, else the j with W_{j+1} ≤ Θ < W_j.
@@ -825,17 +840,18 @@ impl Surface {
         // its own cut off level with it, e.g. lifting off after indenting while stuck)
         self.set_right_limit_nodes(v_from, s_from, c_from, 0);
         let start = self.nodes.partition_point(|n| n.theta <= from);
-        let copied: Vec<Node> = self
-            .nodes
-            .iter()
-            .skip(start)
-            .take_while(|n| n.theta < to)
-            .map(|n| Node {
+        // the copies go behind the nodes they are read from (indices before them stay)
+        let end = self.nodes.len();
+        for i in start..end {
+            let n = self.nodes[i];
+            if n.theta >= to {
+                break;
+            }
+            self.nodes.push_back(Node {
                 theta: n.theta + self.spacing,
-                ..*n
-            })
-            .collect();
-        self.nodes.extend(copied);
+                ..n
+            });
+        }
         self.nodes.push_back(Node {
             theta,
             value: v_end,
@@ -963,7 +979,7 @@ impl Surface {
         let keep_from = self.wrap_point(1.0) - FRONT_TOLERANCE * front.abs().max(1.0);
         while self.nodes.len() > 2 && self.nodes[1].theta <= keep_from {
             self.nodes.pop_front();
-            self.segments.0.pop_front();
+            self.segments.quintics.pop_front();
         }
     }
 
