@@ -668,4 +668,46 @@ mod tests {
             );
         }
     }
+
+    #[test]
+    fn the_least_value_of_a_cubic_hermite_is_that_of_a_fine_sampling() {
+        // random cubics, with interior minima, monotone ones and flat ones: the closed form
+        // equals the least of 20 001 samples within the sampling's resolution and is never
+        // above it
+        let mut x = 0x2545_f491_4f6c_dd1d_u64;
+        let mut next = move || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64 * 4.0 - 2.0
+        };
+        let cubic = |p0: f64, m0: f64, p1: f64, m1: f64, s: f64| {
+            let (s2, s3) = (s * s, s * s * s);
+            (2.0 * s3 - 3.0 * s2 + 1.0) * p0
+                + (s3 - 2.0 * s2 + s) * m0
+                + (-2.0 * s3 + 3.0 * s2) * p1
+                + (s3 - s2) * m1
+        };
+        let mut cases: Vec<[f64; 4]> = (0..500).map(|_| [next(), next(), next(), next()]).collect();
+        cases.extend([
+            [1.0, 0.0, 1.0, 0.0],
+            [1.0, -3.0, 1.0, 3.0],
+            [0.0, 1.0, 1.0, 1.0],
+        ]);
+        for [p0, m0, p1, m1] in cases {
+            let sampled = (0..=20_000)
+                .map(|k| cubic(p0, m0, p1, m1, f64::from(k) / 20_000.0))
+                .fold(f64::INFINITY, f64::min);
+            let least = hermite_min(p0, m0, p1, m1);
+            // with |p0|, |m0|, |p1|, |m1| ≤ 2, |p″| ≤ 108, so the samples miss the least value
+            // by at most ½·|p″|·(Δs/2)² < 4e-8
+            assert!(
+                least <= sampled + 1e-12 && least >= sampled - 4e-8,
+                "{p0} {m0} {p1} {m1}: {least} vs {sampled}"
+            );
+        }
+        // a dip between positive ends is found (δ from 1 to 1 with rates −3 and 3: 0.25 at ½)
+        assert!((hermite_min(1.0, -3.0, 1.0, 3.0) - 0.25).abs() < 1e-15);
+        assert!(!stays_positive(1.0, -3.0, 1.0, 3.0) && stays_positive(1.0, 0.0, 1.0, 0.0));
+    }
 }

@@ -1427,11 +1427,10 @@ fn aimed_step(to_ceiling: f64, speed: f64, accel: f64) -> Option<f64> {
         return None;
     }
     let root = speed + disc.sqrt();
-    let h = if root > 0.0 {
-        2.0 * to_ceiling / root
-    } else {
+    if root <= 0.0 {
         return None;
-    };
+    }
+    let h = 2.0 * to_ceiling / root;
     (h.is_finite() && h > 0.0).then_some(h * (1.0 + AIM_PAST))
 }
 
