@@ -674,13 +674,8 @@ mod tests {
         // random cubics, with interior minima, monotone ones and flat ones: the closed form
         // equals the least of 20 001 samples within the sampling's resolution and is never
         // above it
-        let mut x = 0x2545_f491_4f6c_dd1d_u64;
-        let mut next = move || {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            (x >> 11) as f64 / (1u64 << 53) as f64 * 4.0 - 2.0
-        };
+        let mut uniform = crate::testing::seeded_uniform(0x2545_f491_4f6c_dd1d);
+        let mut next = move || uniform(-2.0, 2.0);
         let cubic = |p0: f64, m0: f64, p1: f64, m1: f64, s: f64| {
             let (s2, s3) = (s * s, s * s * s);
             (2.0 * s3 - 3.0 * s2 + 1.0) * p0

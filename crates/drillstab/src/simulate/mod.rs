@@ -1517,13 +1517,8 @@ mod tests {
                         .then(|| t - (t0 + (past - a0) / (a1 - a0) * (t1 - t0)))
                 })
         };
-        let mut x = 0x9e37_79b9_7f4a_7c15_u64;
-        let mut next = move || {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            (x >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut uniform = crate::testing::seeded_uniform(0x9e37_79b9_7f4a_7c15);
+        let mut next = move || uniform(0.0, 1.0);
         for back in [false, true] {
             let mut log = AngleLog::new(0.0, 0.0);
             let (mut t, mut theta) = (0.0, 0.0);

@@ -1604,13 +1604,8 @@ mod tests {
         // forgetting, in a seeded random order: every read equals the quintic built from the
         // two nodes at that moment
         let mut s = Surface::steady(SP, 0.0, 0.0, 1.0);
-        let mut x = 0x2545_f491_4f6c_dd1d_u64;
-        let mut next = move || {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            (x >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut uniform = crate::testing::seeded_uniform(0x2545_f491_4f6c_dd1d);
+        let mut next = move || uniform(0.0, 1.0);
         for _ in 0..3000 {
             let front = s.front();
             let g = s.jet(front).unwrap().0;
