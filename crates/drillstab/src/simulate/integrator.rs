@@ -142,14 +142,17 @@ pub fn hermite(y0: &State, f0: &State, y1: &State, f1: &State, h: f64, s: f64) -
 mod tests {
     use super::*;
 
+    /// y″ = −y as a first-order system in the first two components.
+    fn oscillator(_t: f64, y: &State) -> Option<State> {
+        let mut d = [0.0; DIM];
+        (d[0], d[1]) = (y[1], -y[0]);
+        Some(d)
+    }
+
     #[test]
     fn fifth_order_on_the_harmonic_oscillator() {
         // y'' = −y from (1, 0): error at t = 5 falls by 2⁵ per halving of the step.
-        let mut f = |_t: f64, y: &State| {
-            let mut d = [0.0; DIM];
-            (d[0], d[1]) = (y[1], -y[0]);
-            Some(d)
-        };
+        let mut f = oscillator;
         let run = |n: usize, f: &mut dyn FnMut(f64, &State) -> Option<State>| {
             let h = 5.0 / n as f64;
             let mut y = [0.0; DIM];
@@ -168,15 +171,45 @@ mod tests {
     }
 
     #[test]
+    fn near_its_end_the_continuous_extension_is_as_accurate_as_a_step_of_its_own() {
+        // y'' = −y from (1, 0): the extension takes the trial's end value and derivative, so
+        // towards the end its own interpolation error falls as (1 − s)² and what is left is
+        // the end's error: at an aimed trial's breaking point, s = 1/1.01, it is as accurate
+        // as a trial of its own to the point, to the (1.01)⁶ of a 5th-order method's local
+        // error (the stepper's `ENDS_ON_EXTENSION`)
+        let mut f = oscillator;
+        let err = |y: &State, t: f64| ((y[0] - t.cos()).powi(2) + (y[1] + t.sin()).powi(2)).sqrt();
+        for h in [0.4, 0.2, 0.1] {
+            let mut y0 = [0.0; DIM];
+            y0[0] = 1.0;
+            let f0 = f(0.0, &y0).unwrap();
+            let (y1, f1, _, r) = dp5_step(&mut f, 0.0, &y0, &f0, h).unwrap();
+            let s = 1.0 / 1.01;
+            let mid = err(&dense(&y0, &f0, &y1, &f1, &r, h, 0.5), 0.5 * h);
+            let near_end = err(&dense(&y0, &f0, &y1, &f1, &r, h, s), s * h);
+            let (own, _, _, _) = dp5_step(&mut f, 0.0, &y0, &f0, s * h).unwrap();
+            let own = err(&own, s * h);
+            let end = err(&y1, h);
+            // it errs as the trial's end does, not as mid-step (the interpolation enters with
+            // (1 − s)², 1e-4 of it)...
+            assert!(
+                (near_end - end).abs() <= 1e-2 * end && near_end < 0.5 * mid,
+                "h = {h}: {near_end:e} vs the end's {end:e} and mid-step {mid:e}"
+            );
+            // ...which is a trial 1 % longer than one to the point: (1.01)⁶ its local error
+            assert!(
+                near_end <= 1.01f64.powi(6) * own,
+                "h = {h}: {near_end:e} vs its own trial's {own:e}"
+            );
+        }
+    }
+
+    #[test]
     fn continuous_extension_is_more_accurate_than_hermite() {
         // y'' = −y: the midpoint of one step of size h from (1, 0). The dense output's error
         // falls as h⁵ (local) and is far below the cubic Hermite's; a wrong coefficient of D
         // would leave only the Hermite's accuracy.
-        let mut f = |_t: f64, y: &State| {
-            let mut d = [0.0; DIM];
-            (d[0], d[1]) = (y[1], -y[0]);
-            Some(d)
-        };
+        let mut f = oscillator;
         let mut errs = vec![];
         for h in [0.4, 0.2, 0.1] {
             let mut y0 = [0.0; DIM];

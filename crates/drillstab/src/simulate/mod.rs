@@ -51,10 +51,30 @@ use surface::{Cut, Heights, Pin, SMOOTH, Surface};
 /// The continuous path of an accepted step.
 #[derive(Clone, Copy)]
 enum Path<'a> {
-    /// A Dormand–Prince step, with its dense coefficient.
-    RungeKutta(&'a State),
+    /// A Dormand–Prince step's continuous extension, or its first part.
+    RungeKutta(Extension<'a>),
     /// A piece of a stuck phase in closed form.
     Stuck(&'a StuckMotion),
+}
+
+/// The continuous extension of a Dormand–Prince trial from the step's start ([`dense`]): the
+/// trial's end, its derivative there, its dense coefficient and length, and the fraction
+/// `upto` of it that the accepted step covers (1: the whole trial; below 1: a step ended on a
+/// breaking point read off the extension, [`ENDS_ON_EXTENSION`]).
+#[derive(Clone, Copy)]
+struct Extension<'a> {
+    y1: &'a State,
+    f1: &'a State,
+    r: &'a State,
+    h: f64,
+    upto: f64,
+}
+
+impl Extension<'_> {
+    /// The state at fraction `s` of the accepted step.
+    fn at(&self, y0: &State, f0: &State, s: f64) -> State {
+        dense(y0, f0, self.y1, self.f1, self.r, self.h, s * self.upto)
+    }
 }
 
 /// Tuning of [`simulate`]. Pub fields; [`Default`] is documented per field.
@@ -752,7 +772,27 @@ impl Simulator {
             }
             let found = events::locate(&m, regime, surface, &view);
 
-            let (h_acc, y_new, f_new, r_new) = match found {
+            let (h_acc, y_new, f_new, r_new, upto) = match found {
+                // a breaking point of the lookup near the trial's end (an aimed trial meets
+                // it at s ≈ 1/1.01): the step ends there on the trial's continuous extension,
+                // which the crossing was located on (so it is on the point, no Newton
+                // corrections). The extension takes the trial's end value and derivative, so
+                // there it errs as the trial's end does (its interpolation error enters with
+                // (1 − s)²): as a trial of its own to the point would, to (1/s)⁶. That trial
+                // cost six evaluations of the right-hand side, the end's derivative here one
+                // (89.6k of 99.5k hits over 1000 periods at the typical point)
+                Some(Found {
+                    s,
+                    hit: Hit::Break { .. } | Hit::Wrap { .. },
+                }) if s >= ENDS_ON_EXTENSION => {
+                    let he = s * h_try;
+                    let ye = dense(&self.y, &self.f0, &y1, &f1, &r1, h_try, s);
+                    let Some(fe) = rhs(self.t + he, &ye) else {
+                        self.reject(0.5 * h_try)?;
+                        continue;
+                    };
+                    (he, ye, fe, r1, s)
+                }
                 Some(Found { s, hit }) => {
                     let mut he = s * h_try;
                     let Some((mut ye, mut fe, _, mut re)) =
@@ -787,17 +827,25 @@ impl Simulator {
                         };
                         (he, ye, fe, re) = (next, y2, f2, r2);
                     }
-                    (he, ye, fe, re)
+                    (he, ye, fe, re, 1.0)
                 }
-                None => (h_try, y1, f1, r1),
+                None => (h_try, y1, f1, r1, 1.0),
             };
             self.count_zero_steps(found.is_some(), h_acc)?;
-            let outcome = self.accept(
-                h_acc,
-                (y_new, f_new),
-                Path::RungeKutta(&r_new),
-                found.map(|f| f.hit),
-            )?;
+            // the extension is that of the trial the step is part of
+            let (ext_y1, ext_f1, ext_h) = if upto < 1.0 {
+                (&y1, &f1, h_try)
+            } else {
+                (&y_new, &f_new, h_acc)
+            };
+            let path = Path::RungeKutta(Extension {
+                y1: ext_y1,
+                f1: ext_f1,
+                r: &r_new,
+                h: ext_h,
+                upto,
+            });
+            let outcome = self.accept(h_acc, (y_new, f_new), path, found.map(|f| f.hit))?;
             if self.config.fixed_step.is_none() {
                 let grow = if rejected_here { 1.0 } else { 5.0 };
                 self.h = h_try * (0.9 * err_norm.max(1e-10).powf(-0.2)).clamp(0.2, grow);
@@ -950,7 +998,7 @@ impl Simulator {
         // the samples and the section crossings the cubic Hermite of the ends; a closed-form
         // stuck phase is read exactly by all three
         let continuous = |s: f64| match path {
-            Path::RungeKutta(r) => dense(&y0, &f0, &y1, &f1, r, h, s),
+            Path::RungeKutta(e) => e.at(&y0, &f0, s),
             Path::Stuck(motion) => motion.state(s * h),
         };
         let interpolated = |s: f64| match path {
@@ -1406,6 +1454,13 @@ fn weighted_max(v: &State, sk: &State) -> f64 {
 /// crossing is located ([`events::locate`]); the stages past it read the segment before it
 /// continued over one part in a hundred of the step.
 const AIM_PAST: f64 = 1e-2;
+
+/// The least fraction of a trial at which a breaking point it meets ends the step on the
+/// trial's continuous extension (below it, a trial of its own to the point): the extension
+/// takes the trial's end value and derivative, so there it errs as the trial's end, plus
+/// (1 − s)² of its mid-step interpolation error (4e-4 at this bound, 1e-4 at an aimed trial's
+/// 1/1.01): as a trial of its own to the point, to (1/s)⁶ ≤ 1.13.
+const ENDS_ON_EXTENSION: f64 = 0.98;
 
 /// The step that takes a bit at speed Θ′ = `speed` and acceleration Θ″ = `accel` through the
 /// rotation `to_ceiling` to its next breaking point, by Θ's Taylor polynomial of second order,
