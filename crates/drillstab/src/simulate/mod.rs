@@ -972,6 +972,44 @@ impl Simulator {
         Ok(outcome)
     }
 
+    /// The depth left to take off u at a landing or lift-off whose end misses δ = 0 by `d`
+    /// (≤ 1e-6), after moving the end `y` along its motion (derivative `f`, and the frame's
+    /// advance) by the Δτ = −d/δ′ that closes the miss, where that is within the rounding of τ. On a steep face of the surface (a wall
+    /// a stick left, G′ 1e4–1e7, read at Θ′ up to 840 rad/τ) δ′ is so large that the Newton
+    /// corrections on the step's length stop one rounding of τ from δ = 0, d up to 1e-6; moved
+    /// onto it by u alone, each such landing changed the axial energy by (∂E/∂u)·d, up to 4e-7,
+    /// unbooked (a draw whose bit spins off bottom and lands 112 times summed them to 8e-7).
+    /// Moved along the motion, the energy changes by its power times Δτ ~ 1e-16 (booked
+    /// nowhere, 1e-13); what is left is the rounding of Θ = Ωτ + ψφ on the face, taken off u.
+    fn onto_contact(&self, t: f64, y: &mut State, f: &State, d: f64) -> f64 {
+        let m = &self.m;
+        let Some((_, slope)) = self.surface.under(m.angle(t, y)) else {
+            return d;
+        };
+        let rate = m.axial_speed(y) - slope * m.bit_speed(y);
+        let dt = -d / rate;
+        if !(dt.is_finite() && dt.abs() <= 16.0 * f64::EPSILON * t.abs().max(1.0)) {
+            return d;
+        }
+        // the state along its derivative, and u and φ also by the frame's advance (Z = NΩτ/2π
+        // + u and Θ = Ωτ + ψφ move on with τ, which is held: Δτ is below its rounding)
+        let mut moved = *y;
+        for i in 0..integrator::DIM {
+            moved[i] += f[i] * dt;
+        }
+        moved[0] += m.advance * dt;
+        if m.psi_s > 0.0 {
+            moved[2] += m.p.omega / m.psi_s * dt;
+        }
+        match m.depth(t, &moved, &self.surface) {
+            Some(left) if left.abs() < d.abs() => {
+                *y = moved;
+                left
+            }
+            _ => d,
+        }
+    }
+
     fn reject(&mut self, h: f64) -> Result<()> {
         self.rejected += 1;
         self.h = h;
@@ -1037,7 +1075,7 @@ impl Simulator {
                 if let Some(d) = m.depth(t1, &y1, &self.surface)
                     && d.abs() <= 1e-6
                 {
-                    y1[0] -= d;
+                    y1[0] -= self.onto_contact(t1, &mut y1, &f1, d);
                 }
                 // an event on a jump of the previous blade's track (a drop that lifts the bit
                 // off, a ledge it lands on): the blade is past the jump, so later lookups read
@@ -1559,6 +1597,53 @@ impl AngleLog {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_landing_on_a_steep_face_is_moved_along_the_motion_not_by_u() {
+        // a blade in the air at τ = 1000 over a face of the rock falling at G′ = −1e5 (a wall
+        // a stick left), its end 3e-7 above δ = 0: the Newton corrections on the step's length
+        // stop there, one rounding of τ (2e-13) short, since δ′ ≈ 1e5. Moved by u alone onto
+        // δ = 0, the axial energy changes by (∂E/∂u)·d = (1 − κ)·3e-7, unbooked; moved along
+        // the motion by Δτ = −d/δ′ (3e-12, within the rounding of τ), by its power times Δτ,
+        // and the rounding of Θ on the face that is left (1e-13 × 1e5) goes to u
+        let p = crate::presets::paper_typical();
+        let mut sim = Simulator::new(&p, &SimulationConfig::default()).unwrap();
+        let m = sim.m;
+        let (t, y) = (1000.0, [0.0; integrator::DIM]);
+        let theta = m.angle(t, &y);
+        let (l, d, face) = (theta - m.spacing, 3e-7, -1e5);
+        // G(ℓ) = Z + d on a line of slope `face` through two blade spacings below the front
+        let front = l + 1e-3;
+        let at_front = m.position(t, &y) + d + face * (front - l);
+        sim.surface = Surface::steady(m.spacing, front, at_front, face);
+        let depth = |y: &State| m.depth(t, y, &sim.surface).unwrap();
+        // the rounding of Θ on the face and of Z
+        let rounding =
+            face.abs() * 4.0 * f64::EPSILON * theta + 4.0 * f64::EPSILON * m.position(t, &y);
+        assert!(
+            (depth(&y) + d).abs() <= rounding,
+            "the blade starts {:e} off",
+            depth(&y)
+        );
+        let f = m.rhs(t, &y, Regime::OffBottom, &sim.surface).unwrap();
+        let mut moved = y;
+        let rest = sim.onto_contact(t, &mut moved, &f, depth(&y));
+        moved[0] -= rest;
+        // on the rock, to that rounding
+        assert!(depth(&moved).abs() <= rounding, "left {:e}", depth(&moved));
+        let mut by_u = y;
+        by_u[0] += d;
+        let energy = |y: &State| energy::stored(&m, y).0;
+        let (by_motion, by_u) = (energy(&moved) - energy(&y), energy(&by_u) - energy(&y));
+        assert!(
+            (by_u.abs() - (1.0 - p.kappa) * d).abs() < 1e-3 * d,
+            "by u {by_u:e}"
+        );
+        assert!(
+            by_motion.abs() <= 0.1 * by_u.abs(),
+            "{by_motion:e} against {by_u:e} by u"
+        );
+    }
 
     #[test]
     fn the_delay_by_bisection_is_the_first_step_over_the_angle() {
