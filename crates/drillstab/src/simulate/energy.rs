@@ -69,6 +69,13 @@ impl EnergyBalance {
     }
     /// Largest residual of the two balances relative to the sum of the magnitudes of its
     /// terms (0 where a balance has no terms, as the torsion at Ψ = 0).
+    ///
+    /// Near the linear regime this figure is ill-conditioned: the lab-frame kinetic energy
+    /// holds ν²·(NΩ/2π)·u′, first order in the perturbation, beside terms of second order, so
+    /// it grows as the perturbation shrinks while the motion is integrated as well as ever
+    /// (κ 1, Ω 10, Ψ 0.5, 300 τ at the default tolerance: 3.9e-9 from u(0) = 1e-2, 9.1e-8
+    /// from 1e-3, 7.1e-7 from 1e-4, 9.5e-5 from 1e-5). It measures the integrator on runs
+    /// with finite motion: stick-slip, off-bottom rotation, long sticks.
     pub fn relative_residual(&self) -> f64 {
         let rel = |r: f64, scale: f64| if scale > 0.0 { r.abs() / scale } else { 0.0 };
         let sa = self.axial_stored_change.abs()
