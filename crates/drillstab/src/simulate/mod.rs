@@ -772,7 +772,9 @@ impl Simulator {
             }
             let found = events::locate(&m, regime, surface, &view);
 
-            let (h_acc, y_new, f_new, r_new, upto) = match found {
+            // `part`: the fraction of the trial the step covers when it ends on the trial's
+            // extension (whose end and length the path then reads), else a step of its own
+            let (h_acc, y_new, f_new, r_new, part) = match found {
                 // a breaking point of the lookup near the trial's end (an aimed trial meets
                 // it at s ≈ 1/1.01): the step ends there on the trial's continuous extension,
                 // which the crossing was located on (so it is on the point, no Newton
@@ -791,7 +793,7 @@ impl Simulator {
                         self.reject(0.5 * h_try)?;
                         continue;
                     };
-                    (he, ye, fe, r1, s)
+                    (he, ye, fe, r1, Some(s))
                 }
                 Some(Found { s, hit }) => {
                     let mut he = s * h_try;
@@ -827,23 +829,26 @@ impl Simulator {
                         };
                         (he, ye, fe, re) = (next, y2, f2, r2);
                     }
-                    (he, ye, fe, re, 1.0)
+                    (he, ye, fe, re, None)
                 }
-                None => (h_try, y1, f1, r1, 1.0),
+                None => (h_try, y1, f1, r1, None),
             };
             self.count_zero_steps(found.is_some(), h_acc)?;
-            // the extension is that of the trial the step is part of
-            let (ext_y1, ext_f1, ext_h) = if upto < 1.0 {
-                (&y1, &f1, h_try)
-            } else {
-                (&y_new, &f_new, h_acc)
-            };
-            let path = Path::RungeKutta(Extension {
-                y1: ext_y1,
-                f1: ext_f1,
-                r: &r_new,
-                h: ext_h,
-                upto,
+            let path = Path::RungeKutta(match part {
+                Some(upto) => Extension {
+                    y1: &y1,
+                    f1: &f1,
+                    r: &r1,
+                    h: h_try,
+                    upto,
+                },
+                None => Extension {
+                    y1: &y_new,
+                    f1: &f_new,
+                    r: &r_new,
+                    h: h_acc,
+                    upto: 1.0,
+                },
             });
             let outcome = self.accept(h_acc, (y_new, f_new), path, found.map(|f| f.hit))?;
             if self.config.fixed_step.is_none() {
@@ -972,16 +977,26 @@ impl Simulator {
         Ok(outcome)
     }
 
-    /// The depth left to take off u at a landing or lift-off whose end misses δ = 0 by `d`
-    /// (≤ 1e-6), after moving the end `y` along its motion (derivative `f`, and the frame's
-    /// advance) by the Δτ = −d/δ′ that closes the miss, where that is within the rounding of τ. On a steep face of the surface (a wall
-    /// a stick left, G′ 1e4–1e7, read at Θ′ up to 840 rad/τ) δ′ is so large that the Newton
-    /// corrections on the step's length stop one rounding of τ from δ = 0, d up to 1e-6; moved
-    /// onto it by u alone, each such landing changed the axial energy by (∂E/∂u)·d, up to 4e-7,
-    /// unbooked (a draw whose bit spins off bottom and lands 112 times summed them to 8e-7).
-    /// Moved along the motion, the energy changes by its power times Δτ ~ 1e-16 (booked
-    /// nowhere, 1e-13); what is left is the rounding of Θ = Ωτ + ψφ on the face, taken off u.
-    fn onto_contact(&self, t: f64, y: &mut State, f: &State, d: f64) -> f64 {
+    /// Put the end `y` (derivative `f`) of a landing or lift-off that misses δ = 0 by `d`
+    /// (≤ 1e-6) on δ = 0: first along its motion (the state by `f`, Z and Θ also by the
+    /// frame's advance) by the Δτ = −d/δ′ that closes the miss, where that is within the
+    /// rounding of τ, then u by what is left.
+    ///
+    /// On a steep face of the surface (a wall a stick left, G′ 1e4–1e8, read at Θ′ up to 840
+    /// rad/τ) δ′ is so large that the Newton corrections on the step's length stop one
+    /// rounding of τ from δ = 0, d up to 1e-6; moved onto it by u alone, each such landing
+    /// changed the axial energy by (∂E/∂u)·d, up to 4e-7, unbooked (a draw whose bit spins off
+    /// bottom and lands 112 times summed them to 8e-7). Moved along the motion, the energy
+    /// changes by its power times Δτ ~ 1e-16 (booked nowhere, 1e-13); what is left to u is the
+    /// rounding of Θ = Ωτ + ψφ on the face (1e-6 of depth at G′ = 1e8).
+    fn onto_contact(&self, t: f64, y: &mut State, f: &State, d: f64) {
+        let left = self.along_the_motion(t, y, f, d);
+        y[0] -= left;
+    }
+
+    /// The move of [`Self::onto_contact`] along the motion, if it brings `y` nearer δ = 0;
+    /// the depth left.
+    fn along_the_motion(&self, t: f64, y: &mut State, f: &State, d: f64) -> f64 {
         let m = &self.m;
         let Some((_, slope)) = self.surface.under(m.angle(t, y)) else {
             return d;
@@ -1075,7 +1090,7 @@ impl Simulator {
                 if let Some(d) = m.depth(t1, &y1, &self.surface)
                     && d.abs() <= 1e-6
                 {
-                    y1[0] -= self.onto_contact(t1, &mut y1, &f1, d);
+                    self.onto_contact(t1, &mut y1, &f1, d);
                 }
                 // an event on a jump of the previous blade's track (a drop that lifts the bit
                 // off, a ledge it lands on): the blade is past the jump, so later lookups read
@@ -1627,8 +1642,7 @@ mod tests {
         );
         let f = m.rhs(t, &y, Regime::OffBottom, &sim.surface).unwrap();
         let mut moved = y;
-        let rest = sim.onto_contact(t, &mut moved, &f, depth(&y));
-        moved[0] -= rest;
+        sim.onto_contact(t, &mut moved, &f, depth(&y));
         // on the rock, to that rounding
         assert!(depth(&moved).abs() <= rounding, "left {:e}", depth(&moved));
         let mut by_u = y;
