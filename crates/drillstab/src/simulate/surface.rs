@@ -19,7 +19,8 @@
 //! bottom on new ground the surface ahead is the previous blade's, copied node by node
 //! ([`Surface::copy_ahead`]): a quintic restricted to a sub-interval is the quintic Hermite of
 //! its end values, slopes and curvatures, so the copy is exact (no re-interpolation, no
-//! overshoot).
+//! overshoot), and the seams between the copies of successive steps are no breaks (unless
+//! the piece at a seam fails the slope limit or curvature trust of `Quintic::new`).
 //!
 //! Each node holds G, dG/dθ and d²G/dθ² of the blade's path, the last from the accelerations
 //! at the step's end, d²Z/dΘ² = (Z″Θ′ − Z′Θ″)/Θ′³, and G between nodes is their quintic
@@ -823,6 +824,12 @@ impl Surface {
         let n0 = self.nodes.len();
         self.copy_ahead_nodes(theta);
         self.resegment(n0.saturating_sub(2));
+        // the seam and the nodes beside the copy's new end pieces: a piece of a segment is
+        // read as the quintic of its end jets only where those pass its slope limit and
+        // curvature trust ([`Quintic::new`]), so its ends may differ from the neighbours'
+        for i in n0.saturating_sub(1)..self.nodes.len().saturating_sub(1) {
+            self.mark_if_broken(i);
+        }
     }
 
     fn copy_ahead_nodes(&mut self, theta: f64) {
@@ -836,9 +843,19 @@ impl Surface {
         else {
             return;
         };
-        // the previous blade's surface continues from the front (a step where the bit left
-        // its own cut off level with it, e.g. lifting off after indenting while stuck)
-        self.set_right_limit_nodes(v_from, s_from, c_from, 0);
+        // the previous blade's surface continues from the front: at a break (the bit left its
+        // own cut there, e.g. lifting off after indenting while stuck), unless the front is
+        // the end of the last step's copy, the same point of the same quintic (the copies of
+        // one segment are that segment, exactly), which keeps the level the source has there.
+        // Marked a break at every seam, each step off bottom left one (92 000 copies of them
+        // over 1000 periods at the typical point), and every bit landing on the copies ended a
+        // step at each and restarted its step size: 41 000 level-0 breaks met for 12 000 events
+        let continues = self.nodes.back().is_some_and(|f| {
+            let same = |x: f64, y: f64| (x.is_nan() && y.is_nan()) || !differs(x, y);
+            same(f.value, v_from) && same(f.slope, s_from) && same(f.curvature, c_from)
+        });
+        let level = if continues { self.level_at(from) } else { 0 };
+        self.set_right_limit_nodes(v_from, s_from, c_from, level);
         let start = self.nodes.partition_point(|n| n.theta <= from);
         // the copies go behind the nodes they are read from (indices before them stay)
         let end = self.nodes.len();
@@ -859,6 +876,18 @@ impl Surface {
             curvature: c_end,
             level: SMOOTH,
         });
+    }
+
+    /// The break level of the surface at exactly `theta`: the least of the nodes there,
+    /// [`SMOOTH`] between nodes.
+    fn level_at(&self, theta: f64) -> u8 {
+        let i = self.nodes.partition_point(|n| n.theta < theta);
+        self.nodes
+            .range(i..)
+            .take_while(|n| n.theta == theta)
+            .map(|n| n.level)
+            .min()
+            .unwrap_or(SMOOTH)
     }
 
     /// Cut below the front (the bit turning forward again over its own track): the blade's
@@ -1486,6 +1515,56 @@ mod tests {
         assert!((s.value_and_slope(b).unwrap().0 - f(b - SP)).abs() < 1e-14);
         assert!((s.value_and_slope(b - 1e-9).unwrap().0 - zb).abs() < 1e-6);
         assert!(s.next_break(a - 1e-9, b).is_some());
+    }
+
+    #[test]
+    fn a_copy_in_many_steps_has_the_breaks_of_its_source_and_no_others() {
+        // a smooth cut over one spacing (its curvatures given: quintic segments), one node of
+        // it a break of level 1, then off bottom: copied ahead in uneven steps, one of which
+        // ends exactly on the copy of that node
+        let f = |t: f64| 0.3 * t.sin() + 0.1 * t * t;
+        let df = |t: f64| 0.3 * t.cos() + 0.2 * t;
+        let ddf = |t: f64| -0.3 * t.sin() + 0.2;
+        let mut s = Surface::steady(SP, 0.0, f(0.0), df(0.0));
+        let marked = 7;
+        for k in 1..=12 {
+            let t = k as f64 * SP / 12.0;
+            let level = if k == marked { 1 } else { SMOOTH };
+            s.append_cut(Cut {
+                level,
+                ..cut(t, f(t), df(t), ddf(t))
+            });
+        }
+        // the lift-off: the bit's path and the surface it leaves meet at a kink
+        s.mark_front(0);
+        let at_marked = marked as f64 * SP / 12.0 + SP;
+        for end in [
+            SP + 0.05,
+            SP + 0.11,
+            SP + 0.4,
+            at_marked,
+            SP + 1.2,
+            SP + 1.5,
+        ] {
+            s.copy_ahead(end);
+        }
+        for k in 1..40 {
+            let t = SP + 0.0125 + k as f64 * 0.037;
+            let (v, d) = s.value_and_slope(t).unwrap();
+            let (v0, d0) = s.value_and_slope(t - SP).unwrap();
+            assert!((v - v0).abs() < 1e-14 && (d - d0).abs() < 1e-12, "at {t}");
+        }
+        // the one break within the copy is the source's level-1 node, kept by the seam on it
+        // (the level the source has there); the other seams are none (each was a break of
+        // level 0 before)
+        let (angle, level) = s.next_break(SP, SP + 1.5).expect("the copied break");
+        assert!(
+            (angle - at_marked).abs() < 1e-14 && level == 1,
+            "{angle} {level}"
+        );
+        assert_eq!(s.next_break(angle, SP + 1.5), None);
+        // the lift-off's own break stays where the copy starts
+        assert_eq!(s.next_break(SP - 1e-9, SP).map(|b| b.1), Some(0));
     }
 
     /// G, G′ and G″ of the segment (a, b) at `theta`, built afresh.
