@@ -1,8 +1,9 @@
 //! Where the steps of a run go: accepted steps and time by regime, the energy residual (a
 //! profiling aid for the speed work of issue 8).
 //!
-//! `cargo run --release -p drillstab --example step_census -- [kappa psi omega duration rtol [n nu c_axial c_torsional atol]]`
-//! (defaults: the paper's typical point, 1000 torsional periods, the library's tolerance).
+//! `cargo run --release -p drillstab --example step_census -- [kappa psi omega duration rtol [n nu c_axial c_torsional atol [perturbation]]]`
+//! (defaults: the paper's typical point, 1000 torsional periods, the library's tolerance,
+//! u(0) = 1e-3).
 use drillstab::presets;
 use drillstab::simulate::{Regime, SimulationConfig, Simulator, StepOutcome};
 use std::time::Instant;
@@ -25,7 +26,7 @@ fn main() {
     };
     let config = SimulationConfig {
         duration: get(3, 2000.0 * std::f64::consts::PI),
-        perturbation: 1e-3,
+        perturbation: get(10, 1e-3),
         rtol: get(4, SimulationConfig::default().rtol),
         atol: get(9, SimulationConfig::default().atol),
         output_interval: 0.1,
