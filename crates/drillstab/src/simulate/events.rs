@@ -88,14 +88,14 @@ struct Probe {
 
 /// The step's dense output read for the predicates. A stuck bit does not turn, so its surface
 /// height is looked up once.
-struct Reader<'a> {
+struct Reader<'a, 'h> {
     m: &'a Model,
-    heights: Heights<'a>,
+    heights: &'a Heights<'h>,
     view: &'a StepView<'a>,
     fixed_height: Option<Option<f64>>,
 }
 
-impl Reader<'_> {
+impl Reader<'_, '_> {
     fn probe(&self, s: f64, depth: bool) -> Probe {
         let (t, y) = self.view.at(s);
         let depth = if !depth {
@@ -103,7 +103,7 @@ impl Reader<'_> {
         } else if let Some(g) = self.fixed_height {
             g.map(|g| self.m.position(t, &y) - g)
         } else {
-            self.m.depth(t, &y, &self.heights)
+            self.m.depth(t, &y, self.heights)
         };
         Probe { t, y, depth }
     }
@@ -283,9 +283,9 @@ fn speed_stays_positive(m: &Model, v: &StepView) -> bool {
 /// breaks, [`Surface::set_ceiling`]), so δ differs from that cubic by O(h⁴) of its fourth
 /// derivative, far below the margin; a step where the cubic comes near zero is probed at
 /// the [`SAMPLES`] points as before. Two surface lookups instead of eight.
-fn depth_stays_positive(m: &Model, surface: &Surface, v: &StepView) -> bool {
+fn depth_stays_positive(m: &Model, heights: &Heights, v: &StepView) -> bool {
     let end = |t: f64, y: &State| -> Option<(f64, f64)> {
-        let (g, slope) = surface.under(m.angle(t, y))?;
+        let (g, slope) = heights.under(m.angle(t, y))?;
         let d = m.position(t, y) - g;
         let rate = m.axial_speed(y) - slope * m.bit_speed(y);
         (d.is_finite() && rate.is_finite()).then_some((d, rate * v.h))
@@ -297,8 +297,8 @@ fn depth_stays_positive(m: &Model, surface: &Surface, v: &StepView) -> bool {
 }
 
 /// The earliest hit within the step, if any.
-pub(crate) fn locate(m: &Model, regime: Regime, surface: &Surface, v: &StepView) -> Option<Found> {
-    search(m, regime, surface, v, Sought::All)
+pub(crate) fn locate(m: &Model, regime: Regime, heights: &Heights, v: &StepView) -> Option<Found> {
+    search(m, regime, heights, v, Sought::All)
 }
 
 /// The earliest breaking point of the lookup within a step of a bit in contact (a break of
@@ -313,11 +313,11 @@ pub(crate) fn locate(m: &Model, regime: Regime, surface: &Surface, v: &StepView)
 pub(crate) fn breaking_point(
     m: &Model,
     regime: Regime,
-    surface: &Surface,
+    heights: &Heights,
     v: &StepView,
 ) -> Option<Found> {
     (regime == Regime::Cutting)
-        .then(|| search(m, regime, surface, v, Sought::BreakingPoints))
+        .then(|| search(m, regime, heights, v, Sought::BreakingPoints))
         .flatten()
 }
 
@@ -331,10 +331,11 @@ enum Sought {
 fn search(
     m: &Model,
     regime: Regime,
-    surface: &Surface,
+    heights: &Heights,
     v: &StepView,
     sought: Sought,
 ) -> Option<Found> {
+    let surface = heights.surface();
     let theta_a = m.angle(v.t, v.y0);
     let all = sought == Sought::All;
     // Each candidate: a predicate true from the crossing on, and the hit it means.
@@ -411,14 +412,14 @@ fn search(
     let candidates = &candidates[..n];
     let reader = Reader {
         m,
-        heights: Heights::new(surface),
+        heights,
         view: v,
         fixed_height: (regime == Regime::Stuck).then(|| surface.under(theta_a).map(|(g, _)| g)),
     };
     // in contact, a depth that certainly stays positive lets no depth predicate hold: the
     // probes then read the state only (no surface lookups)
     let depth_needed = candidates.iter().flatten().any(|(c, _)| c.needs_depth())
-        && !(regime == Regime::Cutting && depth_stays_positive(m, surface, v));
+        && !(regime == Regime::Cutting && depth_stays_positive(m, heights, v));
     // and a bit that certainly turns forward throughout neither stops nor meets a breaking
     // point of the lookup other than where Θ crosses it once: no samples are needed, each
     // such point the step's end reaches is located on the whole step (most steps in contact
@@ -632,7 +633,7 @@ mod tests {
         };
         let reader = Reader {
             m: &m,
-            heights: Heights::new(&surface),
+            heights: &Heights::new(&surface),
             view: &view,
             fixed_height: None,
         };

@@ -746,7 +746,7 @@ impl Simulator {
                 // it continued, [`events::breaking_point`]): the next trial ends just past it,
                 // once (failed again, the motion before it is what needs the shorter step)
                 let past_break = (finite && !retried_to_break)
-                    .then(|| events::breaking_point(&m, regime, surface, &view))
+                    .then(|| events::breaking_point(&m, regime, &heights, &view))
                     .flatten()
                     .map(|f| f.s * h_try * (1.0 + PAST_BREAK))
                     // one the trial starts on (within rounding) is passed by the step ending
@@ -770,7 +770,7 @@ impl Simulator {
                 self.reject(0.25 * h_try)?;
                 continue;
             }
-            let found = events::locate(&m, regime, surface, &view);
+            let found = events::locate(&m, regime, &heights, &view);
 
             // `part`: the fraction of the trial the step covers when it ends on the trial's
             // extension (whose end and length the path then reads), else a step of its own

@@ -217,6 +217,40 @@ impl<'a> Heights<'a> {
             last: Cell::new(None),
         }
     }
+
+    /// The surface read.
+    pub(crate) fn surface(&self) -> &'a Surface {
+        self.surface
+    }
+
+    /// G(ℓ(Θ)) and dG/dθ there: [`Surface::under`], bit for bit.
+    pub(crate) fn under(&self, theta: f64) -> Option<(f64, f64)> {
+        let s = self.surface;
+        let l = s.lookup_angle(theta);
+        if l >= s.ceiling {
+            return s.continued_before(s.ceiling, l);
+        }
+        match self.span(l) {
+            Some(span) => {
+                let (v, d, _) = span.quintic.jet(l);
+                Some((v, d))
+            }
+            None => s.value_and_slope(l),
+        }
+    }
+
+    /// The segment at lookup angle `l` below the ceiling: the one last read if it holds `l`.
+    fn span(&self, l: f64) -> Option<Span<'a>> {
+        if let Some(span) = self.last.get()
+            && span.from <= l
+            && l < span.to
+        {
+            return Some(span);
+        }
+        let span = self.surface.span_at(l)?;
+        self.last.set(Some(span));
+        Some(span)
+    }
 }
 
 impl Ground for Heights<'_> {
@@ -226,17 +260,8 @@ impl Ground for Heights<'_> {
         if l >= s.ceiling {
             return s.continued_before(s.ceiling, l).map(|(v, _)| v);
         }
-        if let Some(span) = self.last.get()
-            && span.from <= l
-            && l < span.to
-        {
-            return Some(span.quintic.value(l));
-        }
-        match s.span_at(l) {
-            Some(span) => {
-                self.last.set(Some(span));
-                Some(span.quintic.value(l))
-            }
+        match self.span(l) {
+            Some(span) => Some(span.quintic.value(l)),
             None => s.value_and_slope(l).map(|(v, _)| v),
         }
     }
