@@ -1384,7 +1384,8 @@ mod tests {
     fn a_step_reader_reads_the_surface_bit_for_bit() {
         // a wavy path with a jump, a kink and a near-vertical tangent, read in a scattered
         // order (the kept segment hit and missed) under each pin and with a ceiling: the same
-        // bits as `under`
+        // bits as `under`, the height alone and with its slope (the two reads sharing the
+        // kept segment)
         let mut s = Surface::steady(SP, 0.0, 0.0, 0.3);
         let mut theta = 0.0;
         for k in 1..=60 {
@@ -1416,12 +1417,17 @@ mod tests {
             for k in 0..400 {
                 // a stride that revisits neighbouring segments out of order
                 let theta = front - 1.2 * SP + (k * 37 % 400) as f64 / 400.0 * 1.4 * SP;
-                let want = s.under(theta).map(|(v, _)| v.to_bits());
-                assert_eq!(
-                    heights.height_under(theta).map(f64::to_bits),
-                    want,
-                    "{theta}"
-                );
+                let want = s.under(theta).map(|(v, d)| (v.to_bits(), d.to_bits()));
+                let got = if k % 3 == 0 {
+                    heights
+                        .under(theta)
+                        .map(|(v, d)| (v.to_bits(), d.to_bits()))
+                } else {
+                    heights
+                        .height_under(theta)
+                        .map(|v| (v.to_bits(), want.map_or(0, |w| w.1)))
+                };
+                assert_eq!(got, want, "{theta}");
                 reads += usize::from(want.is_some());
             }
         }
