@@ -986,7 +986,13 @@ impl Surface {
         }
         let mut last = (a, za);
         for c in &path[1..] {
-            if c.theta <= last.0 {
+            // a cut within rounding of the last one at its height (a step of no length after
+            // a wrap, 1e-13 rad on) is that node again: the secant over the ulps between is
+            // rounding, and the slope limited by it (to 0) bent the next segment from the
+            // path's slope to none (the step over it lost 2.3e-3 of the torsional energy, 1.4e-7
+            // of the run: N 3, ν 0.28, κ 0.89, Ψ 25, Ω 0.33 under a hook load, u(0) = 0.3)
+            let rounding = WALL * c.theta.abs().max(1.0);
+            if c.theta <= last.0 || (c.theta - last.0 <= rounding && !differs(c.value, last.1)) {
                 continue;
             }
             let secant = (c.value - last.1) / (c.theta - last.0);
@@ -1596,6 +1602,44 @@ mod tests {
         assert_eq!(s.next_break(angle, SP + 1.5), None);
         // the lift-off's own break stays where the copy starts
         assert_eq!(s.next_break(SP - 1e-9, SP).map(|b| b.1), Some(0));
+    }
+
+    #[test]
+    fn a_recut_cut_within_rounding_of_the_last_at_its_height_is_that_node() {
+        // a pass over the own track along G + 0.3 whose second cut is 1e-13 rad after its
+        // first at the same height (a step of no length): the surface just past the start
+        // has the path's slope, not the 0 the secant over the ulps between limited it to
+        let g = |t: f64| 0.2 * t + 0.05 * (2.0 * t).sin();
+        let dg = |t: f64| 0.2 + 0.1 * (2.0 * t).cos();
+        let mut s = Surface::steady(SP, 0.0, g(0.0), dg(0.0));
+        for k in 1..=40 {
+            let t = k as f64 * SP / 20.0;
+            s.append_cut(cut(t, g(t), dg(t), -0.2 * (2.0 * t).sin()));
+        }
+        let path_cut = |t: f64| Cut {
+            theta: t,
+            value: g(t) + 0.3,
+            slope: dg(t),
+            curvature: f64::NAN,
+            level: SMOOTH,
+        };
+        let a = SP + 0.2;
+        let mut path = vec![path_cut(a)];
+        path.push(Cut {
+            theta: a + 1e-13,
+            ..path[0]
+        });
+        path.extend((1..=4).map(|k| path_cut(a + 0.05 * k as f64)));
+        s.recut(&path);
+        for x in [1e-6, 1e-3, 0.02] {
+            let (v, d) = s.value_and_slope(a + x).unwrap();
+            assert!((v - (g(a + x) + 0.3)).abs() < 1e-6, "value at a + {x}: {v}");
+            assert!(
+                (d - dg(a + x)).abs() < 2e-3,
+                "slope at a + {x}: {d} vs {}",
+                dg(a + x)
+            );
+        }
     }
 
     /// G, G′ and G″ of the segment (a, b) at `theta`, built afresh.
