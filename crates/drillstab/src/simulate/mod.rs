@@ -990,39 +990,33 @@ impl Simulator {
     /// changes by its power times Δτ ~ 1e-16 (booked nowhere, 1e-13); what is left to u is the
     /// rounding of Θ = Ωτ + ψφ on the face (1e-6 of depth at G′ = 1e8).
     fn onto_contact(&self, t: f64, y: &mut State, f: &State, d: f64) {
-        let left = self.along_the_motion(t, y, f, d);
-        y[0] -= left;
-    }
-
-    /// The move of [`Self::onto_contact`] along the motion, if it brings `y` nearer δ = 0;
-    /// the depth left.
-    fn along_the_motion(&self, t: f64, y: &mut State, f: &State, d: f64) -> f64 {
         let m = &self.m;
-        let Some((_, slope)) = self.surface.under(m.angle(t, y)) else {
-            return d;
-        };
-        let rate = m.axial_speed(y) - slope * m.bit_speed(y);
-        let dt = -d / rate;
-        if !(dt.is_finite() && dt.abs() <= 16.0 * f64::EPSILON * t.abs().max(1.0)) {
-            return d;
-        }
-        // the state along its derivative, and u and φ also by the frame's advance (Z = NΩτ/2π
-        // + u and Θ = Ωτ + ψφ move on with τ, which is held: Δτ is below its rounding)
-        let mut moved = *y;
-        for i in 0..integrator::DIM {
-            moved[i] += f[i] * dt;
-        }
-        moved[0] += m.advance * dt;
-        if m.psi_s > 0.0 {
-            moved[2] += m.p.omega / m.psi_s * dt;
-        }
-        match m.depth(t, &moved, &self.surface) {
-            Some(left) if left.abs() < d.abs() => {
-                *y = moved;
-                left
+        // the rate of δ along the motion; Δτ within the rounding of τ, or no move
+        let dt = self
+            .surface
+            .under(m.angle(t, y))
+            .map(|(_, slope)| -d / (m.axial_speed(y) - slope * m.bit_speed(y)))
+            .filter(|dt| dt.is_finite() && dt.abs() <= 16.0 * f64::EPSILON * t.abs().max(1.0));
+        let mut left = d;
+        if let Some(dt) = dt {
+            // the state along its derivative, and u and φ also by the frame's advance (Z =
+            // NΩτ/2π + u and Θ = Ωτ + ψφ move on with τ, which is held: Δτ is below its
+            // rounding); kept if it brings the end nearer δ = 0
+            let mut moved = *y;
+            for i in 0..integrator::DIM {
+                moved[i] += f[i] * dt;
             }
-            _ => d,
+            moved[0] += m.advance * dt;
+            if m.psi_s > 0.0 {
+                moved[2] += m.p.omega / m.psi_s * dt;
+            }
+            if let Some(l) = m.depth(t, &moved, &self.surface)
+                && l.abs() < d.abs()
+            {
+                (*y, left) = (moved, l);
+            }
         }
+        y[0] -= left;
     }
 
     fn reject(&mut self, h: f64) -> Result<()> {

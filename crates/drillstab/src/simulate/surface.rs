@@ -271,6 +271,11 @@ fn differs(a: f64, b: f64) -> bool {
     (a - b).abs() > 1e-12 * a.abs().max(b.abs()).max(1.0)
 }
 
+/// Whether two stored jets' entries are one: both unknown (NaN), or not [`differs`].
+fn same(a: f64, b: f64) -> bool {
+    (a.is_nan() && b.is_nan()) || !differs(a, b)
+}
+
 impl Surface {
     /// The steady-state past G(θ) = slope·θ + value_at_front − slope·front on two blade
     /// spacings below `front` (exact for a linear function with two nodes).
@@ -876,12 +881,23 @@ impl Surface {
         // over 1000 periods at the typical point), and every bit landing on the copies ended a
         // step at each and restarted its step size: 41 000 level-0 breaks met for 12 000 events
         let continues = self.nodes.back().is_some_and(|f| {
-            let same = |x: f64, y: f64| (x.is_nan() && y.is_nan()) || !differs(x, y);
             same(f.value, v_from) && same(f.slope, s_from) && same(f.curvature, c_from)
         });
-        let level = if continues { self.level_at(from) } else { 0 };
+        // the nodes on `from` (their least level is the source's there) and the first after
+        // them, where the copy starts; the front, a spacing on, is after them all
+        let on = self.nodes.partition_point(|n| n.theta < from);
+        let start = on
+            + self
+                .nodes
+                .range(on..)
+                .take_while(|n| n.theta == from)
+                .count();
+        let level = match self.nodes.range(on..start).map(|n| n.level).min() {
+            Some(l) if continues => l,
+            None if continues => SMOOTH,
+            _ => 0,
+        };
         self.set_right_limit_nodes(v_from, s_from, c_from, level);
-        let start = self.nodes.partition_point(|n| n.theta <= from);
         // the copies go behind the nodes they are read from (indices before them stay)
         let end = self.nodes.len();
         for i in start..end {
@@ -901,18 +917,6 @@ impl Surface {
             curvature: c_end,
             level: SMOOTH,
         });
-    }
-
-    /// The break level of the surface at exactly `theta`: the least of the nodes there,
-    /// [`SMOOTH`] between nodes.
-    fn level_at(&self, theta: f64) -> u8 {
-        let i = self.nodes.partition_point(|n| n.theta < theta);
-        self.nodes
-            .range(i..)
-            .take_while(|n| n.theta == theta)
-            .map(|n| n.level)
-            .min()
-            .unwrap_or(SMOOTH)
     }
 
     /// Cut below the front (the bit turning forward again over its own track): the blade's
@@ -964,7 +968,6 @@ impl Surface {
             });
         self.nodes.drain(i0..i1);
         let mut new = Vec::with_capacity(path.len() + 3);
-        let same = |x: f64, y: f64| (x.is_nan() && y.is_nan()) || !differs(x, y);
         if let Some(l) = left_a {
             new.push(Node { level: 0, ..l });
             // the path leaves the old surface with a jump, or level with it at a kink (a
@@ -1756,7 +1759,7 @@ mod tests {
     fn the_stored_quintics_are_those_of_the_nodes_after_every_kind_of_write() {
         // walls, steep tangents, jumps, copies off bottom, re-cuts below the front and
         // forgetting, in a seeded random order: every read equals the quintic built from the
-        // two nodes at that moment
+        // two nodes at that moment, and the step reader's reads those of `under`
         let mut s = Surface::steady(SP, 0.0, 0.0, 1.0);
         let mut uniform = crate::testing::seeded_uniform(0x2545_f491_4f6c_dd1d);
         let mut next = move || uniform(0.0, 1.0);
@@ -1792,6 +1795,18 @@ mod tests {
                     let want = segment(&a, &b, q, s.steep());
                     assert_eq!(s.jet(q), Some(want), "at {q}");
                 }
+            }
+            // and the step reader reads what `under` reads, height and slope, bit for bit, at
+            // angles over the window and a spacing beyond the front (new ground)
+            let heights = Heights::new(&s);
+            for _ in 0..8 {
+                let theta = lo + (hi + SP - lo) * next();
+                let bits = |r: Option<(f64, f64)>| r.map(|(v, d)| (v.to_bits(), d.to_bits()));
+                assert_eq!(
+                    bits(heights.under(theta)),
+                    bits(s.under(theta)),
+                    "at {theta}"
+                );
             }
         }
     }
