@@ -8,7 +8,7 @@
 
 use super::EventKind;
 use super::contact::Regime;
-use super::integrator::{State, dense};
+use super::integrator::{State, Width, dense};
 use super::model::Model;
 use super::surface::{Heights, Surface};
 
@@ -41,13 +41,22 @@ pub(crate) struct StepView<'a> {
     pub f1: &'a State,
     /// The dense coefficient of the step's continuous extension ([`dense`]).
     pub r: &'a State,
+    /// The components that move.
+    pub width: Width,
 }
 
 impl StepView<'_> {
     fn at(&self, s: f64) -> (f64, State) {
         (
             self.t + s * self.h,
-            dense(self.y0, self.f0, self.y1, self.f1, self.r, self.h, s),
+            dense(
+                (self.y0, self.f0),
+                (self.y1, self.f1),
+                self.r,
+                self.h,
+                s,
+                self.width,
+            ),
         )
     }
 }
@@ -630,6 +639,7 @@ mod tests {
             y1: &y1,
             f1: &f1,
             r: &r,
+            width: m.width(),
         };
         let reader = Reader {
             m: &m,

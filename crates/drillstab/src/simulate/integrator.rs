@@ -70,10 +70,37 @@ const D: [f64; 7] = [
     69997945.0 / 29380423.0,
 ];
 
+/// How many leading components of the state a step moves ([`dp5_step`], [`dense`]): the
+/// string's four [u, u′, φ, φ′], or all seven with a top drive. Under a rigid top the top
+/// drive's three states have derivative 0 by construction (`Model::derivatives`) and stay
+/// exactly 0, so stepping them changes no bit; it cost three of the seven lanes of every
+/// stage sum and of every reading of the continuous extension (6 % of a run at the typical
+/// point).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Width {
+    /// [u, u′, φ, φ′]; the rest is carried unchanged.
+    String,
+    /// All [`DIM`] components.
+    WithTop,
+}
+
 /// One step from (t, y) with derivative `f0` = f(t, y): returns (y_new, f(t+h, y_new), error
 /// estimate, dense coefficient r = hΣdₖkₖ of [`dense`]), or `None` if the right-hand side
-/// failed (e.g. a history lookup out of range).
+/// failed (e.g. a history lookup out of range). The components beyond `width` are carried
+/// unchanged (their derivative must be 0), with error and dense coefficient 0.
 pub fn dp5_step(
+    f: &mut dyn FnMut(f64, &State) -> Option<State>,
+    (t, y, f0): (f64, &State, &State),
+    h: f64,
+    width: Width,
+) -> Option<(State, State, State, State)> {
+    match width {
+        Width::String => dp5_step_n::<4>(f, t, y, f0, h),
+        Width::WithTop => dp5_step_n::<DIM>(f, t, y, f0, h),
+    }
+}
+
+fn dp5_step_n<const N: usize>(
     f: &mut dyn FnMut(f64, &State) -> Option<State>,
     t: f64,
     y: &State,
@@ -85,16 +112,20 @@ pub fn dp5_step(
     for s in 1..7 {
         let mut ys = *y;
         for (j, kj) in k.iter().enumerate().take(s) {
-            for i in 0..DIM {
+            for i in 0..N {
                 ys[i] += h * A[s][j] * kj[i];
             }
         }
         k[s] = f(t + C[s] * h, &ys)?;
+        debug_assert!(
+            k[s][N..].iter().all(|&d| d == 0.0),
+            "a component beyond the step's width moves"
+        );
     }
     let mut y_new = *y;
     let mut err = [0.0; DIM];
     let mut r = [0.0; DIM];
-    for i in 0..DIM {
+    for i in 0..N {
         for s in 0..7 {
             y_new[i] += h * B[s] * k[s][i];
             err[i] += h * (B[s] - B_STAR[s]) * k[s][i];
@@ -105,14 +136,35 @@ pub fn dp5_step(
     Some((y_new, k[6], err, r))
 }
 
-/// The continuous extension of a Dormand–Prince step at fraction s ∈ [0, 1], from its ends
-/// and the dense coefficient `r` of [`dp5_step`] (Hairer's CONTD5):
-/// y0 + s(Δ + (1 − s)(hf0 − Δ + s(2Δ − hf0 − hf1 + (1 − s)r))), Δ = y1 − y0; with r = 0 it is
-/// the cubic Hermite [`hermite`]. Its error is O(h⁵) per step with a smaller constant.
-pub fn dense(y0: &State, f0: &State, y1: &State, f1: &State, r: &State, h: f64, s: f64) -> State {
-    let mut out = [0.0; DIM];
+/// The continuous extension of a Dormand–Prince step at fraction s ∈ [0, 1], from its start
+/// (y0, f0), its end (y1, f1) and the dense coefficient `r` of [`dp5_step`] (Hairer's
+/// CONTD5): y0 + s(Δ + (1 − s)(hf0 − Δ + s(2Δ − hf0 − hf1 + (1 − s)r))), Δ = y1 − y0; with
+/// r = 0 it is the cubic Hermite [`hermite`]. Its error is O(h⁵) per step with a smaller
+/// constant. The components beyond `width` are y0's.
+pub fn dense(
+    (y0, f0): (&State, &State),
+    (y1, f1): (&State, &State),
+    r: &State,
+    h: f64,
+    s: f64,
+    width: Width,
+) -> State {
+    match width {
+        Width::String => dense_n::<4>((y0, f0), (y1, f1), r, h, s),
+        Width::WithTop => dense_n::<DIM>((y0, f0), (y1, f1), r, h, s),
+    }
+}
+
+fn dense_n<const N: usize>(
+    (y0, f0): (&State, &State),
+    (y1, f1): (&State, &State),
+    r: &State,
+    h: f64,
+    s: f64,
+) -> State {
+    let mut out = *y0;
     let s1 = 1.0 - s;
-    for i in 0..DIM {
+    for i in 0..N {
         let d = y1[i] - y0[i];
         let c3 = h * f0[i] - d;
         let c4 = d - h * f1[i] - c3;
@@ -159,7 +211,8 @@ mod tests {
             y[0] = 1.0;
             let mut fy = f(0.0, &y).unwrap();
             for k in 0..n {
-                let (yn, fn_, _, _) = dp5_step(f, k as f64 * h, &y, &fy, h).unwrap();
+                let (yn, fn_, _, _) =
+                    dp5_step(f, (k as f64 * h, &y, &fy), h, Width::String).unwrap();
                 y = yn;
                 fy = fn_;
             }
@@ -183,11 +236,17 @@ mod tests {
             let mut y0 = [0.0; DIM];
             y0[0] = 1.0;
             let f0 = f(0.0, &y0).unwrap();
-            let (y1, f1, _, r) = dp5_step(&mut f, 0.0, &y0, &f0, h).unwrap();
+            let (y1, f1, _, r) = dp5_step(&mut f, (0.0, &y0, &f0), h, Width::String).unwrap();
             let s = 1.0 / 1.01;
-            let mid = err(&dense(&y0, &f0, &y1, &f1, &r, h, 0.5), 0.5 * h);
-            let near_end = err(&dense(&y0, &f0, &y1, &f1, &r, h, s), s * h);
-            let (own, _, _, _) = dp5_step(&mut f, 0.0, &y0, &f0, s * h).unwrap();
+            let mid = err(
+                &dense((&y0, &f0), (&y1, &f1), &r, h, 0.5, Width::String),
+                0.5 * h,
+            );
+            let near_end = err(
+                &dense((&y0, &f0), (&y1, &f1), &r, h, s, Width::String),
+                s * h,
+            );
+            let (own, _, _, _) = dp5_step(&mut f, (0.0, &y0, &f0), s * h, Width::String).unwrap();
             let own = err(&own, s * h);
             let end = err(&y1, h);
             // it errs as the trial's end does, not as mid-step (the interpolation enters with
@@ -215,11 +274,11 @@ mod tests {
             let mut y0 = [0.0; DIM];
             y0[0] = 1.0;
             let f0 = f(0.0, &y0).unwrap();
-            let (y1, f1, _, r) = dp5_step(&mut f, 0.0, &y0, &f0, h).unwrap();
+            let (y1, f1, _, r) = dp5_step(&mut f, (0.0, &y0, &f0), h, Width::String).unwrap();
             let mut worst = (0.0f64, 0.0f64);
             for s in [0.25, 0.5, 0.75] {
                 let want = (s * h).cos();
-                let d = dense(&y0, &f0, &y1, &f1, &r, h, s)[0];
+                let d = dense((&y0, &f0), (&y1, &f1), &r, h, s, Width::String)[0];
                 let c = hermite(&y0, &f0, &y1, &f1, h, s)[0];
                 worst = (worst.0.max((d - want).abs()), worst.1.max((c - want).abs()));
             }
@@ -235,5 +294,35 @@ mod tests {
             let order = (w[0] / w[1]).log2();
             assert!(order > 4.7, "order {order}: {errs:?}");
         }
+    }
+
+    #[test]
+    fn the_string_width_steps_its_four_components_as_the_full_width_does() {
+        // the oscillator in the first two components and a constant in the fifth (derivative
+        // 0, as a rigid top's states): both widths give the same bits in the first four, the
+        // fifth is carried, and the full width would move a fifth component that does move
+        let mut f = oscillator;
+        let mut y0 = [0.0; DIM];
+        (y0[0], y0[1], y0[4]) = (1.0, 0.3, 0.7);
+        let f0 = f(0.0, &y0).unwrap();
+        let h = 0.3;
+        let (ys, fs, es, rs) = dp5_step(&mut f, (0.0, &y0, &f0), h, Width::String).unwrap();
+        let (yw, fw, ew, rw) = dp5_step(&mut f, (0.0, &y0, &f0), h, Width::WithTop).unwrap();
+        assert_eq!((ys, fs, es, rs), (yw, fw, ew, rw));
+        assert_eq!(ys[4], 0.7);
+        for s in [0.0, 0.3, 0.77, 1.0] {
+            let a = dense((&y0, &f0), (&ys, &fs), &rs, h, s, Width::String);
+            let b = dense((&y0, &f0), (&yw, &fw), &rw, h, s, Width::WithTop);
+            assert_eq!(a, b, "s = {s}");
+        }
+        // y5′ = 1 moves under the full width only
+        let mut g = |t: f64, y: &State| {
+            let mut d = oscillator(t, y)?;
+            d[5] = 1.0;
+            Some(d)
+        };
+        let g0 = g(0.0, &y0).unwrap();
+        let (yw, ..) = dp5_step(&mut g, (0.0, &y0, &g0), h, Width::WithTop).unwrap();
+        assert!((yw[5] - h).abs() < 1e-15, "{}", yw[5]);
     }
 }

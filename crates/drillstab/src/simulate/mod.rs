@@ -68,12 +68,20 @@ struct Extension<'a> {
     r: &'a State,
     h: f64,
     upto: f64,
+    width: integrator::Width,
 }
 
 impl Extension<'_> {
     /// The state at fraction `s` of the accepted step.
     fn at(&self, y0: &State, f0: &State, s: f64) -> State {
-        dense(y0, f0, self.y1, self.f1, self.r, self.h, s * self.upto)
+        dense(
+            (y0, f0),
+            (self.y1, self.f1),
+            self.r,
+            self.h,
+            s * self.upto,
+            self.width,
+        )
     }
 }
 
@@ -710,6 +718,7 @@ impl Simulator {
             .and_then(|d| aimed_step(d, m.bit_speed(&self.y), m.psi_s * self.f0[3]))
             .filter(|&h| h > 16.0 * STEP_ROUNDING * self.t.abs().max(1.0));
         let unaimed = self.h;
+        let width = m.width();
         loop {
             // cap the rotation per step so that lookups stay in the stored surface
             let speed = m.bit_speed(&self.y).abs().max(1e-3 * m.p.omega);
@@ -720,7 +729,8 @@ impl Simulator {
             let (regime, surface) = (self.regime, &self.surface);
             let heights = Heights::new(surface);
             let mut rhs = |tt: f64, yy: &State| m.rhs(tt, yy, regime, &heights);
-            let Some((y1, f1, err, r1)) = dp5_step(&mut rhs, self.t, &self.y, &self.f0, h_try)
+            let Some((y1, f1, err, r1)) =
+                dp5_step(&mut rhs, (self.t, &self.y, &self.f0), h_try, width)
             else {
                 rejected_here = true;
                 self.reject(0.5 * h_try)?;
@@ -737,6 +747,7 @@ impl Simulator {
                 y1: &y1,
                 f1: &f1,
                 r: &r1,
+                width,
             };
 
             if (self.config.fixed_step.is_none() && err_norm > 1.0) || !finite {
@@ -788,7 +799,7 @@ impl Simulator {
                     hit: Hit::Break { .. } | Hit::Wrap { .. },
                 }) if s >= ENDS_ON_EXTENSION => {
                     let he = s * h_try;
-                    let ye = dense(&self.y, &self.f0, &y1, &f1, &r1, h_try, s);
+                    let ye = dense((&self.y, &self.f0), (&y1, &f1), &r1, h_try, s, width);
                     let Some(fe) = rhs(self.t + he, &ye) else {
                         self.reject(0.5 * h_try)?;
                         continue;
@@ -798,7 +809,7 @@ impl Simulator {
                 Some(Found { s, hit }) => {
                     let mut he = s * h_try;
                     let Some((mut ye, mut fe, _, mut re)) =
-                        dp5_step(&mut rhs, self.t, &self.y, &self.f0, he)
+                        dp5_step(&mut rhs, (self.t, &self.y, &self.f0), he, width)
                     else {
                         self.reject(0.5 * h_try)?;
                         continue;
@@ -823,7 +834,7 @@ impl Simulator {
                             break;
                         }
                         let Some((y2, f2, _, r2)) =
-                            dp5_step(&mut rhs, self.t, &self.y, &self.f0, next)
+                            dp5_step(&mut rhs, (self.t, &self.y, &self.f0), next, width)
                         else {
                             break;
                         };
@@ -841,6 +852,7 @@ impl Simulator {
                     r: &r1,
                     h: h_try,
                     upto,
+                    width,
                 },
                 None => Extension {
                     y1: &y_new,
@@ -848,6 +860,7 @@ impl Simulator {
                     r: &r_new,
                     h: h_acc,
                     upto: 1.0,
+                    width,
                 },
             });
             let outcome = self.accept(h_acc, (y_new, f_new), path, found.map(|f| f.hit))?;

@@ -27,7 +27,7 @@
 //! Simulator4nDOF).
 
 use super::contact::{self, Regime};
-use super::integrator::State;
+use super::integrator::{State, Width};
 use super::surface::Ground;
 use crate::error::Result;
 use crate::params::{AxialBoundary, DimensionlessParams};
@@ -84,6 +84,14 @@ impl Model {
     /// (and a torque limit makes it nonlinear), so it is integrated like the other regimes.
     pub fn stuck_in_closed_form(&self) -> bool {
         matches!(self.top, TopBoundary::Rigid)
+    }
+    /// The components of the state that move ([`Width`]): under a rigid top the top drive's
+    /// states have derivative 0 ([`Self::derivatives`]).
+    pub fn width(&self) -> Width {
+        match self.top {
+            TopBoundary::Rigid => Width::String,
+            TopBoundary::Controlled(_) => Width::WithTop,
+        }
     }
     /// Θ_t′, the top's angular speed.
     pub fn top_speed(&self, y: &State) -> f64 {

@@ -310,7 +310,7 @@ mod tests {
             let h = 1e-4;
             let mut worst = 0.0f64;
             for k in 1..=20_000 {
-                let (y1, f1, _, _) = dp5_step(&mut rhs, t, &y, &f, h).unwrap();
+                let (y1, f1, _, _) = dp5_step(&mut rhs, (t, &y, &f), h, m.width()).unwrap();
                 (t, y, f) = (t0 + k as f64 * h, y1, f1);
                 if k % 1000 == 0 {
                     let exact = motion.state(t - t0);
