@@ -1125,3 +1125,39 @@ fn a_blade_that_lands_on_a_wall_ends_its_step_on_the_wall_and_stays_in_contact()
     let residual = run.energy.relative_residual();
     assert!(residual <= 1e-8, "energy residual {residual:e}");
 }
+
+#[test]
+fn steps_over_a_path_cut_while_landing_are_held_to_the_tolerance() {
+    // A run of the whole-domain draw (N 8, hook load, from u(0) = 1): each cycle a blade lands
+    // on the stretch the previous blade cut while landing, where d³G/dθ³ jumps by up to 1e8
+    // d₀/rad³ at the surface's C² joins and a quintic falls steeply. Steps across them erred
+    // 50 times past the tolerance while the embedded estimate said 0.85 (an error of order 4
+    // at the joins, which an estimate built for order 5 misses), and at rtol 1e-8 they summed
+    // to 1.0e-6 of the energy balance; with the surface's own error in the step's error norm
+    // (its Peano kernels on the stored quintics) the run holds the balance to 7e-9.
+    let p = DimensionlessParams {
+        n_blades: 8,
+        nu: 0.7471276572916957,
+        kappa: 0.19935085652755946,
+        c_axial: 0.048609654804241495,
+        c_torsional: 0.12604332775649946,
+        psi: 39.41046894842949,
+        omega: 3.3774157773315485,
+    };
+    let config = SimulationConfig {
+        duration: 300.0,
+        perturbation: 1.0,
+        rtol: 1e-8,
+        axial_boundary: drillstab::AxialBoundary::HookLoad,
+        ..SimulationConfig::default()
+    };
+    let run = simulate(&p, &config).unwrap();
+    assert_eq!(run.stop, StopReason::Finished);
+    let lift_offs = run.events.iter().filter(|e| e.kind == EventKind::LiftOff);
+    assert!(lift_offs.count() > 20, "too few lift-offs");
+    let residual = run.energy.relative_residual();
+    assert!(
+        residual <= 5.0 * config.rtol,
+        "energy residual {residual:e}"
+    );
+}

@@ -136,6 +136,43 @@ fn dp5_step_n<const N: usize>(
     Some((y_new, k[6], err, r))
 }
 
+/// The Peano kernels of the 5th-order weights at σ ∈ [0, 1], [K₃(σ), K₄(σ), A(σ)].
+///
+/// Kₖ(σ) is the error ∫₀¹g − Σbᵢg(cᵢ) of one step of y′ = g(t) of unit length for the g whose
+/// k-th derivative jumps by 1 at σ, g = (t − σ)₊ᵏ/k!: (1 − σ)ᵏ⁺¹/(k + 1)! − Σbᵢ(cᵢ − σ)₊ᵏ/k!.
+/// The weights are exact on quartics, so K₃ and K₄ vanish at both ends, and a step of length
+/// h over a g whose g‴ and g⁗ jump by J₃, J₄ at σⱼ and whose g⁽⁵⁾ is piecewise constant errs
+/// by Σⱼ(h⁴J₃K₃(σⱼ) + h⁵J₄K₄(σⱼ)) + h⁶∫K₄g⁽⁵⁾, with ∫K₄ over [σ_a, σ_b] = A(σ_b) − A(σ_a),
+/// A(σ) = −(1 − σ)⁶/720 + Σbᵢ(cᵢ − σ)₊⁵/120 (A(1) = 0, A(0) = [`PEANO_A0`]).
+/// |K₃| ≤ 1.2e-4, |K₄| ≤ 1.4e-5, ∫₀¹K₄ = 1.5e-6.
+pub fn peano(sigma: f64) -> [f64; 3] {
+    let u = 1.0 - sigma;
+    let (u2, u4) = (u * u, u * u * u * u);
+    let mut k = [u4 / 24.0, u4 * u / 120.0, -u4 * u2 / 720.0];
+    for (b, c) in B.iter().zip(C.iter()) {
+        if *c > sigma && *b != 0.0 {
+            let d = c - sigma;
+            let d3 = d * d * d;
+            k[0] -= b * d3 / 6.0;
+            k[1] -= b * d3 * d / 24.0;
+            k[2] += b * d3 * d * d / 120.0;
+        }
+    }
+    k
+}
+
+/// A(0) of [`peano`]: −∫₀¹K₄ = Σbᵢcᵢ⁵/120 − 1/720.
+pub const PEANO_A0: f64 = {
+    let mut a = -1.0 / 720.0;
+    let mut i = 0;
+    while i < 7 {
+        let c = C[i];
+        a += B[i] * c * c * c * c * c / 120.0;
+        i += 1;
+    }
+    a
+};
+
 /// The continuous extension of a Dormand–Prince step at fraction s ∈ [0, 1], from its start
 /// (y0, f0), its end (y1, f1) and the dense coefficient `r` of [`dp5_step`] (Hairer's
 /// CONTD5): y0 + s(Δ + (1 − s)(hf0 − Δ + s(2Δ − hf0 − hf1 + (1 − s)r))), Δ = y1 − y0; with
@@ -324,5 +361,51 @@ mod tests {
         let g0 = g(0.0, &y0).unwrap();
         let (yw, ..) = dp5_step(&mut g, (0.0, &y0, &g0), h, Width::WithTop).unwrap();
         assert!((yw[5] - h).abs() < 1e-15, "{}", yw[5]);
+    }
+
+    #[test]
+    fn the_peano_kernels_are_the_error_of_a_step_on_a_spline() {
+        // one step of y′ = g(t) over [0, 1] integrates g by the weights b at the nodes c: its
+        // error on g = (t − σ)₊ᵏ/k! is Kₖ(σ) (k = 3, 4), and on a g whose fifth derivative is
+        // 1 on [σ_a, σ_b] only, ((t − σ_a)₊⁵ − (t − σ_b)₊⁵)/120, it is A(σ_b) − A(σ_a)
+        let plus = |t: f64, s: f64, k: i32| if t > s { (t - s).powi(k) } else { 0.0 };
+        let step = |g: &dyn Fn(f64) -> f64| {
+            let mut f = |t: f64, _: &State| {
+                let mut d = [0.0; DIM];
+                d[0] = g(t);
+                Some(d)
+            };
+            let y0 = [0.0; DIM];
+            let f0 = f(0.0, &y0).unwrap();
+            dp5_step(&mut f, (0.0, &y0, &f0), 1.0, Width::String)
+                .unwrap()
+                .0[0]
+        };
+        for sigma in [0.05, 0.25, 0.5, 0.56, 0.85, 0.95] {
+            let k = peano(sigma);
+            let e3 = (1.0 - sigma).powi(4) / 24.0 - step(&|t| plus(t, sigma, 3) / 6.0);
+            let e4 = (1.0 - sigma).powi(5) / 120.0 - step(&|t| plus(t, sigma, 4) / 24.0);
+            assert!((e3 - k[0]).abs() < 1e-16, "K3({sigma}) {} vs {e3:e}", k[0]);
+            assert!((e4 - k[1]).abs() < 1e-17, "K4({sigma}) {} vs {e4:e}", k[1]);
+        }
+        for (a, b) in [(0.0, 1.0), (0.1, 0.4), (0.3, 0.9), (0.6, 1.0)] {
+            let g = |t: f64| (plus(t, a, 5) - plus(t, b, 5)) / 120.0;
+            let exact = ((1.0 - a).powi(6) - (1.0 - b).powi(6)) / 720.0;
+            let e = exact - step(&g);
+            let ka = if a == 0.0 { PEANO_A0 } else { peano(a)[2] };
+            let kb = if b == 1.0 { 0.0 } else { peano(b)[2] };
+            assert!(
+                (e - (kb - ka)).abs() < 1e-18,
+                "[{a}, {b}]: {e:e} vs {:e}",
+                kb - ka
+            );
+        }
+        // A(0) by its closed form, and the kernels' sizes quoted in the docs
+        assert!(
+            (peano(0.0)[2] - PEANO_A0).abs() < 1e-18,
+            "{:e} vs {PEANO_A0:e}",
+            peano(0.0)[2]
+        );
+        assert!((-PEANO_A0 - 1.543e-6).abs() < 1e-9, "{}", -PEANO_A0);
     }
 }

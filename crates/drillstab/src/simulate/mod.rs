@@ -20,7 +20,11 @@
 //! equation that matters to a fifth-order method (a surface jump or kink reaching the lookup
 //! angle, and the node it leaves behind; [`surface::LAST_LEVEL`]), and the step size restarts
 //! from Hairer's starting-step estimate after a change of regime or a jump of the surface. A
-//! stuck bit under a rigid top moves in closed form (`stuck`).
+//! step's error norm holds, beside the embedded estimate, the error its weights make on the
+//! stored surface it reads (a piecewise quintic, C² at its joins: known in closed form from
+//! the method's Peano kernels, `Simulator::surface_error`), and a step that would pass a join
+//! where that error alone exceeds the tolerance ends at the join. A stuck bit under a rigid
+//! top moves in closed form (`stuck`).
 
 pub mod contact;
 pub mod energy;
@@ -41,12 +45,12 @@ pub use settle::{SettleConfig, Settled};
 use crate::error::{Error, Result};
 use crate::params::DimensionlessParams;
 use events::{Found, Hit, StepView};
-use integrator::{State, dense, dp5_step, hermite};
+use integrator::{PEANO_A0, State, dense, dp5_step, hermite, peano};
 use model::Model;
 use serde::Serialize;
 use std::collections::VecDeque;
 use stuck::StuckMotion;
-use surface::{Cut, Heights, Pin, SMOOTH, Surface};
+use surface::{Cut, Heights, Pin, Reading, SMOOTH, Surface};
 
 /// The continuous path of an accepted step.
 #[derive(Clone, Copy)]
@@ -726,6 +730,15 @@ impl Simulator {
             let h_try = self.h.min(cap).min(self.config.duration - self.t);
             let aimed = aim.is_some_and(|a| a < h_try);
             let h_try = if aimed { aim.unwrap_or(h_try) } else { h_try };
+            // the error the trial will make on the surface it reads, which the embedded
+            // estimate misses (predicted); one that would pass a heavy join ends at it
+            let (h_try, on_surface, at_join) =
+                if self.regime == Regime::Cutting && self.config.fixed_step.is_none() {
+                    self.surface_trial(h_try)
+                } else {
+                    (h_try, 0.0, false)
+                };
+            let aimed = aimed || at_join;
             let (regime, surface) = (self.regime, &self.surface);
             let heights = Heights::new(surface);
             let mut rhs = |tt: f64, yy: &State| m.rhs(tt, yy, regime, &heights);
@@ -750,6 +763,8 @@ impl Simulator {
                 width,
             };
 
+            // with the error on the surface read
+            let err_norm = err_norm.max(on_surface);
             if (self.config.fixed_step.is_none() && err_norm > 1.0) || !finite {
                 rejected_here = true;
                 let shrunk = h_try * (0.9 * err_norm.powf(-0.2)).max(0.2);
@@ -877,6 +892,93 @@ impl Simulator {
                 }
             }
             return Ok(outcome);
+        }
+    }
+
+    /// The local error a trial of length `h` makes on the surface it reads, against the
+    /// tolerance `sk` (the worst of u′ and φ′), its lookups passing from `l_a` through
+    /// `travel`: its norm, and the distance ahead of the first heavy join (one whose share
+    /// alone is above the tolerance), if any.
+    ///
+    /// G enters the accelerations linearly (ν²u″ holds −(1 − κ)δ, φ″ holds −δ, δ = Z − G(ℓ)),
+    /// so the step's error on it is that of its weights on the forcing G(ℓ(τ)), to leading
+    /// order on a lookup moving at the mean speed w = travel/h: by the Peano kernels of the
+    /// weights ([`integrator::peano`]) h⁴w³|J₃K₃(σ)| + h⁵w⁴|J₄K₄(σ)| for each join
+    /// passed at σ, where d³G/dθ³ and d⁴G/dθ⁴ jump by J₃, J₄ ([`surface::Reading`]: the
+    /// surface is C² at its nodes), and h⁶w⁵|G⁽⁵⁾∫K₄| over each quintic's stretch. The
+    /// embedded estimate, built on a smooth right-hand side, sees neither: across a join it
+    /// misses a term of order 4, and over a quintic with large high-order coefficients its
+    /// h⁵ and h⁶ terms cancel. Both are large where the previous blade cut its path while
+    /// landing, slowing to a stick or leaving the rock (|J₃| up to 1e8 d₀/rad³ next to a
+    /// landing's cusp; a stretch falling 6.7 d₀ in 2.4 mrad before a lift-off): such steps
+    /// erred 50 to 130 times past the tolerance with an estimate of 0.3–0.85, and a few
+    /// hundred of them carried most of a run's energy residual (1.0e-6 in a run of the
+    /// whole-domain draw at rtol 1e-8).
+    fn surface_error(&self, l_a: f64, travel: f64, h: f64, sk: &State) -> (f64, Option<f64>) {
+        let p = &self.m.p;
+        if !(travel > 0.0 && h > 0.0) {
+            return (0.0, None);
+        }
+        let w = travel / h;
+        let coupling = ((1.0 - p.kappa) / (p.nu * p.nu) / sk[1]).max(1.0 / sk[3]);
+        let to = self
+            .to_ceiling
+            .map_or(l_a + travel, |c| (l_a + travel).min(l_a + c));
+        let (third, step) = (h.powi(4) * w.powi(3) * coupling, h * w);
+        let mut total = 0.0;
+        let mut heavy = None;
+        // the kernels at the last point they were needed (a stretch's end is the next join)
+        let mut at: (f64, [f64; 3]) = (0.0, [0.0, 0.0, PEANO_A0]);
+        let mut kernels = |sigma: f64| {
+            if sigma != at.0 {
+                at = (sigma, if sigma >= 1.0 { [0.0; 3] } else { peano(sigma) });
+            }
+            at.1
+        };
+        self.surface.read(l_a, to, |reading| match reading {
+            Reading::Join {
+                theta,
+                third: j3,
+                fourth: j4,
+            } => {
+                let k = kernels((theta - l_a) / travel);
+                let e = third * ((j3 * k[0]).abs() + step * (j4 * k[1]).abs());
+                if e > 1.0 && heavy.is_none() {
+                    heavy = Some(theta - l_a);
+                }
+                total += e;
+            }
+            Reading::Stretch { from, to, fifth } => {
+                let a = kernels((from - l_a) / travel)[2];
+                let b = kernels((to - l_a) / travel)[2];
+                total += third * step * step * (fifth * (b - a)).abs();
+            }
+        });
+        (total, heavy)
+    }
+
+    /// The trial to take in place of one of length `h` from the current state, and the
+    /// error it will make on the surface it reads ([`Self::surface_error`], on Θ's
+    /// second-order Taylor polynomial): the same trial, or, if it would pass a heavy join,
+    /// the trial to that join (`true`). No margin is needed: the kernels vanish at both ends
+    /// (a trial that falls short of the join by the polynomial's O(h³) leaves the next one to
+    /// pass it at σ ≈ 0, K₃ ≈ −0.015σ³).
+    fn surface_trial(&self, h: f64) -> (f64, f64, bool) {
+        let (m, y) = (&self.m, &self.y);
+        let (speed, accel) = (m.bit_speed(y), m.psi_s * self.f0[3]);
+        if m.psi_s <= 0.0 || speed <= 0.0 {
+            return (h, 0.0, false);
+        }
+        let l_a = self.surface.lookup_angle(m.angle(self.t, y));
+        let sk = self.tolerances(y, y);
+        let error = |h: f64| self.surface_error(l_a, speed * h + 0.5 * accel * h * h, h, &sk);
+        let (e, heavy) = error(h);
+        match heavy
+            .and_then(|d| reach_step(d, speed, accel))
+            .filter(|&a| a < h && a > 16.0 * STEP_ROUNDING * self.t.abs().max(1.0))
+        {
+            Some(a) => (a, error(a).0, true),
+            None => (h, e, false),
         }
     }
 
@@ -1533,11 +1635,17 @@ const ENDS_ON_EXTENSION: f64 = 0.98;
 /// at a median error norm of 13), then met the break as a hit at the next trial. Aimed just
 /// past it, the trial reads the continuation over 1 % of its length only and is accepted.
 fn aimed_step(to_ceiling: f64, speed: f64, accel: f64) -> Option<f64> {
-    if !(to_ceiling > 0.0 && speed.is_finite() && accel.is_finite()) {
+    reach_step(to_ceiling, speed, accel).map(|h| h * (1.0 + AIM_PAST))
+}
+
+/// The step in which a bit at speed Θ′ = `speed` and acceleration Θ″ = `accel` turns through
+/// `angle`, by Θ's Taylor polynomial of second order (`None` if it does not get there on it).
+fn reach_step(angle: f64, speed: f64, accel: f64) -> Option<f64> {
+    if !(angle > 0.0 && speed.is_finite() && accel.is_finite()) {
         return None;
     }
-    // speed·h + accel·h²/2 = to_ceiling, the root where the speed first gets it there
-    let disc = speed * speed + 2.0 * accel * to_ceiling;
+    // speed·h + accel·h²/2 = angle, the root where the speed first gets it there
+    let disc = speed * speed + 2.0 * accel * angle;
     if disc < 0.0 {
         return None;
     }
@@ -1545,8 +1653,8 @@ fn aimed_step(to_ceiling: f64, speed: f64, accel: f64) -> Option<f64> {
     if root <= 0.0 {
         return None;
     }
-    let h = 2.0 * to_ceiling / root;
-    (h.is_finite() && h > 0.0).then_some(h * (1.0 + AIM_PAST))
+    let h = 2.0 * angle / root;
+    (h.is_finite() && h > 0.0).then_some(h)
 }
 
 /// Whether the step after this one starts afresh ([`Simulator::starting_step`]): after a

@@ -93,6 +93,17 @@ pub struct Cut {
     pub level: u8,
 }
 
+/// A piece of what a step's lookups read (`Surface::read`), for the local error a step
+/// makes on the surface (`Simulator::surface_error`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Reading {
+    /// The stretch [from, to] of one quintic, on which d⁵G/dθ⁵ = `fifth`.
+    Stretch { from: f64, to: f64, fifth: f64 },
+    /// A smooth join at `theta`, across which d³G/dθ³ and d⁴G/dθ⁴ jump by `third` and
+    /// `fourth` (right limit − left; G, G′, G″ are continuous there).
+    Join { theta: f64, third: f64, fourth: f64 },
+}
+
 /// Samples (θ, G, dG/dθ, d²G/dθ²) with θ non-decreasing, two at one θ for a jump (left, then
 /// right limit); quintic Hermite interpolation between them. Memory: about one blade spacing.
 #[derive(Debug, Clone, PartialEq)]
@@ -640,6 +651,39 @@ impl Surface {
         i
     }
 
+    /// What lookups passing from `from` to `to` read of the surface ([`Reading`]), in order,
+    /// handed to `each`: the stretch of each quintic, and each smooth join between two (a
+    /// node that no step ends at: level above [`LAST_LEVEL`]). Nothing where the surface
+    /// jumps (a break, which a step ends at) or outside the stored range.
+    pub(crate) fn read(&self, from: f64, to: f64, mut each: impl FnMut(Reading)) {
+        let n = self.nodes.len();
+        let mut j = self.last_at_or_below(from);
+        while j + 1 < n && self.nodes[j].theta < to {
+            let (a, b) = (&self.nodes[j], &self.nodes[j + 1]);
+            if let Some(q) = self.quintic(j) {
+                let (lo, hi) = (a.theta.max(from), b.theta.min(to));
+                if hi > lo {
+                    each(Reading::Stretch {
+                        from: lo,
+                        to: hi,
+                        fifth: q.high[4],
+                    });
+                }
+                if b.theta < to
+                    && b.level > LAST_LEVEL
+                    && let Some(r) = self.quintic(j + 1)
+                {
+                    each(Reading::Join {
+                        theta: b.theta,
+                        third: r.high[0] - q.high[2],
+                        fourth: r.high[1] - q.high[3],
+                    });
+                }
+            }
+            j += 1;
+        }
+    }
+
     /// The first break (level < [`SMOOTH`]) at a lookup angle in (`from`, `to`], with its
     /// level.
     pub fn next_break(&self, from: f64, to: f64) -> Option<(f64, u8)> {
@@ -1118,6 +1162,9 @@ struct Quintic {
     v1: f64,
     /// The coefficients of G in powers of s = (θ − θ_a)/h, for Horner's rule.
     c: [f64; 6],
+    /// d³G/dθ³ and d⁴G/dθ⁴ at the start, the same at the end, and d⁵G/dθ⁵ (constant), for
+    /// [`Surface::read`].
+    high: [f64; 5],
     /// Whether each end's stored slope and curvature are the quintic's there (neither
     /// replaced: a secant, a limited slope, a cubic's curvature).
     kept: [bool; 2],
@@ -1161,12 +1208,21 @@ impl Quintic {
             -15.0 * dv + 8.0 * hd0 + 7.0 * hd1 + 1.5 * hc0 - hc1,
             6.0 * dv - 3.0 * hd0 - 3.0 * hd1 - 0.5 * hc0 + 0.5 * hc1,
         ];
+        let (h3, h4) = (h * h * h, h * h * h * h);
+        let high = [
+            6.0 * c[3] / h3,
+            24.0 * c[4] / h4,
+            (6.0 * c[3] + 24.0 * c[4] + 60.0 * c[5]) / h3,
+            (24.0 * c[4] + 120.0 * c[5]) / h4,
+            120.0 * c[5] / (h4 * h),
+        ];
         Self {
             theta_a: a.theta,
             h,
             v0: a.value,
             v1: b.value,
             c,
+            high,
             kept: [kept0, kept1],
         }
     }
@@ -1658,6 +1714,76 @@ mod tests {
             curvature,
             level: SMOOTH,
         }
+    }
+
+    #[test]
+    fn a_reading_gives_each_quintics_fifth_derivative_and_the_jumps_at_its_joins() {
+        // nodes from the jets of a quintic f that turns at θ = 1 into f + a(θ − 1)³ + b(θ − 1)⁴
+        // (C² there): the segments are the two polynomials, so d⁵G/dθ⁵ = 1.2 on every stretch,
+        // d³G/dθ³ jumps by 6a and d⁴G/dθ⁴ by 24b at θ = 1, and by nothing at the other joins
+        let (a, b) = (3.0, -5.0);
+        let f = |t: f64| 0.01 * t.powi(5) - 0.1 * t.powi(4) + 0.2 * t.powi(3) - t + 2.0;
+        let df = |t: f64| 0.05 * t.powi(4) - 0.4 * t.powi(3) + 0.6 * t * t - 1.0;
+        let ddf = |t: f64| 0.2 * t.powi(3) - 1.2 * t * t + 1.2 * t;
+        let jet = |t: f64| {
+            let x = (t - 1.0).max(0.0);
+            (
+                f(t) + a * x.powi(3) + b * x.powi(4),
+                df(t) + 3.0 * a * x * x + 4.0 * b * x.powi(3),
+                ddf(t) + 6.0 * a * x + 12.0 * b * x * x,
+            )
+        };
+        let mut s = Surface::steady(SP, 0.0, f(0.0), df(0.0));
+        s.nodes.clear();
+        let (v, d, c) = jet(0.0);
+        s.nodes.push_back(Node {
+            theta: 0.0,
+            value: v,
+            slope: d,
+            curvature: c,
+            level: SMOOTH,
+        });
+        for t in [0.15, 0.4, 0.62, 0.8, 1.0, 1.17, 1.3, 1.55, 1.8, 2.0] {
+            let (v, d, c) = jet(t);
+            s.append_cut(cut(t, v, d, c));
+        }
+        assert_eq!(s.next_break(0.0, 2.0), None);
+        let mut readings = vec![];
+        s.read(0.5, 1.6, |r| readings.push(r));
+        let mut at = 0.5;
+        let mut joins = 0;
+        for r in &readings {
+            match *r {
+                Reading::Stretch { from, to, fifth } => {
+                    assert_eq!(from, at, "stretches follow each other");
+                    assert!(
+                        (fifth - 1.2).abs() < 1e-6,
+                        "fifth {fifth} on [{from}, {to}]"
+                    );
+                    at = to;
+                }
+                Reading::Join {
+                    theta,
+                    third,
+                    fourth,
+                } => {
+                    assert_eq!(theta, at, "a join ends the stretch before it");
+                    joins += 1;
+                    let (j3, j4) = if theta == 1.0 {
+                        (6.0 * a, 24.0 * b)
+                    } else {
+                        (0.0, 0.0)
+                    };
+                    assert!((third - j3).abs() < 1e-7, "third {third} at {theta}");
+                    assert!((fourth - j4).abs() < 1e-6, "fourth {fourth} at {theta}");
+                }
+            }
+        }
+        assert_eq!(at, 1.6, "the stretches reach the end of the reading");
+        assert_eq!(
+            joins, 6,
+            "the joins at 0.62, 0.8, 1, 1.17, 1.3 and 1.55: {readings:?}"
+        );
     }
 
     #[test]
