@@ -224,9 +224,10 @@ pub struct SimulateArgs {
     #[arg(long)]
     pub until_settled: bool,
     /// Relative tolerance of the integration (absolute: 1e-3 of it), in [1e-12, 1e-3]; default
-    /// 1e-9 (the energy balance to 1e-6). Lumped model only. At the paper's typical point 1e-6
-    /// takes about half the CPU time (a chaotic stick-slip: its measures move within their
-    /// spread, SSI 9.2 vs 10.0 over 1000 periods).
+    /// 1e-8 (the energy balance to 1e-6; the error norm holds the step's error on the stored
+    /// rock surface beside the embedded estimate). Lumped model only. At the paper's typical
+    /// point 1e-6 takes about 0.55 of the CPU time, with an energy residual of 7e-7 (a chaotic
+    /// stick-slip: its measures move within their spread).
     #[arg(long)]
     pub rtol: Option<f64>,
     #[command(flatten)]

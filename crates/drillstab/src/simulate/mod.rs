@@ -98,7 +98,10 @@ pub struct SimulationConfig {
     pub perturbation: f64,
     /// Initial bit-speed change φ′(0) as a fraction of Ω (default 0): Θ′(0) = Ω(1 + this).
     pub speed_perturbation: f64,
-    /// Relative tolerance (default 1e-9).
+    /// Relative tolerance (default 1e-8: with the surface's own error in the error norm,
+    /// `Simulator::surface_error`, the stick-slip runs of the whole-domain draw hold their
+    /// energy balance to 2e-7 and the paper's typical point to 7e-9, as tightly as 1e-9 did
+    /// without it, in 0.7 of the steps).
     pub rtol: f64,
     /// Absolute tolerance (default 1e-12).
     pub atol: f64,
@@ -137,7 +140,7 @@ impl Default for SimulationConfig {
             duration: 200.0,
             perturbation: 1e-6,
             speed_perturbation: 0.0,
-            rtol: 1e-9,
+            rtol: 1e-8,
             atol: 1e-12,
             fixed_step: None,
             friction_weight_ratio: 0.0,
