@@ -400,6 +400,14 @@ mod tests {
                 kb - ka
             );
         }
+        // the kernels' largest values quoted in the docs, on a fine sampling
+        let (mut k3, mut k4) = (0.0f64, 0.0f64);
+        for i in 0..=20_000 {
+            let k = peano(f64::from(i) / 2e4);
+            (k3, k4) = (k3.max(k[0].abs()), k4.max(k[1].abs()));
+        }
+        assert!(k3 <= 1.2e-4 && k3 > 1.1e-4, "|K3| up to {k3:e}");
+        assert!(k4 <= 1.4e-5 && k4 > 1.3e-5, "|K4| up to {k4:e}");
         // A(0) by its closed form, and the kernels' sizes quoted in the docs
         assert!(
             (peano(0.0)[2] - PEANO_A0).abs() < 1e-18,

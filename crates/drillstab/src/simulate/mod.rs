@@ -99,9 +99,10 @@ pub struct SimulationConfig {
     /// Initial bit-speed change φ′(0) as a fraction of Ω (default 0): Θ′(0) = Ω(1 + this).
     pub speed_perturbation: f64,
     /// Relative tolerance (default 1e-8: with the surface's own error in the error norm,
-    /// `Simulator::surface_error`, the stick-slip runs of the whole-domain draw hold their
-    /// energy balance to 2e-7 and the paper's typical point to 7e-9, as tightly as 1e-9 did
-    /// without it, in 0.7 of the steps).
+    /// `Simulator::surface_error`, the runs of the whole-domain draw hold their energy
+    /// balance to 2.1e-7 and the paper's typical point to 6.4e-9, where 1e-9 without it gave
+    /// 1.5e-7 and 8.7e-9, in 0.7 of the steps; smooth runs pay the looser tolerance in global
+    /// error, up to 5.8e-7 on a near-linear decay).
     pub rtol: f64,
     /// Absolute tolerance (default 1e-12).
     pub atol: f64,
@@ -908,7 +909,9 @@ impl Simulator {
     /// order on a lookup moving at the mean speed w = travel/h: by the Peano kernels of the
     /// weights ([`integrator::peano`]) h⁴w³|J₃K₃(σ)| + h⁵w⁴|J₄K₄(σ)| for each join
     /// passed at σ, where d³G/dθ³ and d⁴G/dθ⁴ jump by J₃, J₄ ([`surface::Reading`]: the
-    /// surface is C² at its nodes), and h⁶w⁵|G⁽⁵⁾∫K₄| over each quintic's stretch. The
+    /// surface is C² at its nodes), and h⁶w⁵|G⁽⁵⁾∫K₄| over each quintic's stretch, up to the
+    /// ceiling (beyond it a trial aimed at a break reads the continued segment over its last
+    /// 1 %, where the kernels are below 2e-4 of their largest values). The
     /// embedded estimate, built on a smooth right-hand side, sees neither: across a join it
     /// misses a term of order 4, and over a quintic with large high-order coefficients its
     /// h⁵ and h⁶ terms cancel. Both are large where the previous blade cut its path while

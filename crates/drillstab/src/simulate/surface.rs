@@ -666,17 +666,18 @@ impl Surface {
                     each(Reading::Stretch {
                         from: lo,
                         to: hi,
-                        fifth: q.high[4],
+                        fifth: q.fifth(),
                     });
                 }
                 if b.theta < to
                     && b.level > LAST_LEVEL
                     && let Some(r) = self.quintic(j + 1)
                 {
+                    let ((l3, l4), (r3, r4)) = (q.third_and_fourth()[1], r.third_and_fourth()[0]);
                     each(Reading::Join {
                         theta: b.theta,
-                        third: r.high[0] - q.high[2],
-                        fourth: r.high[1] - q.high[3],
+                        third: r3 - l3,
+                        fourth: r4 - l4,
                     });
                 }
             }
@@ -1162,9 +1163,6 @@ struct Quintic {
     v1: f64,
     /// The coefficients of G in powers of s = (θ − θ_a)/h, for Horner's rule.
     c: [f64; 6],
-    /// d³G/dθ³ and d⁴G/dθ⁴ at the start, the same at the end, and d⁵G/dθ⁵ (constant), for
-    /// [`Surface::read`].
-    high: [f64; 5],
     /// Whether each end's stored slope and curvature are the quintic's there (neither
     /// replaced: a secant, a limited slope, a cubic's curvature).
     kept: [bool; 2],
@@ -1208,23 +1206,33 @@ impl Quintic {
             -15.0 * dv + 8.0 * hd0 + 7.0 * hd1 + 1.5 * hc0 - hc1,
             6.0 * dv - 3.0 * hd0 - 3.0 * hd1 - 0.5 * hc0 + 0.5 * hc1,
         ];
-        let (h3, h4) = (h * h * h, h * h * h * h);
-        let high = [
-            6.0 * c[3] / h3,
-            24.0 * c[4] / h4,
-            (6.0 * c[3] + 24.0 * c[4] + 60.0 * c[5]) / h3,
-            (24.0 * c[4] + 120.0 * c[5]) / h4,
-            120.0 * c[5] / (h4 * h),
-        ];
         Self {
             theta_a: a.theta,
             h,
             v0: a.value,
             v1: b.value,
             c,
-            high,
             kept: [kept0, kept1],
         }
+    }
+
+    /// d³G/dθ³ and d⁴G/dθ⁴ at the start and at the end of the segment ([`Surface::read`]).
+    fn third_and_fourth(&self) -> [(f64, f64); 2] {
+        let (c, h) = (&self.c, self.h);
+        let (h3, h4) = (h * h * h, h * h * h * h);
+        [
+            (6.0 * c[3] / h3, 24.0 * c[4] / h4),
+            (
+                (6.0 * c[3] + 24.0 * c[4] + 60.0 * c[5]) / h3,
+                (24.0 * c[4] + 120.0 * c[5]) / h4,
+            ),
+        ]
+    }
+
+    /// d⁵G/dθ⁵, constant on the segment ([`Surface::read`]).
+    fn fifth(&self) -> f64 {
+        let h = self.h;
+        120.0 * self.c[5] / (h * h * h * h * h)
     }
 
     /// G at `theta` (beyond the segment: the quintic continued).
