@@ -150,7 +150,7 @@ impl EnergyBalance {
     /// Add the works of one step [t, t + h] in `regime` (before the step's cut is written),
     /// its path read at fractions s ∈ [0, 1] from `path` (a Runge–Kutta step's continuous
     /// extension [`super::integrator::dense`], or a closed-form stuck phase), by the Gauss
-    /// rule `rule` (nodes and weights on [0, 1]).
+    /// rule `rule` (nodes and weights on [0, 1]; `path` is given the node's index and s).
     pub(crate) fn add_step(
         &mut self,
         m: &Model,
@@ -158,13 +158,13 @@ impl EnergyBalance {
         surface: &Surface,
         (t, h): (f64, f64),
         rule: &[(f64, f64)],
-        path: &dyn Fn(f64) -> State,
+        path: &dyn Fn(usize, f64) -> State,
     ) {
         let p = &m.p;
         let heights = Heights::new(surface);
-        for &(s, w) in rule {
+        for (i, &(s, w)) in rule.iter().enumerate() {
             let ts = t + s * h;
-            let y = path(s);
+            let y = path(i, s);
             let depth = match regime {
                 Regime::OffBottom => 0.0,
                 _ => m.depth(ts, &y, &heights).unwrap_or(0.0),

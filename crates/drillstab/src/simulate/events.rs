@@ -8,7 +8,7 @@
 
 use super::EventKind;
 use super::contact::Regime;
-use super::integrator::{State, Width, dense};
+use super::integrator::{Dense, State};
 use super::model::Model;
 use super::surface::{Heights, Surface};
 
@@ -39,25 +39,13 @@ pub(crate) struct StepView<'a> {
     pub f0: &'a State,
     pub y1: &'a State,
     pub f1: &'a State,
-    /// The dense coefficient of the step's continuous extension ([`dense`]).
-    pub r: &'a State,
-    /// The components that move.
-    pub width: Width,
+    /// The step's continuous extension.
+    pub dense: &'a Dense,
 }
 
 impl StepView<'_> {
     fn at(&self, s: f64) -> (f64, State) {
-        (
-            self.t + s * self.h,
-            dense(
-                (self.y0, self.f0),
-                (self.y1, self.f1),
-                self.r,
-                self.h,
-                s,
-                self.width,
-            ),
-        )
+        (self.t + s * self.h, self.dense.at(s))
     }
 }
 
@@ -631,6 +619,7 @@ mod tests {
         };
         let (y0, y1, f0, f1) = (state(0.0), state(h), rate(0.0), rate(h));
         let r = [0.0; crate::simulate::integrator::DIM];
+        let dense = Dense::new((&y0, &f0), (&y1, &f1), &r, h, m.width());
         let view = StepView {
             t: 0.0,
             h,
@@ -638,8 +627,7 @@ mod tests {
             f0: &f0,
             y1: &y1,
             f1: &f1,
-            r: &r,
-            width: m.width(),
+            dense: &dense,
         };
         let reader = Reader {
             m: &m,

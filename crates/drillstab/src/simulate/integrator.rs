@@ -186,28 +186,69 @@ pub fn dense(
     s: f64,
     width: Width,
 ) -> State {
-    match width {
-        Width::String => dense_n::<4>((y0, f0), (y1, f1), r, h, s),
-        Width::WithTop => dense_n::<DIM>((y0, f0), (y1, f1), r, h, s),
-    }
+    Dense::new((y0, f0), (y1, f1), r, h, width).at(s)
 }
 
-fn dense_n<const N: usize>(
-    (y0, f0): (&State, &State),
-    (y1, f1): (&State, &State),
-    r: &State,
-    h: f64,
-    s: f64,
-) -> State {
-    let mut out = *y0;
-    let s1 = 1.0 - s;
-    for i in 0..N {
-        let d = y1[i] - y0[i];
-        let c3 = h * f0[i] - d;
-        let c4 = d - h * f1[i] - c3;
-        out[i] = y0[i] + s * (d + s1 * (c3 + s * (c4 + s1 * r[i])));
+/// [`dense`] as coefficients in s, computed once per step and read at each fraction (a step's
+/// event probes, quadrature points and end): the same arithmetic, so the same bits.
+#[derive(Debug, Clone, Copy)]
+pub struct Dense {
+    y0: State,
+    /// Δ = y1 − y0, c₃ = hf0 − Δ, c₄ = Δ − hf1 − c₃, and r.
+    d: State,
+    c3: State,
+    c4: State,
+    r: State,
+    width: Width,
+}
+
+impl Dense {
+    /// The continuous extension of the step from (y0, f0) to (y1, f1) of length `h` with dense
+    /// coefficient `r` ([`dense`]).
+    pub fn new(
+        (y0, f0): (&State, &State),
+        (y1, f1): (&State, &State),
+        r: &State,
+        h: f64,
+        width: Width,
+    ) -> Self {
+        let mut e = Self {
+            y0: *y0,
+            d: [0.0; DIM],
+            c3: [0.0; DIM],
+            c4: [0.0; DIM],
+            r: *r,
+            width,
+        };
+        let n = match width {
+            Width::String => 4,
+            Width::WithTop => DIM,
+        };
+        for i in 0..n {
+            let d = y1[i] - y0[i];
+            let c3 = h * f0[i] - d;
+            (e.d[i], e.c3[i], e.c4[i]) = (d, c3, d - h * f1[i] - c3);
+        }
+        e
     }
-    out
+
+    /// The state at fraction `s` of the step.
+    pub fn at(&self, s: f64) -> State {
+        match self.width {
+            Width::String => self.at_n::<4>(s),
+            Width::WithTop => self.at_n::<DIM>(s),
+        }
+    }
+
+    fn at_n<const N: usize>(&self, s: f64) -> State {
+        let mut out = self.y0;
+        let s1 = 1.0 - s;
+        for i in 0..N {
+            let (d, c3, c4, r) = (self.d[i], self.c3[i], self.c4[i], self.r[i]);
+            out[i] = self.y0[i] + s * (d + s1 * (c3 + s * (c4 + s1 * r)));
+        }
+        out
+    }
 }
 
 /// Cubic Hermite interpolation of the state over a step, from values and derivatives at both

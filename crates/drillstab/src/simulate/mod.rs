@@ -45,7 +45,7 @@ pub use settle::{SettleConfig, Settled};
 use crate::error::{Error, Result};
 use crate::params::DimensionlessParams;
 use events::{Found, Hit, StepView};
-use integrator::{PEANO_A0, State, dense, dp5_step, hermite, peano};
+use integrator::{Dense, PEANO_A0, State, dp5_step, hermite, peano};
 use model::Model;
 use serde::Serialize;
 use std::collections::VecDeque;
@@ -61,31 +61,19 @@ enum Path<'a> {
     Stuck(&'a StuckMotion),
 }
 
-/// The continuous extension of a Dormand–Prince trial from the step's start ([`dense`]): the
-/// trial's end, its derivative there, its dense coefficient and length, and the fraction
-/// `upto` of it that the accepted step covers (1: the whole trial; below 1: a step ended on a
-/// breaking point read off the extension, [`ENDS_ON_EXTENSION`]).
+/// The continuous extension of a Dormand–Prince trial from the step's start ([`Dense`]) and
+/// the fraction `upto` of it that the accepted step covers (1: the whole trial; below 1: a
+/// step ended on a breaking point read off the extension, [`ENDS_ON_EXTENSION`]).
 #[derive(Clone, Copy)]
 struct Extension<'a> {
-    y1: &'a State,
-    f1: &'a State,
-    r: &'a State,
-    h: f64,
+    dense: &'a Dense,
     upto: f64,
-    width: integrator::Width,
 }
 
 impl Extension<'_> {
     /// The state at fraction `s` of the accepted step.
-    fn at(&self, y0: &State, f0: &State, s: f64) -> State {
-        dense(
-            (y0, f0),
-            (self.y1, self.f1),
-            self.r,
-            self.h,
-            s * self.upto,
-            self.width,
-        )
+    fn at(&self, s: f64) -> State {
+        self.dense.at(s * self.upto)
     }
 }
 
@@ -458,6 +446,10 @@ pub struct Simulator {
     /// How the lookups of a stuck bit are held and the angle it is held at, from the first
     /// step of its stuck phase on.
     stuck: Option<(Pin, f64)>,
+    /// The propagators of a whole stuck piece at its quadrature nodes and at its end (the
+    /// model's, so the same for every piece of that length: 9 of the 11 closed-form
+    /// evaluations a piece takes, each a sine, cosine and exponential).
+    piece_nodes: Option<PieceNodes>,
     /// The rotation from the step's start to the next breaking point of the lookup (the
     /// ceiling: the next break ahead, or the wrap at the front of a re-cutting pass), for a
     /// bit in contact ([`aimed_step`]).
@@ -472,6 +464,23 @@ const RESTART_STEP: f64 = 1e-3;
 /// The Gauss rule of a closed-form stuck piece's works (8 points: exact to degree 15).
 static STUCK_GAUSS: std::sync::LazyLock<[(f64, f64); 8]> =
     std::sync::LazyLock::new(energy::gauss_legendre::<8>);
+
+/// The propagators of a stuck piece of one length at the nodes of [`STUCK_GAUSS`] and at its
+/// end.
+#[derive(Debug, Clone, Copy)]
+struct PieceNodes {
+    nodes: [stuck::Propagator; 8],
+    end: stuck::Propagator,
+}
+
+impl PieceNodes {
+    fn new(motion: &StuckMotion, len: f64) -> Self {
+        Self {
+            nodes: STUCK_GAUSS.map(|(s, _)| motion.propagator(s * len)),
+            end: motion.propagator(len),
+        }
+    }
+}
 
 /// A step shorter than this relative to τ is below its rounding (a run whose step falls below
 /// it fails).
@@ -575,6 +584,7 @@ impl Simulator {
             zero_steps: 0,
             break_floor: None,
             stuck: None,
+            piece_nodes: None,
             to_ceiling: None,
             settled: None,
             stop: None,
@@ -756,6 +766,7 @@ impl Simulator {
             let err_norm = self.error_norm(&err, &y1);
             // f64::max drops NaN: a step that produced one is rejected explicitly
             let finite = y1.iter().chain(f1.iter()).all(|v| v.is_finite());
+            let trial = Dense::new((&self.y, &self.f0), (&y1, &f1), &r1, h_try, width);
             let view = StepView {
                 t: self.t,
                 h: h_try,
@@ -763,8 +774,7 @@ impl Simulator {
                 f0: &self.f0,
                 y1: &y1,
                 f1: &f1,
-                r: &r1,
-                width,
+                dense: &trial,
             };
 
             // with the error on the surface read
@@ -818,7 +828,7 @@ impl Simulator {
                     hit: Hit::Break { .. } | Hit::Wrap { .. },
                 }) if s >= ENDS_ON_EXTENSION => {
                     let he = s * h_try;
-                    let ye = dense((&self.y, &self.f0), (&y1, &f1), &r1, h_try, s, width);
+                    let ye = trial.at(s);
                     let Some(fe) = rhs(self.t + he, &ye) else {
                         self.reject(0.5 * h_try)?;
                         continue;
@@ -864,23 +874,23 @@ impl Simulator {
                 None => (h_try, y1, f1, r1, None),
             };
             self.count_zero_steps(found.is_some(), h_acc)?;
-            let path = Path::RungeKutta(match part {
-                Some(upto) => Extension {
-                    y1: &y1,
-                    f1: &f1,
-                    r: &r1,
-                    h: h_try,
+            let own;
+            let path = Path::RungeKutta(match (part, found) {
+                (Some(upto), _) => Extension {
+                    dense: &trial,
                     upto,
-                    width,
                 },
-                None => Extension {
-                    y1: &y_new,
-                    f1: &f_new,
-                    r: &r_new,
-                    h: h_acc,
+                (None, None) => Extension {
+                    dense: &trial,
                     upto: 1.0,
-                    width,
                 },
+                (None, Some(_)) => {
+                    own = Dense::new((&self.y, &self.f0), (&y_new, &f_new), &r_new, h_acc, width);
+                    Extension {
+                        dense: &own,
+                        upto: 1.0,
+                    }
+                }
             });
             let outcome = self.accept(h_acc, (y_new, f_new), path, found.map(|f| f.hit))?;
             if self.config.fixed_step.is_none() {
@@ -1082,7 +1092,13 @@ impl Simulator {
         let found = motion.first_event(&m, len);
         let h = found.map_or(len, |(s, _)| s);
         self.count_zero_steps(found.is_some(), h)?;
-        let y1 = motion.state(h);
+        if self.piece_nodes.is_none_or(|p| p.end.span() != h) && h == motion.piece() {
+            self.piece_nodes = Some(PieceNodes::new(&motion, h));
+        }
+        let y1 = match self.piece_nodes {
+            Some(p) if p.end.span() == h => motion.state_by(h, p.end),
+            _ => motion.state(h),
+        };
         let f1 = motion.derivative(h, &y1);
         let hit = found.map(|(_, lifted)| {
             Hit::Event(if lifted {
@@ -1165,9 +1181,11 @@ impl Simulator {
         // the step's path at fractions of it: for the works the continuous extension, for
         // the samples and the section crossings the cubic Hermite of the ends; a closed-form
         // stuck phase is read exactly by all three
-        let continuous = |s: f64| match path {
-            Path::RungeKutta(e) => e.at(&y0, &f0, s),
-            Path::Stuck(motion) => motion.state(s * h),
+        let nodes = self.piece_nodes.filter(|p| p.end.span() == h);
+        let continuous = |i: usize, s: f64| match (path, nodes) {
+            (Path::RungeKutta(e), _) => e.at(s),
+            (Path::Stuck(motion), Some(p)) => motion.state_by(s * h, p.nodes[i]),
+            (Path::Stuck(motion), None) => motion.state(s * h),
         };
         let interpolated = |s: f64| match path {
             Path::RungeKutta(_) => hermite(&y0, &f0, &y1, &f1, h, s),

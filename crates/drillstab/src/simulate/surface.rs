@@ -42,7 +42,6 @@
 //! fifth-order method straddles at no loss of order (its local error is O(h⁶) either way).
 
 use std::cell::Cell;
-use std::collections::VecDeque;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// Break level of a node where G is smooth.
@@ -108,7 +107,7 @@ pub(crate) enum Reading {
 /// right limit); quintic Hermite interpolation between them. Memory: about one blade spacing.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Surface {
-    nodes: VecDeque<Node>,
+    nodes: Window<Node>,
     spacing: f64,
     /// How lookups are held during a step of a bit in contact (it only moves forward).
     pin: Pin,
@@ -136,7 +135,7 @@ pub struct Surface {
 /// surface's value.
 #[derive(Clone, Default)]
 struct Segments {
-    quintics: VecDeque<Option<Quintic>>,
+    quintics: Window<Option<Quintic>>,
     /// The wrap point W₀ of the front (`Surface::wrap_point`), read at every lookup.
     w0: f64,
 }
@@ -292,7 +291,7 @@ impl Surface {
     /// spacings below `front` (exact for a linear function with two nodes).
     pub fn steady(spacing: f64, front: f64, value_at_front: f64, slope: f64) -> Self {
         let lo = front - 2.0 * spacing;
-        let mut nodes = VecDeque::new();
+        let mut nodes = Window::default();
         for (theta, value) in [
             (lo, value_at_front - slope * (front - lo)),
             (front, value_at_front),
@@ -455,7 +454,7 @@ impl Surface {
 
     /// The front Θ_max: the furthest angle the bit has reached.
     pub fn front(&self) -> f64 {
-        self.nodes.back().map_or(0.0, |n| n.theta)
+        self.nodes.last().map_or(0.0, |n| n.theta)
     }
 
     /// Number of stored nodes (bounded on long runs).
@@ -700,8 +699,8 @@ impl Surface {
         // step's lookup: a binary search here was 5 % of a run)
         let i = self.last_at_or_below(from);
         let start = i + usize::from(self.nodes.get(i).is_some_and(|n| n.theta <= from));
-        self.nodes
-            .range(start..)
+        self.nodes[start..]
+            .iter()
             .take_while(|n| n.theta <= to)
             .find(|n| n.level != SMOOTH)
             .map(|n| (n.theta, n.level))
@@ -711,8 +710,8 @@ impl Surface {
     /// `window` of it, if any.
     pub fn nearest_jump(&self, theta: f64, window: f64) -> Option<f64> {
         let start = self.nodes.partition_point(|n| n.theta < theta - window);
-        self.nodes
-            .range(start..)
+        self.nodes[start..]
+            .iter()
             .take_while(|n| n.theta <= theta + window)
             .filter(|n| n.level == 0)
             .map(|n| n.theta)
@@ -743,7 +742,7 @@ impl Surface {
             level,
         } = cut;
         let n = self.nodes.len();
-        let Some(&last) = self.nodes.back() else {
+        let Some(&last) = self.nodes.last() else {
             return (false, n);
         };
         if theta <= last.theta {
@@ -861,7 +860,7 @@ impl Surface {
 
     fn set_right_limit_nodes(&mut self, value: f64, slope: f64, curvature: f64, level: u8) {
         let n = self.nodes.len();
-        let Some(&last) = self.nodes.back() else {
+        let Some(&last) = self.nodes.last() else {
             return;
         };
         let paired = n >= 2 && self.nodes[n - 2].theta == last.theta;
@@ -888,7 +887,7 @@ impl Surface {
 
     /// Mark the newest node a break of `level` (a kink where the regime changed).
     pub fn mark_front(&mut self, level: u8) {
-        if let Some(last) = self.nodes.back_mut() {
+        if let Some(last) = self.nodes.last_mut() {
             last.level = last.level.min(level);
         }
     }
@@ -925,19 +924,18 @@ impl Surface {
         // Marked a break at every seam, each step off bottom left one (92 000 copies of them
         // over 1000 periods at the typical point), and every bit landing on the copies ended a
         // step at each and restarted its step size: 41 000 level-0 breaks met for 12 000 events
-        let continues = self.nodes.back().is_some_and(|f| {
+        let continues = self.nodes.last().is_some_and(|f| {
             same(f.value, v_from) && same(f.slope, s_from) && same(f.curvature, c_from)
         });
         // the nodes on `from` (their least level is the source's there) and the first after
         // them, where the copy starts; the front, a spacing on, is after them all
         let on = self.nodes.partition_point(|n| n.theta < from);
         let start = on
-            + self
-                .nodes
-                .range(on..)
+            + self.nodes[on..]
+                .iter()
                 .take_while(|n| n.theta == from)
                 .count();
-        let level = match self.nodes.range(on..start).map(|n| n.level).min() {
+        let level = match self.nodes[on..start].iter().map(|n| n.level).min() {
             Some(l) if continues => l,
             None if continues => SMOOTH,
             _ => 0,
@@ -1159,6 +1157,8 @@ const CURVATURE_TRUST: f64 = 2.0;
 struct Quintic {
     theta_a: f64,
     h: f64,
+    /// 1/h: a read multiplies.
+    inv_h: f64,
     v0: f64,
     v1: f64,
     /// The coefficients of G in powers of s = (θ − θ_a)/h, for Horner's rule.
@@ -1209,6 +1209,7 @@ impl Quintic {
         Self {
             theta_a: a.theta,
             h,
+            inv_h: 1.0 / h,
             v0: a.value,
             v1: b.value,
             c,
@@ -1218,40 +1219,123 @@ impl Quintic {
 
     /// d³G/dθ³ and d⁴G/dθ⁴ at the start and at the end of the segment ([`Surface::read`]).
     fn third_and_fourth(&self) -> [(f64, f64); 2] {
-        let (c, h) = (&self.c, self.h);
-        let (h3, h4) = (h * h * h, h * h * h * h);
+        let (c, r) = (&self.c, self.inv_h);
+        let (r3, r4) = (r * r * r, r * r * r * r);
         [
-            (6.0 * c[3] / h3, 24.0 * c[4] / h4),
+            (6.0 * c[3] * r3, 24.0 * c[4] * r4),
             (
-                (6.0 * c[3] + 24.0 * c[4] + 60.0 * c[5]) / h3,
-                (24.0 * c[4] + 120.0 * c[5]) / h4,
+                (6.0 * c[3] + 24.0 * c[4] + 60.0 * c[5]) * r3,
+                (24.0 * c[4] + 120.0 * c[5]) * r4,
             ),
         ]
     }
 
     /// d⁵G/dθ⁵, constant on the segment ([`Surface::read`]).
     fn fifth(&self) -> f64 {
-        let h = self.h;
-        120.0 * self.c[5] / (h * h * h * h * h)
+        let r = self.inv_h;
+        120.0 * self.c[5] * (r * r * r * r * r)
     }
 
     /// G at `theta` (beyond the segment: the quintic continued).
     fn value(&self, theta: f64) -> f64 {
-        let s = (theta - self.theta_a) / self.h;
+        let s = (theta - self.theta_a) * self.inv_h;
         let c = &self.c;
         c[0] + s * (c[1] + s * (c[2] + s * (c[3] + s * (c[4] + s * c[5]))))
     }
 
     /// G, dG/dθ and d²G/dθ² at `theta`.
     fn jet(&self, theta: f64) -> (f64, f64, f64) {
-        let h = self.h;
-        let s = (theta - self.theta_a) / h;
+        let r = self.inv_h;
+        let s = (theta - self.theta_a) * r;
         let c = &self.c;
         let slope =
-            (c[1] + s * (2.0 * c[2] + s * (3.0 * c[3] + s * (4.0 * c[4] + s * 5.0 * c[5])))) / h;
+            (c[1] + s * (2.0 * c[2] + s * (3.0 * c[3] + s * (4.0 * c[4] + s * 5.0 * c[5])))) * r;
         let curvature =
-            (2.0 * c[2] + s * (6.0 * c[3] + s * (12.0 * c[4] + s * 20.0 * c[5]))) / (h * h);
+            (2.0 * c[2] + s * (6.0 * c[3] + s * (12.0 * c[4] + s * 20.0 * c[5]))) * (r * r);
         (self.value(theta), slope, curvature)
+    }
+}
+
+/// A double-ended window on a growing sequence: appended at the back, dropped from the front,
+/// read as one contiguous slice (the surface's nodes and their quintics, read millions of
+/// times per run by index and binary search; a `VecDeque` wraps every index). The dropped
+/// front is reclaimed once it is four times as long as what is kept, so an element is moved
+/// a quarter of a time on average.
+#[derive(Debug, Clone)]
+struct Window<T> {
+    buf: Vec<T>,
+    start: usize,
+}
+
+impl<T> Default for Window<T> {
+    fn default() -> Self {
+        Self {
+            buf: Vec::new(),
+            start: 0,
+        }
+    }
+}
+
+impl<T> FromIterator<T> for Window<T> {
+    fn from_iter<I: IntoIterator<Item = T>>(iter: I) -> Self {
+        Self {
+            buf: iter.into_iter().collect(),
+            start: 0,
+        }
+    }
+}
+
+impl<T: PartialEq> PartialEq for Window<T> {
+    fn eq(&self, other: &Self) -> bool {
+        **self == **other
+    }
+}
+
+impl<T> std::ops::Deref for Window<T> {
+    type Target = [T];
+    fn deref(&self) -> &[T] {
+        &self.buf[self.start..]
+    }
+}
+
+impl<T> std::ops::DerefMut for Window<T> {
+    fn deref_mut(&mut self) -> &mut [T] {
+        &mut self.buf[self.start..]
+    }
+}
+
+impl<T> Window<T> {
+    fn push_back(&mut self, value: T) {
+        self.buf.push(value);
+    }
+
+    fn pop_front(&mut self) {
+        if self.start < self.buf.len() {
+            self.start += 1;
+        }
+        if self.start >= 1024 && self.start >= 4 * (self.buf.len() - self.start) {
+            self.buf.drain(..self.start);
+            self.start = 0;
+        }
+    }
+
+    fn truncate(&mut self, len: usize) {
+        self.buf.truncate(self.start + len);
+    }
+
+    #[cfg(test)]
+    fn clear(&mut self) {
+        self.buf.clear();
+        self.start = 0;
+    }
+
+    fn insert(&mut self, index: usize, value: T) {
+        self.buf.insert(self.start + index, value);
+    }
+
+    fn drain(&mut self, range: std::ops::Range<usize>) {
+        self.buf
+            .drain(self.start + range.start..self.start + range.end);
     }
 }
 
