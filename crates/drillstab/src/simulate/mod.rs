@@ -781,7 +781,7 @@ impl Simulator {
             let err_norm = err_norm.max(on_surface);
             if (self.config.fixed_step.is_none() && err_norm > 1.0) || !finite {
                 rejected_here = true;
-                let shrunk = h_try * (0.9 * err_norm.powf(-0.2)).max(0.2);
+                let shrunk = h_try * (0.9 * recip_fifth_root(err_norm)).max(0.2);
                 // a breaking point inside the trial may be what failed it (the segment before
                 // it continued, [`events::breaking_point`]): the next trial ends just past it,
                 // once (failed again, the motion before it is what needs the shorter step)
@@ -895,7 +895,7 @@ impl Simulator {
             let outcome = self.accept(h_acc, (y_new, f_new), path, found.map(|f| f.hit))?;
             if self.config.fixed_step.is_none() {
                 let grow = if rejected_here { 1.0 } else { 5.0 };
-                self.h = h_try * (0.9 * err_norm.max(1e-10).powf(-0.2)).clamp(0.2, grow);
+                self.h = h_try * (0.9 * recip_fifth_root(err_norm.max(1e-10))).clamp(0.2, grow);
                 // a step shortened to meet a breaking point says nothing against the step
                 // that was proposed (as a solver's stop times: SciPy, DifferentialEquations.jl)
                 if aimed && !rejected_here {
@@ -1062,7 +1062,8 @@ impl Simulator {
         let h1 = if d1.max(d2) <= 1e-15 {
             (h0 * 1e-3).max(1e-6)
         } else {
-            (0.01 / d1.max(d2)).powf(1.0 / 6.0)
+            // the sixth root, as a cube root's square root (a fraction of powf's cost)
+            (0.01 / d1.max(d2)).cbrt().sqrt()
         };
         (100.0 * h0).min(h1).min(self.h)
     }
@@ -1628,6 +1629,25 @@ fn lookup_error_with(
     }
 }
 
+/// x^(−1/5) for the step-size factor (Hairer–Nørsett–Wanner I, II.4), to 2e-11: for the
+/// error norms a step meets (1e-30 to 1e30) four Newton iterations y ← y(6 − xy⁵)/5 from the
+/// estimate that divides the exponent's bits by −5 (a quarter of `powf`'s cost, which was
+/// 1.7 % of a run at the typical point), else `powf`.
+fn recip_fifth_root(x: f64) -> f64 {
+    // the bits of 1.0, times 1 + 1/5: the estimate is exact at x = 1 and within 6 % over the
+    // range
+    const K: u64 = 0x3FF0_0000_0000_0000 / 5 * 6;
+    if !(1e-30..=1e30).contains(&x) {
+        return x.powf(-0.2);
+    }
+    let mut y = f64::from_bits(K - x.to_bits() / 5);
+    for _ in 0..4 {
+        let y2 = y * y;
+        y *= (6.0 - x * y2 * y2 * y) * 0.2;
+    }
+    y
+}
+
 /// max |v_i|/sk_i.
 fn weighted_max(v: &State, sk: &State) -> f64 {
     (0..integrator::DIM)
@@ -1751,6 +1771,24 @@ impl AngleLog {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_step_factors_root_is_powf_s_to_its_stated_accuracy() {
+        // second method: powf, over the error norms a step meets and far beyond (the fallback),
+        // normal and subnormal
+        let mut uniform = crate::testing::seeded_uniform(0x2026_1217);
+        let mut worst: f64 = 0.0;
+        for _ in 0..100_000 {
+            let x = 10f64.powf(uniform(-300.0, 300.0));
+            worst = worst.max((recip_fifth_root(x) / x.powf(-0.2) - 1.0).abs());
+        }
+        for x in [f64::MIN_POSITIVE, 1e-310, 1.0, f64::MAX] {
+            worst = worst.max((recip_fifth_root(x) / x.powf(-0.2) - 1.0).abs());
+        }
+        assert!(worst < 2e-11, "{worst:e}");
+        assert_eq!(recip_fifth_root(32.0), 0.5);
+        assert!(recip_fifth_root(0.0).is_infinite() && recip_fifth_root(f64::NAN).is_nan());
+    }
 
     #[test]
     fn a_landing_on_a_steep_face_is_moved_along_the_motion_not_by_u() {

@@ -124,6 +124,9 @@ pub struct Surface {
     /// Where the last lookup landed: the next one is usually in the same or a neighbouring
     /// segment (stages and samples of one step), so it starts there.
     hint: Hint,
+    /// The node [`Self::next_break`] last found: the ceiling set next is usually on it, and
+    /// [`Self::tangent_before`] starts there.
+    break_hint: Hint,
     /// The quintic of each segment, kept with the nodes (`Self::resegment`).
     segments: Segments,
 }
@@ -312,6 +315,7 @@ impl Surface {
             ceiling: f64::INFINITY,
             tangent: None,
             hint: Hint::default(),
+            break_hint: Hint::default(),
             segments: Segments::default(),
         };
         s.resegment(0);
@@ -469,8 +473,10 @@ impl Surface {
 
     /// The lookup angle ℓ(Θ) of the surface under a blade at `theta` (module doc).
     pub fn lookup_angle(&self, theta: f64) -> f64 {
-        if let Pin::At(l) = self.pin {
-            return l;
+        match self.pin {
+            Pin::At(l) => return l,
+            Pin::NewGround => return (theta - self.spacing).max(self.floor),
+            _ => {}
         }
         // within rounding of the front the bit is on new ground (a stuck bit's angle, exact in
         // exact arithmetic, wobbles by ulps)
@@ -486,7 +492,7 @@ impl Surface {
         {
             return theta;
         }
-        if self.pin == Pin::NewGround || k < 0.0 {
+        if k < 0.0 {
             return (theta - self.spacing).max(self.floor);
         }
         let l = theta + k * self.spacing;
@@ -543,7 +549,7 @@ impl Surface {
     /// The tangent (θ_b, G, dG/dθ) at the left limit of the node at `at`, which
     /// [`Self::continued_before`] continues (`None` if `at` is not inside the stored range).
     fn tangent_before(&self, at: f64) -> Option<(f64, f64, f64)> {
-        let i = self.nodes.partition_point(|n| n.theta < at);
+        let i = self.first_at_or_above(at, self.break_hint.0.load(Ordering::Relaxed));
         if i == 0 || i >= self.nodes.len() {
             return None;
         }
@@ -560,6 +566,23 @@ impl Surface {
             0.0
         };
         Some((b.theta, b.value, slope))
+    }
+
+    /// Index of the first node with θ ≥ `at` (the nodes' length if none): a short walk from
+    /// `guess`, a binary search if that is not near.
+    fn first_at_or_above(&self, at: f64, guess: usize) -> usize {
+        let n = self.nodes.len();
+        let mut i = guess.min(n);
+        for _ in 0..8 {
+            if i < n && self.nodes[i].theta < at {
+                i += 1;
+            } else if i > 0 && self.nodes[i - 1].theta >= at {
+                i -= 1;
+            } else {
+                return i;
+            }
+        }
+        self.nodes.partition_point(|n| n.theta < at)
     }
 
     /// G(θ) and dG/dθ at a lookup angle (right limit at a jump); `None` outside the stored
@@ -699,11 +722,13 @@ impl Surface {
         // step's lookup: a binary search here was 5 % of a run)
         let i = self.last_at_or_below(from);
         let start = i + usize::from(self.nodes.get(i).is_some_and(|n| n.theta <= from));
-        self.nodes[start..]
+        let found = self.nodes[start..]
             .iter()
             .take_while(|n| n.theta <= to)
-            .find(|n| n.level != SMOOTH)
-            .map(|n| (n.theta, n.level))
+            .position(|n| n.level != SMOOTH)?;
+        self.break_hint.0.store(start + found, Ordering::Relaxed);
+        let n = &self.nodes[start + found];
+        Some((n.theta, n.level))
     }
 
     /// The break of level 0 (a jump or kink of G) nearest to lookup angle `theta` within
@@ -1110,6 +1135,7 @@ impl Surface {
             ceiling: f64::INFINITY,
             tangent: None,
             hint: Hint::default(),
+            break_hint: Hint::default(),
             segments: Segments::default(),
         };
         s.resegment(0);
