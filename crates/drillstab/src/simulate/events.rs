@@ -74,6 +74,14 @@ impl Cond {
     fn needs_depth(self) -> bool {
         matches!(self, Cond::Lifted | Cond::Touching | Cond::Slipping)
     }
+
+    /// Whether the predicate reads the bit's angle alone (Θ = Ωτ + ψφ).
+    fn on_angle_alone(self) -> bool {
+        matches!(
+            self,
+            Cond::ThetaAtLeast(_) | Cond::ThetaBelow(_) | Cond::LookupAtLeast { .. }
+        )
+    }
 }
 
 /// The state at one fraction s of the step, with its depth when a predicate needs it.
@@ -93,6 +101,19 @@ struct Reader<'a, 'h> {
 }
 
 impl Reader<'_, '_> {
+    /// The state at s as far as a predicate on the angle alone reads it (φ; the rest is
+    /// the step's start), bit for bit [`Self::probe`]'s there.
+    fn angle_probe(&self, s: f64) -> Probe {
+        let v = self.view;
+        let mut y = *v.y0;
+        y[2] = v.dense.component(2, s);
+        Probe {
+            t: v.t + s * v.h,
+            y,
+            depth: None,
+        }
+    }
+
     fn probe(&self, s: f64, depth: bool) -> Probe {
         let (t, y) = self.view.at(s);
         let depth = if !depth {
@@ -184,7 +205,11 @@ impl Reader<'_, '_> {
             if mid <= lo || mid >= hi {
                 break;
             }
-            let p = self.probe(mid, depth);
+            let p = if c.on_angle_alone() {
+                self.angle_probe(mid)
+            } else {
+                self.probe(mid, depth)
+            };
             let g = self.value(c, &p).0;
             if self.holds(c, &p) {
                 hi = mid;

@@ -148,18 +148,33 @@ fn dp5_step_n<const N: usize>(
 pub fn peano(sigma: f64) -> [f64; 3] {
     let u = 1.0 - sigma;
     let (u2, u4) = (u * u, u * u * u * u);
-    let mut k = [u4 / 24.0, u4 * u / 120.0, -u4 * u2 / 720.0];
-    for (b, c) in B.iter().zip(C.iter()) {
+    let mut k = [
+        u4 * (1.0 / 24.0),
+        u4 * u * (1.0 / 120.0),
+        -u4 * u2 * (1.0 / 720.0),
+    ];
+    for ((b, c), w) in B.iter().zip(C.iter()).zip(PEANO_WEIGHTS.iter()) {
         if *c > sigma && *b != 0.0 {
             let d = c - sigma;
             let d3 = d * d * d;
-            k[0] -= b * d3 / 6.0;
-            k[1] -= b * d3 * d / 24.0;
-            k[2] += b * d3 * d * d / 120.0;
+            k[0] -= w[0] * d3;
+            k[1] -= w[1] * d3 * d;
+            k[2] += w[2] * d3 * d * d;
         }
     }
     k
 }
+
+/// bᵢ/3!, bᵢ/4!, bᵢ/5! of [`peano`] (a division per term was most of its cost).
+const PEANO_WEIGHTS: [[f64; 3]; 7] = {
+    let mut w = [[0.0; 3]; 7];
+    let mut i = 0;
+    while i < 7 {
+        w[i] = [B[i] / 6.0, B[i] / 24.0, B[i] / 120.0];
+        i += 1;
+    }
+    w
+};
 
 /// A(0) of [`peano`]: −∫₀¹K₄ = Σbᵢcᵢ⁵/120 − 1/720.
 pub const PEANO_A0: f64 = {
@@ -238,6 +253,13 @@ impl Dense {
             Width::String => self.at_n::<4>(s),
             Width::WithTop => self.at_n::<DIM>(s),
         }
+    }
+
+    /// Component `i` of the state at fraction `s` (bit for bit [`Self::at`]'s).
+    pub fn component(&self, i: usize, s: f64) -> f64 {
+        let (d, c3, c4, r) = (self.d[i], self.c3[i], self.c4[i], self.r[i]);
+        let s1 = 1.0 - s;
+        self.y0[i] + s * (d + s1 * (c3 + s * (c4 + s1 * r)))
     }
 
     fn at_n<const N: usize>(&self, s: f64) -> State {

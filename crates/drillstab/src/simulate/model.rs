@@ -50,6 +50,8 @@ pub(crate) struct Model {
     pub spring: f64,
     /// The top boundary.
     pub top: TopBoundary,
+    /// 1/ν² (the axial acceleration's factor: a multiplication on each stage's chain).
+    inv_nu2: f64,
 }
 
 impl Model {
@@ -64,6 +66,7 @@ impl Model {
             tf,
             spring: boundary.spring(p.kappa),
             top: TopBoundary::Rigid,
+            inv_nu2: 1.0 / (p.nu * p.nu),
         }
     }
     /// The same string under another top boundary (validated).
@@ -182,8 +185,7 @@ impl Model {
     /// y′ in a regime at depth δ.
     pub fn derivatives(&self, regime: Regime, y: &State, depth: f64) -> State {
         let (w, tq) = self.contact_forces(regime, y, depth);
-        let nu2 = self.p.nu * self.p.nu;
-        let udd = (self.string_force(y) - (1.0 - self.p.kappa) * w) / nu2;
+        let udd = (self.string_force(y) - (1.0 - self.p.kappa) * w) * self.inv_nu2;
         let ts = self.string_torque(y);
         let pdd = match regime {
             Regime::Stuck => 0.0,

@@ -1266,7 +1266,10 @@ impl Quintic {
     fn value(&self, theta: f64) -> f64 {
         let s = (theta - self.theta_a) * self.inv_h;
         let c = &self.c;
-        c[0] + s * (c[1] + s * (c[2] + s * (c[3] + s * (c[4] + s * c[5]))))
+        // Estrin's scheme: three independent pairs, then s²: the read sits on each stage's
+        // chain, and Horner's rule is five dependent multiply-adds
+        let s2 = s * s;
+        (c[0] + s * c[1]) + s2 * ((c[2] + s * c[3]) + s2 * (c[4] + s * c[5]))
     }
 
     /// G, dG/dθ and d²G/dθ² at `theta`.
