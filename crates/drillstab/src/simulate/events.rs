@@ -231,6 +231,58 @@ impl Reader<'_, '_> {
     }
 }
 
+/// The crossing of g in (lo, hi], where it is off the side `on` at `lo` (value g_lo) and on it
+/// at `hi`, with no other crossing between: the bracket is narrowed by regula falsi with the
+/// Illinois modification (Dowell & Jarratt 1971), with a bisection wherever two trial points
+/// did not halve it, until it is `width` wide. Returns its right end (on the side `on`).
+/// Superlinear where g is smooth: a stuck bit's slip took about fifty closed-form evaluations
+/// halved to rounding, a return to the Poincaré section 52 interpolations.
+pub(crate) fn falsi(
+    g: &dyn Fn(f64) -> f64,
+    (lo, g_lo): (f64, f64),
+    (hi, g_hi): (f64, f64),
+    on: &dyn Fn(f64) -> bool,
+    width: f64,
+) -> f64 {
+    let (mut lo, mut hi) = ((lo, g_lo), (hi, g_hi));
+    let mut last = 0i8;
+    let mut halving = hi.0 - lo.0;
+    for k in 0..128 {
+        if hi.0 - lo.0 <= width {
+            break;
+        }
+        if k % 2 == 0 {
+            halving = hi.0 - lo.0;
+        }
+        let secant = hi.0 - hi.1 * (hi.0 - lo.0) / (hi.1 - lo.1);
+        let mid = if (k % 2 == 1 && hi.0 - lo.0 > 0.5 * halving) || !secant.is_finite() {
+            0.5 * (lo.0 + hi.0)
+        } else {
+            // not within 1e-3 of an end, where a trial point would move that end by nothing
+            let margin = 1e-3 * (hi.0 - lo.0);
+            secant.clamp(lo.0 + margin, hi.0 - margin)
+        };
+        if mid <= lo.0 || mid >= hi.0 {
+            break;
+        }
+        let v = g(mid);
+        if on(v) {
+            hi = (mid, v);
+            if last == 1 {
+                lo.1 *= 0.5;
+            }
+            last = 1;
+        } else {
+            lo = (mid, v);
+            if last == -1 {
+                hi.1 *= 0.5;
+            }
+            last = -1;
+        }
+    }
+    hi.0
+}
+
 /// The bracket width (a fraction of the step) at which [`Reader::crossing`] stops. Where a hit
 /// has an event function the end is then put on it by Newton's method ([`miss`]); a break of
 /// level 1 is met within 1e-13 of the step's rotation (its O(δ²) error, see `corrections` in

@@ -118,15 +118,13 @@ impl Tracker {
         if !(y0[k] < 0.0 && y1[k] >= 0.0) {
             return None;
         }
-        let (mut lo, mut hi) = (0.0, 1.0);
-        for _ in 0..52 {
-            let mid = 0.5 * (lo + hi);
-            if path(mid)[k] >= 0.0 {
-                hi = mid;
-            } else {
-                lo = mid;
-            }
-        }
+        let hi = super::events::falsi(
+            &|s| path(s)[k],
+            (0.0, y0[k]),
+            (1.0, y1[k]),
+            &|v| v >= 0.0,
+            f64::EPSILON,
+        );
         let y = path(hi);
         self.returns.push((t + hi * h, y, self.interval_max));
         self.interval_max = [0.0; super::integrator::DIM];

@@ -26,6 +26,7 @@
 //! handful of closed-form pieces instead of the hundreds of Runge–Kutta steps the axial mode
 //! (ω₀ ≈ 1/ν) would need at the default tolerance.
 
+use super::events::falsi;
 use super::integrator::{DIM, State};
 use super::model::Model;
 use std::f64::consts::FRAC_PI_2;
@@ -265,7 +266,7 @@ const MAX_EVALUATIONS: usize = 4096;
 /// g < 0), given |g″| ≤ the motion's curvature bound M; `None` if certified absent (g stays
 /// above min(g(a), g(b)) − ML²/8). An interval whose ends differ by more than ML² holds one
 /// monotone crossing (g′ is within ML of the secant's slope throughout), which
-/// [`crossing`] locates in a handful of evaluations: halved to rounding, each slip or lift-off
+/// regula falsi ([`falsi`]) locates in a handful of evaluations: halved to rounding, each slip or lift-off
 /// took about fifty, nine in ten of a stuck phase's closed-form evaluations at the typical
 /// point (608k searches over 1000 periods, 70k now). Past `work` halvings the rest of the
 /// interval is sampled at 64 points and the first sign change bisected (not certified: only
@@ -292,7 +293,7 @@ fn first_zero(
     }
     // one crossing, g monotone (|g′ − the secant's slope| ≤ ML): located by regula falsi
     if hit(b.g) && !hit(a.g) && (b.g - a.g).abs() > motion.curvature * len * len {
-        return Some(crossing(g, a, b, tiny, &hit));
+        return Some(falsi(&|s| g(s).g, (a.s, a.g), (b.s, b.g), &hit, tiny));
     }
     if *work == 0 {
         return sampled_zero(&|s| g(s).g, (a.s, b.s), tiny, &hit);
@@ -301,55 +302,6 @@ fn first_zero(
     let mid = g(a.s + 0.5 * len);
     first_zero(g, a, mid, (rule, closed), work)
         .or_else(|| first_zero(g, mid, b, (rule, closed), work))
-}
-
-/// The crossing of g in (a, b], where it is off its event side at a and on it at b and
-/// monotone between: the bracket is narrowed by regula falsi with the Illinois modification
-/// (as `events::Reader::crossing`), with a bisection wherever two trial points did not halve
-/// it, until it is `tiny` wide. Returns its right end (on the event side).
-fn crossing(
-    g: &dyn Fn(f64) -> Point,
-    a: Point,
-    b: Point,
-    tiny: f64,
-    hit: &dyn Fn(f64) -> bool,
-) -> f64 {
-    let (mut lo, mut hi) = ((a.s, a.g), (b.s, b.g));
-    let mut last = 0i8;
-    let mut width = hi.0 - lo.0;
-    for k in 0..128 {
-        if hi.0 - lo.0 <= tiny {
-            break;
-        }
-        if k % 2 == 0 {
-            width = hi.0 - lo.0;
-        }
-        let secant = hi.0 - hi.1 * (hi.0 - lo.0) / (hi.1 - lo.1);
-        let mid = if (k % 2 == 1 && hi.0 - lo.0 > 0.5 * width) || !secant.is_finite() {
-            0.5 * (lo.0 + hi.0)
-        } else {
-            let margin = 1e-3 * (hi.0 - lo.0);
-            secant.clamp(lo.0 + margin, hi.0 - margin)
-        };
-        if mid <= lo.0 || mid >= hi.0 {
-            break;
-        }
-        let p = g(mid);
-        if hit(p.g) {
-            hi = (mid, p.g);
-            if last == 1 {
-                lo.1 *= 0.5;
-            }
-            last = 1;
-        } else {
-            lo = (mid, p.g);
-            if last == -1 {
-                hi.1 *= 0.5;
-            }
-            last = -1;
-        }
-    }
-    hi.0
 }
 
 /// The first of 64 samples of (a, b] on the event side, bisected back to the last sample off it.
