@@ -1000,7 +1000,13 @@ impl Simulator {
 
     /// The step's error relative to the tolerance (≤ 1: accepted), see [`Self::tolerances`].
     fn error_norm(&self, err: &State, y1: &State) -> f64 {
-        weighted_max(err, &self.tolerances(&self.y, y1))
+        // the components beyond the step's width carry no error (`dp5_step`)
+        let n = match self.m.width() {
+            integrator::Width::String => 4,
+            integrator::Width::WithTop => integrator::DIM,
+        };
+        let sk = self.tolerances(&self.y, y1);
+        (0..n).map(|i| err[i].abs() / sk[i]).fold(0.0, f64::max)
     }
 
     /// The tolerance of each component over a step from `a` to `b`: atol + rtol·(the
@@ -1502,11 +1508,12 @@ impl Simulator {
     fn record_samples(&mut self, t0: f64, h: f64, path: &dyn Fn(f64) -> State) {
         let m = self.m;
         let t1 = t0 + h;
+        let heights = Heights::new(&self.surface);
         while self.next_sample <= t1 + 1e-15 && self.next_sample <= self.config.duration {
             let ts = self.next_sample;
             let s = ((ts - t0) / h).clamp(0.0, 1.0);
             let y = path(s);
-            let depth = m.depth(ts, &y, &self.surface).unwrap_or(0.0);
+            let depth = m.depth(ts, &y, &heights).unwrap_or(0.0);
             let contact_depth = if self.regime == Regime::OffBottom {
                 0.0
             } else {
