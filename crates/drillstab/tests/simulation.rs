@@ -1161,3 +1161,34 @@ fn steps_over_a_path_cut_while_landing_are_held_to_the_tolerance() {
         "energy residual {residual:e}"
     );
 }
+
+#[test]
+fn a_landing_on_a_pile_of_jumps_is_put_past_the_last_of_them() {
+    // A run of the whole-domain draw (N 1, hook load, from u(0) = 0.3): at τ 207.7 the bit,
+    // spinning off bottom at 470Ω, lands where passes over its own track piled six nodes within
+    // 2e-12 rad at the window's start, G jumping from 8.46 to 4.88 to 6.66 d₀ between them.
+    // The landing was put past the first jump of the pile, which lay below its lookup: read
+    // from below the next one the depth was −0.91 again, the bit lifted off at once, and the
+    // events alternated without time passing until the run failed (on ee02528..f50122c).
+    let p = DimensionlessParams {
+        n_blades: 1,
+        nu: 0.011908367667549316,
+        kappa: 0.6951022375582696,
+        c_axial: 0.023376108980657395,
+        c_torsional: 0.07051317310631845,
+        psi: 47.63645784580971,
+        omega: 0.09265526827291912,
+    };
+    let config = SimulationConfig {
+        duration: 300.0,
+        perturbation: 0.3,
+        axial_boundary: drillstab::AxialBoundary::HookLoad,
+        ..SimulationConfig::default()
+    };
+    let run = simulate(&p, &config).unwrap();
+    assert_eq!(run.stop, StopReason::Finished);
+    let landings = run.events.iter().filter(|e| e.kind == EventKind::Landing);
+    assert!(landings.count() > 10, "too few landings");
+    let residual = run.energy.relative_residual();
+    assert!(residual <= 1e-6, "energy residual {residual:e}");
+}

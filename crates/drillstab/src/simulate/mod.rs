@@ -1236,12 +1236,18 @@ impl Simulator {
                 // off, a ledge it lands on): the blade is past the jump, so later lookups read
                 // its far side — off bottom by a nudge of a few ulps (no floor there, the bit
                 // may turn back), in contact by the floor below (as after a breaking point);
-                // read from the near side the depth flips back and the events alternate
+                // read from the near side the depth flips back and the events alternate. Past
+                // the last jump within rounding of the lookup: where passes over the own track
+                // piled their joins at the window's start (six nodes within 2e-12 rad, jumps
+                // of G from 8.46 to 4.88 to 6.66 d0 between), the first of them was below the
+                // lookup and the landing, read from below the next, lifted off again at once
+                // (N 1, nu 0.012, kappa 0.70, Psi 48, Omega 0.093, hook load, u(0) 0.3: a
+                // run of the whole-domain draw failed at tau 207.7)
                 if m.psi_s > 0.0 && m.bit_speed(&y1) > 0.0 {
                     let theta = m.angle(t1, &y1);
                     let l = self.surface.lookup_angle(theta);
                     let tol = 64.0 * f64::EPSILON * l.abs().max(1.0);
-                    if let Some((angle, 0)) = self.surface.next_break(l - 2.0 * tol, l + tol) {
+                    if let Some(angle) = self.surface.last_jump_within(l - 2.0 * tol, l + tol) {
                         let target = match hit {
                             Some(Hit::Event(EventKind::LiftOff)) => {
                                 angle + 4.0 * f64::EPSILON * angle.abs().max(1.0)

@@ -22,7 +22,8 @@
 //! derivative ±u″ = ±e″, and the energy ½e′² + ½ω₀²e² of the free part never grows, so
 //! |e″| ≤ √(2E)(ω₀ + d) over the whole phase: a piece on which both functions stay farther
 //! from zero than that bound allows (min of the end values > M L²/8) holds no event, and the
-//! others are halved until the crossing is bracketed to rounding. A stuck phase thus costs a
+//! others are halved until one holds a single monotone crossing (its end values differ by
+//! more than M L²), which regula falsi brackets to rounding. A stuck phase thus costs a
 //! handful of closed-form pieces instead of the hundreds of Runge–Kutta steps the axial mode
 //! (ω₀ ≈ 1/ν) would need at the default tolerance.
 

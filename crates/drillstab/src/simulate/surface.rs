@@ -220,6 +220,8 @@ struct Span<'a> {
     from: f64,
     to: f64,
     quintic: &'a Quintic,
+    /// The segment's index.
+    index: usize,
 }
 
 impl<'a> Heights<'a> {
@@ -260,7 +262,26 @@ impl<'a> Heights<'a> {
         {
             return Some(span);
         }
-        let span = self.surface.span_at(l)?;
+        // the lookups of a step move on: the next segment first (the one of `span_at`, the
+        // last node at or below `l` being the next one's start)
+        let next = self.last.get().and_then(|span| {
+            let s = self.surface;
+            let j = span.index + 1;
+            let (a, b) = (s.nodes.get(j)?, s.nodes.get(j + 1)?);
+            (a.theta <= l && l < b.theta)
+                .then(|| s.quintic(j))
+                .flatten()
+                .map(|quintic| Span {
+                    from: a.theta,
+                    to: b.theta,
+                    quintic,
+                    index: j,
+                })
+        });
+        let span = match next {
+            Some(span) => span,
+            None => self.surface.span_at(l)?,
+        };
         self.last.set(Some(span));
         Some(span)
     }
@@ -633,6 +654,7 @@ impl Surface {
         let lo = self.last_at_or_below(theta);
         let (a, b) = (self.nodes[lo], *self.nodes.get(lo + 1)?);
         self.quintic(lo).map(|quintic| Span {
+            index: lo,
             from: a.theta,
             to: b.theta,
             quintic,
@@ -729,6 +751,20 @@ impl Surface {
         self.break_hint.0.store(start + found, Ordering::Relaxed);
         let n = &self.nodes[start + found];
         Some((n.theta, n.level))
+    }
+
+    /// The last break of level 0 (a jump or kink of G) at a lookup angle in (`from`, `to`], if
+    /// any (the far side of a pile of them within rounding).
+    pub fn last_jump_within(&self, from: f64, to: f64) -> Option<f64> {
+        let mut last = None;
+        let mut at = from;
+        while let Some((angle, level)) = self.next_break(at, to) {
+            if level == 0 {
+                last = Some(angle);
+            }
+            at = angle;
+        }
+        last
     }
 
     /// The break of level 0 (a jump or kink of G) nearest to lookup angle `theta` within
@@ -1187,7 +1223,7 @@ struct Quintic {
     inv_h: f64,
     v0: f64,
     v1: f64,
-    /// The coefficients of G in powers of s = (θ − θ_a)/h, for Horner's rule.
+    /// The coefficients of G in powers of s = (θ − θ_a)/h.
     c: [f64; 6],
     /// Whether each end's stored slope and curvature are the quintic's there (neither
     /// replaced: a secant, a limited slope, a cubic's curvature).
@@ -2139,5 +2175,41 @@ mod tests {
         s.set_ceiling(None);
         s.set_floor(Some(0.5));
         assert!((s.under(0.5 + SP).unwrap().0 - 2.5).abs() < 1e-15);
+    }
+
+    #[test]
+    fn the_last_jump_of_a_pile_is_its_far_side() {
+        // a smooth stretch, then four nodes within 2e-12 rad, G jumping 8.46 -> 4.88 -> 6.66
+        // between them (the pile passes over the own track leave at the window's start), then
+        // smooth again: the last jump within a window, not the first
+        let node = |theta: f64, value: f64, level: u8| Node {
+            theta,
+            value,
+            slope: 0.5,
+            curvature: 0.0,
+            level,
+        };
+        let (a, b) = (74.398_678_805_472_7, 74.398_678_805_474_2);
+        let mut s = Surface::steady(SP, 74.0, 8.0, 0.5);
+        s.nodes = [
+            node(a - SP, 8.2, SMOOTH),
+            node(a, 8.46, 0),
+            node(b, 8.46, 0),
+            node(b, 4.88, 0),
+            node(b, 6.66, 0),
+            node(b + 0.1, 6.71, SMOOTH),
+        ]
+        .into_iter()
+        .collect();
+        s.resegment(0);
+        let l = b - 3e-15;
+        let tol = 64.0 * f64::EPSILON * l;
+        assert!(b - l < tol, "the pile is within rounding of the lookup");
+        // the first break of the window is below the lookup, the last beyond it
+        assert_eq!(s.next_break(l - 2.0 * tol, l + tol), Some((a, 0)));
+        assert_eq!(s.last_jump_within(l - 2.0 * tol, l + tol), Some(b));
+        assert_eq!(s.last_jump_within(b, b + 0.05), None);
+        // read past it, G is the pile's far side
+        assert!((s.jet(b).unwrap().0 - 6.66).abs() < 1e-12);
     }
 }
