@@ -1192,3 +1192,72 @@ fn a_landing_on_a_pile_of_jumps_is_put_past_the_last_of_them() {
     let residual = run.energy.relative_residual();
     assert!(residual <= 1e-6, "energy residual {residual:e}");
 }
+
+#[test]
+fn an_axial_only_bit_bounces_and_cuts_through_the_breaks_of_its_track() {
+    // Ψ = 0 (Θ = Ωτ, the angle cannot be nudged past a break): steps straddled the kink where
+    // the cut surface meets the initial one (no ceiling was set), and a landing on a ledge
+    // was read from its near side (no floor), so these runs failed: the first at τ 157.08
+    // ("the step size fell below rounding", one blade spacing in, the motion decayed), the
+    // second at τ 314.16 (events alternating). Both are stated runs now, through lift-offs,
+    // with the energy balanced independently of the right-hand side.
+    for (omega, min_lift_offs) in [(0.01, 10), (0.1, 1000)] {
+        let p = DimensionlessParams {
+            n_blades: 4,
+            nu: 0.02,
+            kappa: 0.5,
+            c_axial: 0.01,
+            c_torsional: 0.01,
+            psi: 0.0,
+            omega,
+        };
+        let config = SimulationConfig {
+            duration: 400.0,
+            perturbation: 0.3,
+            ..SimulationConfig::default()
+        };
+        let run = simulate(&p, &config).unwrap();
+        assert_eq!(run.stop, StopReason::Finished, "Omega {omega}");
+        let lift_offs = run.events.iter().filter(|e| e.kind == EventKind::LiftOff);
+        assert!(lift_offs.count() >= min_lift_offs, "Omega {omega}");
+        assert!(
+            run.samples
+                .iter()
+                .all(|s| (s.bit_speed - 1.0).abs() < 1e-15),
+            "Omega {omega}: the bit turns at Omega"
+        );
+        let residual = run.energy.relative_residual();
+        assert!(
+            residual <= 1e-6,
+            "Omega {omega}: energy residual {residual:e}"
+        );
+    }
+}
+
+#[test]
+fn a_motion_that_grows_without_bound_is_stated_before_its_energy_overflows() {
+    // an axial-only bit (Ψ = 0, κ 0.5, ν 0.01, Ω 1) kicked by u(0) = 1 grows as e^{0.4τ}
+    // through 12,000 lift-offs and passes the bound at τ 545 (from u(0) = 1e20 or 1e90 it
+    // settles on a bounce instead). Carried on, its energies overflowed by τ 1000 (u ~ 1e184)
+    // and the balance of infinite terms read as 0
+    let p = DimensionlessParams {
+        n_blades: 4,
+        nu: 0.01,
+        kappa: 0.5,
+        c_axial: 0.01,
+        c_torsional: 0.01,
+        psi: 0.0,
+        omega: 1.0,
+    };
+    let config = SimulationConfig {
+        duration: 600.0,
+        perturbation: 1.0,
+        ..SimulationConfig::default()
+    };
+    match simulate(&p, &config) {
+        Err(drillstab::Error::SimulationFailed { reason, .. }) => {
+            assert!(reason.contains("grew without bound"), "{reason}");
+        }
+        other => panic!("{:?}", other.map(|r| r.stop)),
+    }
+}

@@ -68,7 +68,8 @@ impl EnergyBalance {
                 - self.torsional_impact_loss)
     }
     /// Largest residual of the two balances relative to the sum of the magnitudes of its
-    /// terms (0 where a balance has no terms, as the torsion at Ψ = 0).
+    /// terms (0 where a balance has no terms, as the torsion at Ψ = 0; NaN where a term is
+    /// not finite).
     ///
     /// Near the linear regime this figure is ill-conditioned: the lab-frame kinetic energy
     /// holds ν²·(NΩ/2π)·u′, first order in the perturbation, beside terms of second order, so
@@ -77,7 +78,16 @@ impl EnergyBalance {
     /// from 1e-3, 7.1e-7 from 1e-4, 9.5e-5 from 1e-5). It measures the integrator on runs
     /// with finite motion: stick-slip, off-bottom rotation, long sticks.
     pub fn relative_residual(&self) -> f64 {
-        let rel = |r: f64, scale: f64| if scale > 0.0 { r.abs() / scale } else { 0.0 };
+        // non-finite terms have no balance: NaN, never 0
+        let rel = |r: f64, scale: f64| {
+            if !(r.is_finite() && scale.is_finite()) {
+                f64::NAN
+            } else if scale > 0.0 {
+                r.abs() / scale
+            } else {
+                0.0
+            }
+        };
         let sa = self.axial_stored_change.abs()
             + self.axial_rig_work.abs()
             + self.axial_damping_loss
@@ -87,7 +97,16 @@ impl EnergyBalance {
             + self.torsional_damping_loss
             + self.torsional_bit_rock_work.abs()
             + self.torsional_impact_loss;
-        rel(self.axial_residual(), sa).max(rel(self.torsional_residual(), st))
+        let (a, t) = (
+            rel(self.axial_residual(), sa),
+            rel(self.torsional_residual(), st),
+        );
+        // f64::max would drop a NaN
+        if a.is_nan() || t.is_nan() {
+            f64::NAN
+        } else {
+            a.max(t)
+        }
     }
 }
 
@@ -189,6 +208,28 @@ impl EnergyBalance {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_balance_of_non_finite_terms_is_nan_not_zero() {
+        let finite = EnergyBalance {
+            axial_stored_change: 1.0,
+            axial_rig_work: 1.5,
+            axial_damping_loss: 0.5,
+            ..EnergyBalance::default()
+        };
+        assert_eq!(finite.relative_residual(), 0.0);
+        let over = EnergyBalance {
+            axial_stored_change: f64::INFINITY,
+            axial_rig_work: f64::INFINITY,
+            ..finite
+        };
+        assert!(over.relative_residual().is_nan());
+        let torsion = EnergyBalance {
+            torsional_rig_work: f64::NAN,
+            ..finite
+        };
+        assert!(torsion.relative_residual().is_nan());
+    }
 
     #[test]
     fn the_gauss_legendre_rules_integrate_polynomials_to_their_degree_exactly() {

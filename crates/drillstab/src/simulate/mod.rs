@@ -482,6 +482,10 @@ impl PieceNodes {
     }
 }
 
+/// The largest axial excursion |u| (in d₀) a run is carried to: far beyond any physical
+/// motion, and below where the energy balance's terms (∝ u²) overflow.
+const MAX_AXIAL_EXCURSION: f64 = 1e100;
+
 /// A step shorter than this relative to τ is below its rounding (a run whose step falls below
 /// it fails).
 const STEP_ROUNDING: f64 = 1e-14;
@@ -678,7 +682,7 @@ impl Simulator {
         // a bit in contact reads up to the next break ahead, the segment before it continued;
         // on its own track up to the front (the next wrap of its lookup) at the latest
         let ceiling = match self.regime {
-            Regime::Cutting if m.psi_s > 0.0 => {
+            Regime::Cutting => {
                 let l = self.surface.lookup_angle(theta);
                 let next = self.surface.next_break(l, l + m.spacing).map(|b| b.0);
                 match pin {
@@ -982,7 +986,7 @@ impl Simulator {
     fn surface_trial(&self, h: f64) -> (f64, f64, bool) {
         let (m, y) = (&self.m, &self.y);
         let (speed, accel) = (m.bit_speed(y), m.psi_s * self.f0[3]);
-        if m.psi_s <= 0.0 || speed <= 0.0 {
+        if speed <= 0.0 {
             return (h, 0.0, false);
         }
         let l_a = self.surface.lookup_angle(m.angle(self.t, y));
@@ -1185,6 +1189,17 @@ impl Simulator {
         let (t0, y0, f0) = (self.t, self.y, self.f0);
         let t1 = t0 + h;
         let regime = self.regime;
+        // a motion that has grown without bound is stated as such before its energies
+        // overflow (they go as u², beyond 1e308 from |u| ~ 1e154 on, and the balance of
+        // non-finite terms would read as none): an axial-only bit bouncing at Ψ = 0, κ 0.5,
+        // ν 0.01, Ω 1 grew as e^{0.4τ} through 12,000 lift-offs to u ~ 1e184 by τ 1000
+        if y1[0].abs() > MAX_AXIAL_EXCURSION {
+            return Err(self.failure(&format!(
+                "the axial motion grew without bound: u = {:.3e} at tau = {t1} exceeds \
+                 {MAX_AXIAL_EXCURSION:e} d0 (nothing in the model limits its growth here)",
+                y1[0]
+            )));
+        }
         // the step's path at fractions of it: for the works the continuous extension, for
         // the samples and the section crossings the cubic Hermite of the ends; a closed-form
         // stuck phase is read exactly by all three
@@ -1243,13 +1258,15 @@ impl Simulator {
                 // lookup and the landing, read from below the next, lifted off again at once
                 // (N 1, nu 0.012, kappa 0.70, Psi 48, Omega 0.093, hook load, u(0) 0.3: a
                 // run of the whole-domain draw failed at tau 207.7)
-                if m.psi_s > 0.0 && m.bit_speed(&y1) > 0.0 {
+                // At Ψ = 0 the angle is Ωτ and cannot be nudged: the floor alone holds the
+                // lookups past the jump, off bottom too (the bit never turns back there).
+                if m.bit_speed(&y1) > 0.0 {
                     let theta = m.angle(t1, &y1);
                     let l = self.surface.lookup_angle(theta);
                     let tol = 64.0 * f64::EPSILON * l.abs().max(1.0);
                     if let Some(angle) = self.surface.last_jump_within(l - 2.0 * tol, l + tol) {
                         let target = match hit {
-                            Some(Hit::Event(EventKind::LiftOff)) => {
+                            Some(Hit::Event(EventKind::LiftOff)) if m.psi_s > 0.0 => {
                                 angle + 4.0 * f64::EPSILON * angle.abs().max(1.0)
                             }
                             _ => {
@@ -1257,7 +1274,7 @@ impl Simulator {
                                 angle
                             }
                         };
-                        if l < target {
+                        if l < target && m.psi_s > 0.0 {
                             y1[2] += (target - l) / m.psi_s;
                         }
                     }
@@ -1322,7 +1339,7 @@ impl Simulator {
         self.break_floor = match hit {
             _ if wrap_floor.is_some() => wrap_floor,
             _ if passed_wrap => None,
-            Some(Hit::Break { angle, .. }) if m.psi_s > 0.0 => Some(angle),
+            Some(Hit::Break { angle, .. }) => Some(angle),
             _ => jump_floor,
         };
         // write the surface
@@ -1399,7 +1416,7 @@ impl Simulator {
         // the next step's lookups (and f0 below) stay on a passed break's far side; off
         // bottom the bit may turn back, so no floor
         self.surface.set_floor(match self.regime {
-            Regime::OffBottom => None,
+            Regime::OffBottom if m.psi_s > 0.0 => None,
             _ => self.break_floor,
         });
         // a Runge–Kutta step that ended on no hit ends where its last stage was evaluated, on
