@@ -173,114 +173,94 @@ impl Reader<'_, '_> {
     }
 
     /// The crossing of `c` in (`lo`, `hi`], where it does not hold at `lo` (value `g_lo`) and
-    /// holds at `hi`: the bracket is narrowed by regula falsi with the Illinois modification
-    /// (Dowell & Jarratt 1971) on [`Reader::value`], superlinear where the predicate's function
-    /// is smooth, with a bisection wherever two trial points did not halve the bracket (a jump
-    /// of δ at a ledge, no value), until it is [`CROSSING_WIDTH`] wide or both ends are
-    /// within the rounding of the event function. Returns the bracket's right end, where `c`
-    /// holds. 52 bisections took as many probes as the eight samples of six steps.
-    fn crossing(&self, c: Cond, (mut lo, mut hi): (f64, f64), g_lo: f64, at_hi: &Probe) -> f64 {
+    /// holds at `hi`, by [`falsi`] on [`Reader::value`] (a jump of δ at a ledge, or no value,
+    /// falls back to bisection), until the bracket is [`CROSSING_WIDTH`] wide or both ends
+    /// are within the rounding of the event function. 52 bisections took as many probes as
+    /// the eight samples of six steps.
+    fn crossing(&self, c: Cond, (lo, hi): (f64, f64), g_lo: f64, at_hi: &Probe) -> f64 {
         let depth = c.needs_depth();
-        let (mut g_hi, noise) = self.value(c, at_hi);
-        let mut g_lo = g_lo;
-        // which end moved last (Illinois halves the other end's value when one end repeats)
-        let mut last = 0i8;
-        let mut width = hi - lo;
-        for k in 0..CROSSING_ITERATIONS {
-            if hi - lo <= CROSSING_WIDTH || (g_lo.abs() <= noise && g_hi.abs() <= noise) {
-                break;
-            }
-            if k % 2 == 0 {
-                width = hi - lo;
-            }
-            let secant = hi - g_hi * (hi - lo) / (g_hi - g_lo);
-            let margin = 1e-3 * (hi - lo);
-            let mid = if k % 2 == 1 && hi - lo > 0.5 * width || !secant.is_finite() {
-                0.5 * (lo + hi)
-            } else {
-                // not within 1e-3 of an end: there the root is likely just beside it, and a
-                // trial point on it would move that end by nothing
-                secant.clamp(lo + margin, hi - margin)
-            };
-            if mid <= lo || mid >= hi {
-                break;
-            }
+        let (g_hi, noise) = self.value(c, at_hi);
+        let at = |s: f64| {
             let p = if c.on_angle_alone() {
-                self.angle_probe(mid)
+                self.angle_probe(s)
             } else {
-                self.probe(mid, depth)
+                self.probe(s, depth)
             };
-            let g = self.value(c, &p).0;
-            if self.holds(c, &p) {
-                hi = mid;
-                g_hi = g.max(0.0);
-                if last == 1 {
-                    g_lo *= 0.5;
-                }
-                last = 1;
-            } else {
-                lo = mid;
-                g_lo = g.min(0.0);
-                if last == -1 {
-                    g_hi *= 0.5;
-                }
-                last = -1;
-            }
-        }
-        hi
+            (self.value(c, &p).0, self.holds(c, &p))
+        };
+        let stop = Stop {
+            width: CROSSING_WIDTH,
+            noise: Some(noise),
+            iterations: CROSSING_ITERATIONS,
+        };
+        falsi(&at, (lo, g_lo), (hi, g_hi), stop)
     }
 }
 
-/// The crossing of g in (lo, hi], where it is off the side `on` at `lo` (value g_lo) and on it
-/// at `hi`, with no other crossing between: the bracket is narrowed by regula falsi with the
-/// Illinois modification (Dowell & Jarratt 1971), with a bisection wherever two trial points
-/// did not halve it, until it is `width` wide. Returns its right end (on the side `on`).
-/// Superlinear where g is smooth: a stuck bit's slip took about fifty closed-form evaluations
-/// halved to rounding, a return to the Poincaré section 52 interpolations.
+/// When [`falsi`] stops: at a bracket `width` wide, once both ends are within `noise` of the
+/// function's zero (its rounding), or after `iterations` trial points.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Stop {
+    pub width: f64,
+    pub noise: Option<f64>,
+    pub iterations: usize,
+}
+
+/// The crossing in (lo, hi] of a predicate that does not hold at `lo` and holds at `hi`, with
+/// no other crossing between, `g(s)` giving a continuous measure of it (positive where it
+/// holds, g_lo and g_hi at the ends) and whether it holds: the bracket is narrowed by regula
+/// falsi with the Illinois modification (Dowell & Jarratt 1971) on g, superlinear where g is
+/// smooth, with a bisection wherever two trial points did not halve it (a jump of g, no
+/// value), until [`Stop`]. The side is decided by the predicate alone; g only places the next
+/// trial point (its values are clipped to their side's sign). Returns the bracket's right end,
+/// where the predicate holds. Halved to rounding, an event crossing took 52 probes, a stuck
+/// bit's slip about fifty closed-form evaluations, a return to the Poincaré section 52
+/// interpolations.
 pub(crate) fn falsi(
-    g: &dyn Fn(f64) -> f64,
-    (lo, g_lo): (f64, f64),
-    (hi, g_hi): (f64, f64),
-    on: &dyn Fn(f64) -> bool,
-    width: f64,
+    g: &dyn Fn(f64) -> (f64, bool),
+    (mut lo, mut g_lo): (f64, f64),
+    (mut hi, mut g_hi): (f64, f64),
+    stop: Stop,
 ) -> f64 {
-    let (mut lo, mut hi) = ((lo, g_lo), (hi, g_hi));
+    // which end moved last (Illinois halves the other end's value when one end repeats)
     let mut last = 0i8;
-    let mut halving = hi.0 - lo.0;
-    for k in 0..128 {
-        if hi.0 - lo.0 <= width {
+    let mut halving = hi - lo;
+    let within = |g: f64| stop.noise.is_some_and(|n| g.abs() <= n);
+    for k in 0..stop.iterations {
+        if hi - lo <= stop.width || (within(g_lo) && within(g_hi)) {
             break;
         }
         if k % 2 == 0 {
-            halving = hi.0 - lo.0;
+            halving = hi - lo;
         }
-        let secant = hi.0 - hi.1 * (hi.0 - lo.0) / (hi.1 - lo.1);
-        let mid = if (k % 2 == 1 && hi.0 - lo.0 > 0.5 * halving) || !secant.is_finite() {
-            0.5 * (lo.0 + hi.0)
+        let secant = hi - g_hi * (hi - lo) / (g_hi - g_lo);
+        let mid = if k % 2 == 1 && hi - lo > 0.5 * halving || !secant.is_finite() {
+            0.5 * (lo + hi)
         } else {
-            // not within 1e-3 of an end, where a trial point would move that end by nothing
-            let margin = 1e-3 * (hi.0 - lo.0);
-            secant.clamp(lo.0 + margin, hi.0 - margin)
+            // not within 1e-3 of an end: there the root is likely just beside it, and a trial
+            // point on it would move that end by nothing
+            let margin = 1e-3 * (hi - lo);
+            secant.clamp(lo + margin, hi - margin)
         };
-        if mid <= lo.0 || mid >= hi.0 {
+        if mid <= lo || mid >= hi {
             break;
         }
-        let v = g(mid);
-        if on(v) {
-            hi = (mid, v);
+        let (v, holds) = g(mid);
+        if holds {
+            (hi, g_hi) = (mid, v.max(0.0));
             if last == 1 {
-                lo.1 *= 0.5;
+                g_lo *= 0.5;
             }
             last = 1;
         } else {
-            lo = (mid, v);
+            (lo, g_lo) = (mid, v.min(0.0));
             if last == -1 {
-                hi.1 *= 0.5;
+                g_hi *= 0.5;
             }
             last = -1;
         }
     }
-    hi.0
+    hi
 }
 
 /// The bracket width (a fraction of the step) at which [`Reader::crossing`] stops. Where a hit

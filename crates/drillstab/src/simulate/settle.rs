@@ -118,13 +118,16 @@ impl Tracker {
         if !(y0[k] < 0.0 && y1[k] >= 0.0) {
             return None;
         }
-        let hi = super::events::falsi(
-            &|s| path(s)[k],
-            (0.0, y0[k]),
-            (1.0, y1[k]),
-            &|v| v >= 0.0,
-            f64::EPSILON,
-        );
+        let stop = super::events::Stop {
+            width: f64::EPSILON,
+            noise: None,
+            iterations: 128,
+        };
+        let side = |s: f64| {
+            let v = path(s)[k];
+            (v, v >= 0.0)
+        };
+        let hi = super::events::falsi(&side, (0.0, y0[k]), (1.0, y1[k]), stop);
         let y = path(hi);
         self.returns.push((t + hi * h, y, self.interval_max));
         self.interval_max = [0.0; super::integrator::DIM];

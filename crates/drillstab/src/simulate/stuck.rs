@@ -27,7 +27,7 @@
 //! handful of closed-form pieces instead of the hundreds of Runge–Kutta steps the axial mode
 //! (ω₀ ≈ 1/ν) would need at the default tolerance.
 
-use super::events::falsi;
+use super::events::{Stop, falsi};
 use super::integrator::{DIM, State};
 use super::model::Model;
 use std::f64::consts::FRAC_PI_2;
@@ -294,7 +294,17 @@ fn first_zero(
     }
     // one crossing, g monotone (|g′ − the secant's slope| ≤ ML): located by regula falsi
     if hit(b.g) && !hit(a.g) && (b.g - a.g).abs() > motion.curvature * len * len {
-        return Some(falsi(&|s| g(s).g, (a.s, a.g), (b.s, b.g), &hit, tiny));
+        // on the event side g ≤ 0 (< 0): falsi's measure is −g
+        let side = |s: f64| {
+            let v = -g(s).g;
+            (v, hit(-v))
+        };
+        let stop = Stop {
+            width: tiny,
+            noise: None,
+            iterations: 128,
+        };
+        return Some(falsi(&side, (a.s, -a.g), (b.s, -b.g), stop));
     }
     if *work == 0 {
         return sampled_zero(&|s| g(s).g, (a.s, b.s), tiny, &hit);
