@@ -230,6 +230,14 @@ pub struct SimulateArgs {
     /// stick-slip: its measures move within their spread).
     #[arg(long)]
     pub rtol: Option<f64>,
+    /// The largest relative energy residual a run may end with, in (0, 1e-2], or `none`
+    /// (default 1e-6; `none` with --rtol, which is then kept exactly): a run above it (beyond
+    /// rounding) is run again from its start at a tighter tolerance, at most twice, down to
+    /// rtol 1e-12. Lightly damped, fast axial
+    /// motion over many periods needs it (an undamped bounce at nu 0.01 over 1000 tau leaves
+    /// 1.2e-5 at rtol 1e-8). Lumped model only.
+    #[arg(long)]
+    pub energy_target: Option<String>,
     #[command(flatten)]
     pub top_drive: TopDriveArgs,
     /// With --config: the string model, lumped or distributed (default: the rig file's

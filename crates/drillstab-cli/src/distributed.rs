@@ -423,6 +423,11 @@ pub fn simulate(
             "--until-settled applies to the lumped model only (the distributed run has no settle detection yet; give --seconds)"
         );
     }
+    if a.energy_target.is_some() {
+        bail!(
+            "--energy-target applies to the lumped model only (the distributed run steps on its characteristic grid; give --time-step)"
+        );
+    }
     if a.rtol.is_some() {
         bail!(
             "--rtol applies to the lumped model only (the distributed run steps on its characteristic grid; give --time-step)"

@@ -20,6 +20,12 @@ struct Summary<'a> {
     axial_boundary: &'static str,
     settled_on: Option<drillstab::simulate::Settled>,
     energy_residual: f64,
+    /// The residual beyond the balance's rounding (0 where the relative figure is rounding).
+    energy_integration_residual: f64,
+    energy_target: Option<f64>,
+    /// The tolerance of the run reported, and how often it was run again to meet the target.
+    rtol: f64,
+    reruns: usize,
     events: usize,
     steps: usize,
     rejected_steps: usize,
@@ -73,6 +79,17 @@ pub fn run(a: &SimulateArgs) -> Result<ExitCode> {
         Some(r) if (1e-12..=1e-3).contains(&r) => (r, r * 1e-3),
         Some(r) => anyhow::bail!("rtol must be in [1e-12, 1e-3], got {r}"),
     };
+    // the energy target applies to the default tolerance: a run at a given --rtol is run at
+    // exactly that tolerance unless --energy-target is given too
+    let energy_target = match a.energy_target.as_deref().map(str::trim) {
+        None if a.rtol.is_some() => None,
+        None => defaults.energy_target,
+        Some("none") => None,
+        Some(text) => match text.parse::<f64>() {
+            Ok(e) if e > 0.0 && e <= 1e-2 => Some(e),
+            _ => anyhow::bail!("energy-target must be a number in (0, 1e-2] or none, got {text}"),
+        },
+    };
     let cfg = SimulationConfig {
         top_drive,
         rtol,
@@ -83,6 +100,7 @@ pub fn run(a: &SimulateArgs) -> Result<ExitCode> {
         friction_torque_ratio: tf,
         axial_boundary,
         until_settled: a.until_settled,
+        energy_target,
         budget: crate::interrupt::cooperative(),
         ..SimulationConfig::default()
     };
@@ -102,6 +120,10 @@ pub fn run(a: &SimulateArgs) -> Result<ExitCode> {
         axial_boundary: axial_boundary.name(),
         settled_on: run.settled,
         energy_residual: run.energy.relative_residual(),
+        energy_integration_residual: run.energy.integration_residual(),
+        energy_target,
+        rtol: run.rtol,
+        reruns: run.reruns,
         events: run.events.len(),
         steps: run.steps,
         rejected_steps: run.rejected,
@@ -154,6 +176,36 @@ pub fn run(a: &SimulateArgs) -> Result<ExitCode> {
                 out,
                 "not settled within the run; measures over its second half"
             )?,
+        }
+        let residual = run.energy.relative_residual();
+        writeln!(
+            out,
+            "energy residual {residual:.2e} at rtol {:.2e}{}",
+            run.rtol,
+            match run.reruns {
+                0 => String::new(),
+                n => format!(
+                    " (run {} times: the energy target {:.0e})",
+                    n + 1,
+                    energy_target.unwrap_or(f64::NAN)
+                ),
+            }
+        )?;
+        // without a target, the library's default one is what the warning measures against
+        let target = energy_target.or(defaults.energy_target).unwrap_or(1e-6);
+        if residual.is_nan() || residual > target {
+            if run.energy.integration_residual() == 0.0 {
+                writeln!(
+                    out,
+                    "note: the energy residual is the rounding of the stored energies (a near-linear run: O(1) energies against O(u^2) changes), not an integration error"
+                )?;
+            } else {
+                writeln!(
+                    out,
+                    "warning: the energy balance misses {target:.0e} at rtol {:.2e}: the run is not converged to it (--energy-target runs it again at a tighter tolerance)",
+                    run.rtol
+                )?;
+            }
         }
         if let Some(note) = &m.stick_slip_note {
             writeln!(out, "note: {note}")?;

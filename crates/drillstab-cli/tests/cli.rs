@@ -1016,4 +1016,66 @@ fn simulate_takes_a_tolerance_and_refuses_one_out_of_range() {
     assert!(
         String::from_utf8_lossy(&bad.stderr).contains("rtol must be in [1e-12, 1e-3], got 0.1")
     );
+    for target in ["0", "0.1", "x"] {
+        let bad = drillstab(&["simulate", "--energy-target", target]);
+        assert_eq!(bad.status.code(), Some(2));
+        let err = String::from_utf8_lossy(&bad.stderr);
+        assert!(
+            err.contains(&format!(
+                "energy-target must be a number in (0, 1e-2] or none, got {target}"
+            )),
+            "{err}"
+        );
+    }
+}
+
+#[test]
+fn simulate_runs_a_run_again_for_its_energy_target() {
+    // an undamped axial bounce (N 1, ν 0.01, c 0, Ψ 0, Ω 0.01, u(0) 0.3) over 150 τ: its
+    // balance (global error ∝ rtol) misses 1e-7 at rtol 1e-8, and the rerun's tolerance
+    // 1e-8·0.3·1e-7/residual meets it
+    let run = |target: &str| {
+        json(&[
+            "simulate",
+            "--blades",
+            "1",
+            "--nu",
+            "0.01",
+            "--kappa",
+            "0",
+            "--ca",
+            "0",
+            "--ct",
+            "0",
+            "--psi",
+            "0",
+            "--omega",
+            "0.01",
+            "--duration",
+            "150",
+            "--perturb",
+            "0.3",
+            "--energy-target",
+            target,
+            "--json",
+        ])
+    };
+    let (once, again) = (run("none"), run("1e-7"));
+    let first = once["energy_residual"].as_f64().unwrap();
+    assert_eq!(
+        (once["reruns"].as_u64(), once["rtol"].as_f64()),
+        (Some(0), Some(1e-8))
+    );
+    assert!(first > 1e-7, "{once}");
+    assert_eq!(again["reruns"].as_u64(), Some(1));
+    let rtol = again["rtol"].as_f64().unwrap();
+    assert!(
+        (rtol / (1e-8 * 0.3 * 1e-7 / first) - 1.0).abs() < 1e-12,
+        "{again}"
+    );
+    assert!(
+        again["energy_residual"].as_f64().unwrap() <= 1e-7,
+        "{again}"
+    );
+    assert_eq!(again["energy_target"].as_f64(), Some(1e-7));
 }

@@ -1352,6 +1352,9 @@ pub struct Simulation {
     events: Value,
     steps: usize,
     rejected: usize,
+    /// The energy balance's relative residual, the tolerance run at and the reruns for the
+    /// energy target.
+    energy: (f64, f64, usize),
     params: DimensionlessParams,
 }
 
@@ -1498,6 +1501,23 @@ impl Simulation {
     fn steps(&self) -> (usize, usize) {
         (self.steps, self.rejected)
     }
+    /// The lab-frame energy balance's relative residual (the CLI's `energy_residual`).
+    #[getter]
+    fn energy_residual(&self) -> f64 {
+        self.energy.0
+    }
+    /// The relative tolerance the run was integrated at (1e-8, or tighter where the energy
+    /// target 1e-6 made it run again; the CLI's `rtol`).
+    #[getter]
+    fn rtol(&self) -> f64 {
+        self.energy.1
+    }
+    /// How often the run was run again at a tighter tolerance for the energy target (the
+    /// CLI's `reruns`).
+    #[getter]
+    fn reruns(&self) -> usize {
+        self.energy.2
+    }
     /// The point.
     #[getter]
     fn point(&self) -> Point {
@@ -1513,6 +1533,9 @@ impl Simulation {
             "stop_info",
             "events",
             "steps",
+            "energy_residual",
+            "rtol",
+            "reruns",
             "point",
         ]
         .iter()
@@ -1530,14 +1553,17 @@ impl Simulation {
     }
 }
 
-/// The nonlinear model in time (`drillstab simulate`).
+/// The nonlinear model in time (`drillstab simulate`). `energy_target` (default 1e-6, `None`
+/// for one run at rtol 1e-8): a run whose energy balance misses it beyond rounding is run again
+/// at a tighter tolerance (the CLI's `--energy-target`).
 #[pyfunction]
-#[pyo3(signature = (point=None, *, duration=200.0, perturb=1e-6, wf=None, tf=None, n_blades=None, nu=None, kappa=None, c_axial=None, c_torsional=None, psi=None, omega=None))]
+#[pyo3(signature = (point=None, *, duration=200.0, perturb=1e-6, energy_target=Some(1e-6), wf=None, tf=None, n_blades=None, nu=None, kappa=None, c_axial=None, c_torsional=None, psi=None, omega=None))]
 fn simulate(
     py: Python<'_>,
     point: Option<&Bound<'_, PyAny>>,
     duration: f64,
     perturb: f64,
+    energy_target: Option<f64>,
     wf: Option<f64>,
     tf: Option<f64>,
     n_blades: Option<i64>,
@@ -1566,6 +1592,7 @@ fn simulate(
         perturbation: perturb,
         friction_weight_ratio: wf.unwrap_or(rig_wf),
         friction_torque_ratio: tf.unwrap_or(rig_tf),
+        energy_target,
         budget: budget.clone(),
         ..SimulationConfig::default()
     };
@@ -1580,9 +1607,10 @@ fn simulate(
             json(&run.events),
             run.steps,
             run.rejected,
+            (run.energy.relative_residual(), run.rtol, run.reruns),
         ))
     })?;
-    let (columns, measures, stop, events, steps, rejected) = out.map_err(py_err)?;
+    let (columns, measures, stop, events, steps, rejected, energy) = out.map_err(py_err)?;
     Ok(Simulation {
         columns,
         measures,
@@ -1590,6 +1618,7 @@ fn simulate(
         events,
         steps,
         rejected,
+        energy,
         params: p,
     })
 }
@@ -2072,6 +2101,7 @@ impl Rig {
             Some(slf.as_any()),
             duration,
             perturb,
+            Some(1e-6),
             None,
             None,
             None,

@@ -190,6 +190,7 @@ def test_simulate_equals_cli_json_and_csv(tmp_path, kw, sim):
     assert run.stop == (want["stop"] if isinstance(want["stop"], str) else next(iter(want["stop"])))
     assert len(run.events) == want["events"]
     assert run.steps == (want["steps"], want["rejected_steps"])
+    assert (run.energy_residual, run.rtol, run.reruns) == (want["energy_residual"], want["rtol"], want["reruns"])
     # the time series: the CLI's CSV column by column
     rows = read_csv(path)
     header = open(path).readline().strip().split(",")
@@ -203,6 +204,20 @@ def test_simulate_equals_cli_json_and_csv(tmp_path, kw, sim):
             ref = np.array([float(r[name]) if r[name] else math.nan for r in rows])
             np.testing.assert_array_equal(col, ref, err_msg=name)
     np.testing.assert_array_equal(run.bit_speed, run.column("bit_speed"))
+
+
+def test_a_run_again_for_its_energy_target_equals_the_cli():
+    # an undamped axial bounce (N 1, nu 0.01, c 0, Psi 0, Omega 0.01): over 150 tau its balance
+    # misses 1e-7 at rtol 1e-8 (global error), so both run it again, at the same tighter tolerance
+    p = drillstab.Point(n_blades=1, nu=0.01, kappa=0.0, c_axial=0.0, c_torsional=0.0, psi=0.0, omega=0.01)
+    once = drillstab.simulate(p, duration=150.0, perturb=0.3, energy_target=None)
+    run = drillstab.simulate(p, duration=150.0, perturb=0.3, energy_target=1e-7)
+    want = cli_json("simulate", "--json", "--duration", 150, "--perturb", 0.3, "--energy-target", "1e-7", *point_flags(p))
+    assert (once.reruns, once.rtol) == (0, 1e-8) and once.energy_residual > 1e-7
+    assert run.reruns == want["reruns"] == 1
+    assert run.rtol == want["rtol"] < 1e-8
+    assert run.energy_residual == want["energy_residual"] <= 1e-7
+    assert run.steps == (want["steps"], want["rejected_steps"])
 
 
 def test_simulate_a_rig_equals_cli_config():

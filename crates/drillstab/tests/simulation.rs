@@ -1261,3 +1261,132 @@ fn a_motion_that_grows_without_bound_is_stated_before_its_energy_overflows() {
         other => panic!("{:?}", other.map(|r| r.stop)),
     }
 }
+
+/// The degenerate corner of the domain: an undamped axial-only bit (N 1, ν 0.01, κ 0, c 0,
+/// Ψ 0, Ω 0.01) bouncing from u(0) = 0.3, 16,000 axial periods in 1000 τ.
+fn undamped_bounce() -> DimensionlessParams {
+    DimensionlessParams {
+        n_blades: 1,
+        nu: 0.01,
+        kappa: 0.0,
+        c_axial: 0.0,
+        c_torsional: 0.0,
+        psi: 0.0,
+        omega: 0.01,
+    }
+}
+
+#[test]
+fn an_undamped_bounce_is_run_again_until_its_energy_balance_closes() {
+    // Its residual is the integration's global error, proportional to the tolerance (the
+    // 5th-order solution's per-step error ∝ rtol^(6/5) over ∝ rtol^(-1/5) steps): once at
+    // rtol 1e-8, the rerun's tolerance follows from the first residual in closed form and its
+    // residual from the proportionality, within a factor 2
+    let p = undamped_bounce();
+    let base = SimulationConfig {
+        duration: 150.0,
+        perturbation: 0.3,
+        energy_target: None,
+        ..SimulationConfig::default()
+    };
+    let once = simulate(&p, &base).unwrap();
+    let first = once.energy.relative_residual();
+    assert_eq!((once.reruns, once.rtol), (0, 1e-8));
+    assert_eq!(once.energy.integration_residual(), first, "above rounding");
+    let target = 1e-7;
+    assert!(first > target, "{first:e}");
+    let run = simulate(
+        &p,
+        &SimulationConfig {
+            energy_target: Some(target),
+            ..base.clone()
+        },
+    )
+    .unwrap();
+    let factor = drillstab::simulate::RERUN_AIM * target / first;
+    assert_eq!(run.reruns, 1);
+    assert!(
+        (run.rtol - 1e-8 * factor).abs() <= 1e-15 * run.rtol,
+        "{}",
+        run.rtol
+    );
+    let residual = run.energy.relative_residual();
+    assert!(residual <= target, "{residual:e}");
+    let ratio = residual / (first * factor);
+    assert!(
+        (0.5..=2.0).contains(&ratio),
+        "{residual:e} vs {first:e}: {ratio}"
+    );
+    assert_eq!(run.stop, StopReason::Finished);
+    // the bounce itself is the same motion: as many lift-offs and landings
+    assert_eq!(run.events.len(), once.events.len());
+}
+
+#[test]
+fn the_undamped_corner_closes_its_energy_balance_at_the_default_target() {
+    // session 15's open corner: 1.2e-5 at the default rtol 1e-8 over 1000 τ
+    let config = SimulationConfig {
+        duration: 1000.0,
+        perturbation: 0.3,
+        ..SimulationConfig::default()
+    };
+    let run = simulate(&undamped_bounce(), &config).unwrap();
+    let residual = run.energy.relative_residual();
+    assert!(residual <= 1e-6, "{residual:e} at rtol {:e}", run.rtol);
+    assert!(
+        run.reruns >= 1 && run.rtol < 1e-9,
+        "{} {:e}",
+        run.reruns,
+        run.rtol
+    );
+    assert!(run.events.len() > 7000, "{}", run.events.len());
+}
+
+#[test]
+fn a_near_linear_residual_of_rounding_is_not_run_again() {
+    // κ 1, Ω 10, Ψ 0.5, ν 1 decaying from u(0) = 1e-5: the relative residual (4e-6) is the
+    // rounding of O(1) stored energies against O(u²) changes, not integration error: a
+    // second method, the run at a 1000 times tighter tolerance, leaves an absolute residual
+    // of the same size (an integration error would be 1000 times smaller), and both are
+    // within the balance's rounding bound, so no rerun is made for the target
+    let p = DimensionlessParams {
+        n_blades: 4,
+        nu: 1.0,
+        kappa: 1.0,
+        c_axial: 0.05,
+        c_torsional: 0.05,
+        psi: 0.5,
+        omega: 10.0,
+    };
+    let at = |rtol: f64| {
+        simulate(
+            &p,
+            &SimulationConfig {
+                duration: 300.0,
+                perturbation: 1e-5,
+                rtol,
+                atol: rtol * 1e-4,
+                ..SimulationConfig::default()
+            },
+        )
+        .unwrap()
+    };
+    let (loose, tight) = (at(1e-8), at(1e-11));
+    assert!(
+        loose.energy.relative_residual() > 1e-6,
+        "{:?}",
+        loose.energy
+    );
+    assert_eq!(loose.reruns, 0);
+    assert_eq!(loose.energy.integration_residual(), 0.0);
+    for run in [&loose, &tight] {
+        let e = run.energy;
+        assert!(
+            e.axial_residual().abs() <= e.axial_rounding
+                && e.torsional_residual().abs() <= e.torsional_rounding,
+            "{e:?}"
+        );
+    }
+    let ratio = tight.energy.axial_residual().abs() / loose.energy.axial_residual().abs();
+    assert!(ratio > 0.1, "{ratio}");
+}

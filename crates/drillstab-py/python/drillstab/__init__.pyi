@@ -204,6 +204,16 @@ class Simulation:
     def steps(self) -> Tuple[int, int]:
         """(accepted, rejected) integrator steps."""
     @property
+    def energy_residual(self) -> float:
+        """The lab-frame energy balance's relative residual (the CLI's ``energy_residual``)."""
+    @property
+    def rtol(self) -> float:
+        """The relative tolerance the run was integrated at (1e-8, or tighter where the
+        energy target made it run again)."""
+    @property
+    def reruns(self) -> int:
+        """How often the run was run again at a tighter tolerance for the energy target."""
+    @property
     def point(self) -> Point: ...
 
 @final
@@ -590,6 +600,7 @@ def simulate(
     *,
     duration: float = 200.0,
     perturb: float = 1e-6,
+    energy_target: Optional[float] = 1e-6,
     wf: Optional[float] = None,
     tf: Optional[float] = None,
     n_blades: Optional[int] = None,
@@ -602,7 +613,8 @@ def simulate(
 ) -> Simulation:
     """The nonlinear model in time (``drillstab simulate``): duration in tau = omega_T t,
     perturb = u(0) in steady depths of cut d0, wf = W_f/W_c0 and tf = T_f/T_c0 (a Rig gives
-    its own)."""
+    its own); a run whose energy balance misses energy_target (beyond rounding) is run again at
+    a tighter tolerance, at most twice (None: once at rtol 1e-8)."""
 
 def roots_many(
     points: _Points,

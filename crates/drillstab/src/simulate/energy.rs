@@ -51,6 +51,13 @@ pub struct EnergyBalance {
     pub torsional_bit_rock_work: f64,
     /// Kinetic energy lost in inelastic rotational stops (landing while turning backwards).
     pub torsional_impact_loss: f64,
+    /// What rounding alone can leave in the axial residual: ε·(16·Σ|the stored energies'
+    /// parts at start and end| + √steps·Σ|the works|), the parts each rounded at ε and their
+    /// difference taken, the works summed over the steps (a random walk of ε of the partial
+    /// sums). Below it a residual says nothing of the integration.
+    pub axial_rounding: f64,
+    /// The same for the torsional residual.
+    pub torsional_rounding: f64,
 }
 
 impl EnergyBalance {
@@ -78,11 +85,23 @@ impl EnergyBalance {
     /// from 1e-3, 7.1e-7 from 1e-4, 9.5e-5 from 1e-5). It measures the integrator on runs
     /// with finite motion: stick-slip, off-bottom rotation, long sticks.
     pub fn relative_residual(&self) -> f64 {
+        self.relative(false)
+    }
+
+    /// [`Self::relative_residual`] without the balances whose residual is within their
+    /// rounding ([`Self::axial_rounding`], [`Self::torsional_rounding`]): the part a tighter
+    /// integration can reduce. 0 on a near-linear run whose relative figure only shows the
+    /// rounding of its O(1) stored energies.
+    pub fn integration_residual(&self) -> f64 {
+        self.relative(true)
+    }
+
+    fn relative(&self, above_rounding: bool) -> f64 {
         // non-finite terms have no balance: NaN, never 0
-        let rel = |r: f64, scale: f64| {
+        let rel = |r: f64, scale: f64, rounding: f64| {
             if !(r.is_finite() && scale.is_finite()) {
                 f64::NAN
-            } else if scale > 0.0 {
+            } else if scale > 0.0 && !(above_rounding && r.abs() <= rounding) {
                 r.abs() / scale
             } else {
                 0.0
@@ -98,8 +117,8 @@ impl EnergyBalance {
             + self.torsional_bit_rock_work.abs()
             + self.torsional_impact_loss;
         let (a, t) = (
-            rel(self.axial_residual(), sa),
-            rel(self.torsional_residual(), st),
+            rel(self.axial_residual(), sa, self.axial_rounding),
+            rel(self.torsional_residual(), st, self.torsional_rounding),
         );
         // f64::max would drop a NaN
         if a.is_nan() || t.is_nan() {
@@ -108,21 +127,59 @@ impl EnergyBalance {
             a.max(t)
         }
     }
+
+    /// Set [`Self::axial_rounding`] and [`Self::torsional_rounding`] from the magnitudes of
+    /// the stored energies' parts at the start and end (`stored`, [`magnitudes`]) and the
+    /// number of steps the works were summed over.
+    pub(crate) fn set_rounding(&mut self, stored: (f64, f64), steps: usize) {
+        let walk = (steps.max(1) as f64).sqrt();
+        self.axial_rounding = f64::EPSILON
+            * (16.0 * stored.0
+                + walk
+                    * (self.axial_rig_work.abs()
+                        + self.axial_damping_loss
+                        + self.axial_bit_rock_work.abs()));
+        self.torsional_rounding = f64::EPSILON
+            * (16.0 * stored.1
+                + walk
+                    * (self.torsional_rig_work.abs()
+                        + self.torsional_damping_loss
+                        + self.torsional_bit_rock_work.abs()
+                        + self.torsional_impact_loss));
+    }
 }
 
-/// Stored energies (axial, torsional) of a state.
-pub(crate) fn stored(m: &Model, y: &State) -> (f64, f64) {
+/// The parts of the stored energies (axial: kinetic, spring, weight; torsional: kinetic,
+/// twist, top drive), each signed.
+fn parts(m: &Model, y: &State) -> ([f64; 3], [f64; 3]) {
     let p = &m.p;
     let z1 = m.axial_speed(y);
-    let axial = 0.5 * p.nu * p.nu * z1 * z1 + 0.5 * m.spring * y[0] * y[0]
-        - (1.0 - p.kappa) * (1.0 + m.wf) * y[0];
+    let axial = [
+        0.5 * p.nu * p.nu * z1 * z1,
+        0.5 * m.spring * y[0] * y[0],
+        -(1.0 - p.kappa) * (1.0 + m.wf) * y[0],
+    ];
     let w = m.bit_speed(y);
     let twist = m.psi_s * (1.0 + m.tf - (y[2] - y[4]));
     let top = match m.top {
         TopBoundary::Rigid => 0.0,
         TopBoundary::Controlled(g) => 0.5 * g.inertia_ratio * m.top_speed(y).powi(2),
     };
-    (axial, 0.5 * w * w + 0.5 * twist * twist + top)
+    (axial, [0.5 * w * w, 0.5 * twist * twist, top])
+}
+
+/// The sums of the magnitudes of the parts of [`stored`] (axial, torsional): the scale of its
+/// rounding.
+pub(crate) fn magnitudes(m: &Model, y: &State) -> (f64, f64) {
+    let (a, t) = parts(m, y);
+    let sum = |v: [f64; 3]| v.iter().map(|x| x.abs()).sum::<f64>();
+    (sum(a), sum(t))
+}
+
+/// Stored energies (axial, torsional) of a state.
+pub(crate) fn stored(m: &Model, y: &State) -> (f64, f64) {
+    let (a, t) = parts(m, y);
+    (a[0] + a[1] + a[2], t[0] + t[1] + t[2])
 }
 
 /// The 4-point Gauss–Legendre rule on [0, 1] (nodes, weights): a Runge–Kutta step's works.

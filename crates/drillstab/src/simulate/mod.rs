@@ -118,6 +118,13 @@ pub struct SimulationConfig {
     /// The top boundary (default: rigid, the paper's; issue 12: a top drive with a
     /// controller, [`crate::top_drive::linear::TopBoundary`]; its torque limit is not modelled).
     pub top_drive: crate::top_drive::linear::TopBoundary,
+    /// The largest relative energy residual a run may end with (default `Some(1e-6)`): a run
+    /// whose [`EnergyBalance::integration_residual`] is above it is run again from its start
+    /// at a tighter tolerance ([`simulate`]); `None` runs once at `rtol`. Global error, which
+    /// the per-step control does not bound, grows with the oscillations a run integrates: an
+    /// undamped axial bounce at ν 0.01 over 1000 τ (16,000 axial periods) leaves 1.2e-5 at
+    /// rtol 1e-8, 1.2e-6 at 1e-9 and 1.1e-7 at 1e-10.
+    pub energy_target: Option<f64>,
 }
 
 /// Most samples a run stores (duration / output interval): about 1 GB of samples.
@@ -142,6 +149,7 @@ impl Default for SimulationConfig {
             resume: None,
             budget: crate::budget::Budget::unlimited(),
             top_drive: crate::top_drive::linear::TopBoundary::Rigid,
+            energy_target: Some(1e-6),
         }
     }
 }
@@ -163,6 +171,9 @@ impl SimulationConfig {
         pos("steady amplitude", self.settle.steady_amplitude)?;
         if let Some(h) = self.fixed_step {
             pos("fixed_step", h)?;
+        }
+        if let Some(e) = self.energy_target {
+            pos("energy_target", e)?;
         }
         if !self.perturbation.is_finite() {
             return Err(Error::invalid("perturb", self.perturbation, "finite"));
@@ -399,6 +410,11 @@ pub struct Trajectory {
     pub max_surface_nodes: usize,
     /// Energy balance of the run.
     pub energy: EnergyBalance,
+    /// The relative tolerance the run was integrated at: the configuration's, or tighter where
+    /// the energy target made [`simulate`] run it again.
+    pub rtol: f64,
+    /// How many times [`simulate`] ran it again at a tighter tolerance for the energy target.
+    pub reruns: usize,
     /// The end of the run, to continue from.
     #[serde(skip)]
     pub final_state: Resume,
@@ -433,6 +449,8 @@ pub struct Simulator {
     next_sample: f64,
     energy: EnergyBalance,
     stored_start: (f64, f64),
+    /// [`energy::magnitudes`] at the start: the rounding scale of the stored energies.
+    magnitudes_start: (f64, f64),
     angle_log: AngleLog,
     stick_onset: f64,
     /// The path of a blade re-cutting its own track below the front, written to the surface
@@ -560,6 +578,7 @@ impl Simulator {
         let theta0 = m.angle(0.0, &y);
         let mut sim = Self {
             stored_start: energy::stored(&m, &y),
+            magnitudes_start: energy::magnitudes(&m, &y),
             tracker: settle::Tracker::new(
                 config.settle,
                 params.nu,
@@ -1593,6 +1612,11 @@ impl Simulator {
         let mut energy = self.energy;
         energy.axial_stored_change = a - self.stored_start.0;
         energy.torsional_stored_change = t - self.stored_start.1;
+        let (ma, mt) = energy::magnitudes(&m, &self.y);
+        energy.set_rounding(
+            (ma + self.magnitudes_start.0, mt + self.magnitudes_start.1),
+            self.steps,
+        );
         let (theta_end, z_end) = (m.angle(self.t, &self.y), m.position(self.t, &self.y));
         let y = self.y;
         let final_state = Resume {
@@ -1612,6 +1636,8 @@ impl Simulator {
             rejected: self.rejected,
             max_surface_nodes: self.max_nodes,
             energy,
+            rtol: self.config.rtol,
+            reruns: 0,
             final_state,
         }
     }
@@ -1619,7 +1645,54 @@ impl Simulator {
 
 /// Simulate from the steady state with u(0) = `config.perturbation` (or from
 /// `config.resume`) to `config.duration`, or until settled.
+///
+/// With an energy target (`config.energy_target`, by default 1e-6) a run whose energy
+/// balance misses it by more than rounding ([`EnergyBalance::integration_residual`]) is run
+/// again from its start, at most [`MAX_RERUNS`] times, at the tolerance that brings the
+/// residual to [`RERUN_AIM`] of the target if it is proportional to the tolerance (global
+/// error is: the run's per-step errors, ∝ rtol^(6/5) for the 5th-order solution, over steps
+/// ∝ rtol^(−1/5)), and no tighter than [`MIN_RTOL`]. The tighter run is returned; it stops
+/// where a rerun did not halve the residual (it is not the integration's). `Trajectory::rtol`
+/// and `Trajectory::reruns` say what was done, and a residual still above the target is
+/// reported as it is.
 pub fn simulate(params: &DimensionlessParams, config: &SimulationConfig) -> Result<Trajectory> {
+    let mut run = simulate_once(params, config)?;
+    let Some(target) = config.energy_target else {
+        return Ok(run);
+    };
+    if config.fixed_step.is_some() {
+        return Ok(run);
+    }
+    let mut tightened = config.clone();
+    while run.reruns < MAX_RERUNS {
+        let residual = run.energy.integration_residual();
+        // NaN (an overflowed balance) is never retried
+        if residual.is_nan() || residual <= target || run.rtol <= MIN_RTOL {
+            break;
+        }
+        let factor = (RERUN_AIM * target / residual).max(MIN_RTOL / run.rtol);
+        tightened.rtol = run.rtol * factor;
+        tightened.atol *= factor;
+        let reruns = run.reruns + 1;
+        run = simulate_once(params, &tightened)?;
+        run.reruns = reruns;
+        let now = run.energy.integration_residual();
+        if now.is_nan() || now >= 0.5 * residual {
+            break;
+        }
+    }
+    Ok(run)
+}
+
+/// Most reruns [`simulate`] makes for the energy target.
+pub const MAX_RERUNS: usize = 2;
+/// The fraction of the energy target a rerun aims at.
+pub const RERUN_AIM: f64 = 0.3;
+/// The tightest relative tolerance of a rerun (the CLI's `--rtol` range ends there too).
+pub const MIN_RTOL: f64 = 1e-12;
+
+/// One run at `config`'s tolerance.
+fn simulate_once(params: &DimensionlessParams, config: &SimulationConfig) -> Result<Trajectory> {
     let mut sim = Simulator::new(params, config)?;
     while !matches!(sim.step()?, StepOutcome::Finished(_)) {}
     Ok(sim.into_trajectory())
