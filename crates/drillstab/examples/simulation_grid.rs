@@ -1,13 +1,17 @@
 //! The simulation over a grid of the domain, counting how runs end.
 //!
-//! `cargo run --release -p drillstab --example simulation_grid [-- issue|dense] [feed|hook_load] [envelope] [rtol=…]`
+//! `cargo run --release -p drillstab --example simulation_grid [-- issue|dense|corner] [feed|hook_load] [envelope] [rtol=…] [target=…|target=none]`
 //!
 //! With `envelope` each point is classified by `drillstab::envelope::classify` (two runs until
 //! settled) against its linear verdict, and the classes are counted.
 //!
 //! `issue` (default): κ ∈ {0.01, 0.5, 1}, Ω ∈ {0.3, 1, 3, 10}, Ψ ∈ {0.05, 0.2, 0.5, 1.5, 3, 10},
 //! the other parameters the CLI defaults, τ = 300, u(0) = 1e-3. `dense`: a seeded random set
-//! over Ω 0.1–20, Ψ 0–20, κ 0–1, ν 0.01–1, c 0–0.3, N 1–8.
+//! over Ω 0.1–20, Ψ 0–20, κ 0–1, ν 0.01–1, c 0–0.3, N 1–8. `corner`: the lightly damped
+//! corner, where global error grows with the oscillations a run integrates: N ∈ {1, 8},
+//! κ ∈ {0, 0.5, 1}, c_A = c_T ∈ {0, 1e-4, 5e-4, 1e-3}, Ψ ∈ {0, 1, 10}, Ω ∈ {0.01, 1, 100},
+//! ν = 0.01, τ = 1000, u(0) = 0.3 (216 runs). `target=` sets the energy target (default the
+//! library's 1e-6).
 
 use drillstab::simulate::measures::measures;
 use drillstab::simulate::{AxialBoundary, SimulationConfig, StopReason, simulate};
@@ -19,6 +23,29 @@ use std::time::Instant;
 fn points(which: &str) -> Vec<DimensionlessParams> {
     let base = presets::cli_example();
     match which {
+        "corner" => {
+            let mut v = Vec::new();
+            for n_blades in [1, 8] {
+                for kappa in [0.0, 0.5, 1.0] {
+                    for c in [0.0, 1e-4, 5e-4, 1e-3] {
+                        for psi in [0.0, 1.0, 10.0] {
+                            for omega in [0.01, 1.0, 100.0] {
+                                v.push(DimensionlessParams {
+                                    n_blades,
+                                    nu: 0.01,
+                                    kappa,
+                                    c_axial: c,
+                                    c_torsional: c,
+                                    psi,
+                                    omega,
+                                });
+                            }
+                        }
+                    }
+                }
+            }
+            v
+        }
         "dense" => {
             // xorshift, seeded: reproducible without a dependency
             let mut state: u64 = 0x9E37_79B9_7F4A_7C15;
@@ -78,10 +105,18 @@ fn main() {
         a.strip_prefix("rtol=")
             .map(|v| v.parse::<f64>().expect("rtol=<number>"))
     });
+    let target = args.iter().find_map(|a| {
+        a.strip_prefix("target=").map(|v| match v {
+            "none" => None,
+            v => Some(v.parse::<f64>().expect("target=<number>|none")),
+        })
+    });
     let defaults = SimulationConfig::default();
+    let corner = which == "corner";
     let config = SimulationConfig {
-        duration: 300.0,
-        perturbation: 1e-3,
+        duration: if corner { 1000.0 } else { 300.0 },
+        perturbation: if corner { 0.3 } else { 1e-3 },
+        energy_target: target.unwrap_or(defaults.energy_target),
         axial_boundary: boundary,
         rtol: rtol.unwrap_or(defaults.rtol),
         atol: rtol.map_or(defaults.atol, |r| 1e-3 * r),
@@ -102,7 +137,7 @@ fn main() {
                         StopReason::Stalled { .. } => "stalled",
                     };
                     format!(
-                        "{outcome} t_end={:.1} settled={} ssi={:?} stick={:.3} off={:.3} min_speed={:?} period={:?} sticks={} lifts={} energy={:.1e} note={:?} stop={:?}",
+                        "{outcome} t_end={:.1} settled={} ssi={:?} stick={:.3} off={:.3} min_speed={:?} period={:?} sticks={} lifts={} energy={:.1e} integration={:.1e} reruns={} rtol={:.2e} steps={} note={:?} stop={:?}",
                         run.samples.last().map_or(0.0, |s| s.t),
                         run.settled.is_some(),
                         m.ssi.map(|v| (v * 1e3).round() / 1e3),
@@ -113,6 +148,10 @@ fn main() {
                         m.stick_events,
                         m.lift_off_events,
                         run.energy.relative_residual(),
+                        run.energy.integration_residual(),
+                        run.reruns,
+                        run.rtol,
+                        run.steps,
                         m.stick_slip_note,
                         run.stop,
                     )
@@ -124,24 +163,31 @@ fn main() {
         .collect();
     let mut counts: BTreeMap<String, usize> = BTreeMap::new();
     let mut worst_energy: f64 = 0.0;
+    let mut worst_integration: f64 = 0.0;
+    let mut reruns: BTreeMap<String, usize> = BTreeMap::new();
     for (p, line, secs) in &results {
         println!(
-            "N={} nu={:.3} kappa={:.3} ca={:.3} ct={:.3} psi={:.3} omega={:.3} [{secs:.2}s] {line}",
+            "N={} nu={:.3} kappa={:.3} ca={:.1e} ct={:.1e} psi={:.3} omega={:.3} [{secs:.2}s] {line}",
             p.n_blades, p.nu, p.kappa, p.c_axial, p.c_torsional, p.psi, p.omega
         );
         let key = line.split_whitespace().next().unwrap_or("").to_string();
         *counts.entry(key).or_default() += 1;
-        if let Some(e) = line.split("energy=").nth(1) {
-            worst_energy = worst_energy.max(
-                e.split_whitespace()
-                    .next()
-                    .and_then(|x| x.parse().ok())
-                    .unwrap_or(0.0),
-            );
+        if let Some(r) = line.split("reruns=").nth(1) {
+            let r = r.split_whitespace().next().unwrap_or("");
+            *reruns.entry(format!("{r} reruns")).or_default() += 1;
         }
+        let field = |name: &str| {
+            line.split(name)
+                .nth(1)
+                .and_then(|e| e.split_whitespace().next())
+                .and_then(|x| x.parse::<f64>().ok())
+                .unwrap_or(0.0)
+        };
+        worst_energy = worst_energy.max(field(" energy="));
+        worst_integration = worst_integration.max(field(" integration="));
     }
     println!(
-        "{which} grid, {} boundary: {} runs in {:.1} s: {counts:?}; worst energy residual {worst_energy:.1e}",
+        "{which} grid, {} boundary: {} runs in {:.1} s: {counts:?} {reruns:?}; worst energy residual {worst_energy:.1e}, above rounding {worst_integration:.1e}",
         boundary.name(),
         results.len(),
         start.elapsed().as_secs_f64()
