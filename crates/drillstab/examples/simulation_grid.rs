@@ -1,6 +1,6 @@
 //! The simulation over a grid of the domain, counting how runs end.
 //!
-//! `cargo run --release -p drillstab --example simulation_grid [-- issue|dense|corner] [feed|hook_load] [envelope] [rtol=…] [target=…|target=none]`
+//! `cargo run --release -p drillstab --example simulation_grid [-- issue|dense|corner|domain] [feed|hook_load] [envelope] [rtol=…] [target=…|target=none] [seed=…] [duration=…] [perturb=…]`
 //!
 //! With `envelope` each point is classified by `drillstab::envelope::classify` (two runs until
 //! settled) against its linear verdict, and the classes are counted.
@@ -11,7 +11,9 @@
 //! corner, where global error grows with the oscillations a run integrates: N ∈ {1, 8},
 //! κ ∈ {0, 0.5, 1}, c_A = c_T ∈ {0, 1e-4, 5e-4, 1e-3}, Ψ ∈ {0, 1, 10}, Ω ∈ {0.01, 1, 100},
 //! ν = 0.01, τ = 1000, u(0) = 0.3 (216 runs). `target=` sets the energy target (default the
-//! library's 1e-6).
+//! library's 1e-6). `domain`: 200 seeded draws over the brief's whole domain, Ω 0.01–1000
+//! (log), Ψ 0–100, κ 0–1, ν 0.01–1 (log), c 0–0.3, N 1–8 (`seed=`). `duration=` and `perturb=`
+//! override the run's τ and u(0).
 
 use drillstab::simulate::measures::measures;
 use drillstab::simulate::{AxialBoundary, SimulationConfig, StopReason, simulate};
@@ -20,7 +22,23 @@ use rayon::prelude::*;
 use std::collections::BTreeMap;
 use std::time::Instant;
 
-fn points(which: &str) -> Vec<DimensionlessParams> {
+/// Uniform draws in [0, 1) from a seeded xorshift: reproducible without a dependency. A zero
+/// seed (the one fixed point of xorshift) is replaced by a fixed odd constant.
+fn xorshift(seed: u64) -> impl FnMut() -> f64 {
+    let mut state = if seed == 0 {
+        0x2545_F491_4F6C_DD1D
+    } else {
+        seed
+    };
+    move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+fn points(which: &str, seed: u64) -> Vec<DimensionlessParams> {
     let base = presets::cli_example();
     match which {
         "corner" => {
@@ -46,15 +64,22 @@ fn points(which: &str) -> Vec<DimensionlessParams> {
             }
             v
         }
+        "domain" => {
+            let mut next = xorshift(seed);
+            (0..200)
+                .map(|_| DimensionlessParams {
+                    n_blades: 1 + (next() * 8.0) as u32 % 8,
+                    nu: 0.01 * 100f64.powf(next()),
+                    kappa: next(),
+                    c_axial: 0.3 * next(),
+                    c_torsional: 0.3 * next(),
+                    psi: 100.0 * next(),
+                    omega: 0.01 * 1e5f64.powf(next()),
+                })
+                .collect()
+        }
         "dense" => {
-            // xorshift, seeded: reproducible without a dependency
-            let mut state: u64 = 0x9E37_79B9_7F4A_7C15;
-            let mut next = move || {
-                state ^= state << 13;
-                state ^= state >> 7;
-                state ^= state << 17;
-                (state >> 11) as f64 / (1u64 << 53) as f64
-            };
+            let mut next = xorshift(0x9E37_79B9_7F4A_7C15);
             (0..200)
                 .map(|_| DimensionlessParams {
                     n_blades: 1 + (next() * 8.0) as u32 % 8,
@@ -92,7 +117,16 @@ fn main() {
     let boundary = args.get(1).map_or(AxialBoundary::ImposedFeed, |b| {
         AxialBoundary::from_name(b).expect("feed or hook_load")
     });
-    let pts: Vec<DimensionlessParams> = points(&which)
+    let number = |name: &str| {
+        args.iter().find_map(|a| {
+            a.strip_prefix(name).map(|v| {
+                v.parse::<f64>()
+                    .unwrap_or_else(|_| panic!("{name}<number>"))
+            })
+        })
+    };
+    let seed = number("seed=").map_or(0x9E37_79B9_7F4A_7C15, |s| s as u64);
+    let pts: Vec<DimensionlessParams> = points(&which, seed)
         .into_iter()
         .filter(|p| boundary.validate(p).is_ok())
         .collect();
@@ -101,10 +135,7 @@ fn main() {
         return;
     }
     // `rtol=…` anywhere after the grid's name: the tolerance (atol = 1e-3 rtol), as the CLI's --rtol
-    let rtol = args.iter().find_map(|a| {
-        a.strip_prefix("rtol=")
-            .map(|v| v.parse::<f64>().expect("rtol=<number>"))
-    });
+    let rtol = number("rtol=");
     let target = args.iter().find_map(|a| {
         a.strip_prefix("target=").map(|v| match v {
             "none" => None,
@@ -114,8 +145,8 @@ fn main() {
     let defaults = SimulationConfig::default();
     let corner = which == "corner";
     let config = SimulationConfig {
-        duration: if corner { 1000.0 } else { 300.0 },
-        perturbation: if corner { 0.3 } else { 1e-3 },
+        duration: number("duration=").unwrap_or(if corner { 1000.0 } else { 300.0 }),
+        perturbation: number("perturb=").unwrap_or(if corner { 0.3 } else { 1e-3 }),
         energy_target: target.unwrap_or(defaults.energy_target),
         axial_boundary: boundary,
         rtol: rtol.unwrap_or(defaults.rtol),

@@ -1390,3 +1390,56 @@ fn a_near_linear_residual_of_rounding_is_not_run_again() {
     let ratio = tight.energy.axial_residual().abs() / loose.energy.axial_residual().abs();
     assert!(ratio > 0.1, "{ratio}");
 }
+
+#[test]
+fn an_undamped_axial_oscillation_at_kappa_1_is_measured_against_the_energy_it_holds() {
+    // At κ = 1 the bit–rock force drops out of the axial equation (18): ν²u″ = −κu, a free
+    // oscillator, u = u₀cos(τ/ν), that holds ½κu₀² and exchanges with the rig only the
+    // feed's ∫a·W_s (1.5e-6 over 100 τ). Relative to that flow the integrator's error reads
+    // 1.0 at rtol 1e-8; relative to the energy held it is the energy drift of the end state,
+    // a second measure from the closed form's invariant, which it must equal
+    let p = DimensionlessParams {
+        n_blades: 1,
+        nu: 0.01,
+        kappa: 1.0,
+        c_axial: 0.0,
+        c_torsional: 0.0,
+        psi: 0.0,
+        omega: 0.01,
+    };
+    let u0 = 0.3;
+    let held = 0.5 * p.kappa * u0 * u0;
+    let drift = |run: &drillstab::simulate::Trajectory| {
+        let y = run.final_state.state;
+        (0.5 * (p.nu * p.nu * y[1] * y[1] + p.kappa * y[0] * y[0]) - held) / held
+    };
+    let base = SimulationConfig {
+        duration: 100.0,
+        perturbation: u0,
+        energy_target: None,
+        ..SimulationConfig::default()
+    };
+    let once = simulate(&p, &base).unwrap();
+    let e = once.energy;
+    let flow = e.axial_stored_change.abs() + e.axial_rig_work.abs();
+    assert!(flow < 1e-4 * held, "{e:?}");
+    assert!((e.axial_motion_peak - held).abs() <= 1e-12 * held, "{e:?}");
+    let (figure, second) = (e.relative_residual(), drift(&once).abs());
+    assert!(figure > 1e-6, "{figure:e}");
+    assert!(
+        (figure - second).abs() <= 1e-6 * second,
+        "{figure:e} vs the end state's drift {second:e}"
+    );
+    // the default target runs it again and the end state's drift follows
+    let run = simulate(
+        &p,
+        &SimulationConfig {
+            energy_target: Some(1e-6),
+            ..base
+        },
+    )
+    .unwrap();
+    assert_eq!(run.reruns, 1);
+    let (figure, second) = (run.energy.relative_residual(), drift(&run).abs());
+    assert!(figure <= 1e-6 && second <= 1e-6, "{figure:e} {second:e}");
+}

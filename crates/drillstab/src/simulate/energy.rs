@@ -58,6 +58,12 @@ pub struct EnergyBalance {
     pub axial_rounding: f64,
     /// The same for the torsional residual.
     pub torsional_rounding: f64,
+    /// The largest axial energy of the motion about the steady state at a step's end,
+    /// ½ν²u′² + ½k_s u² ([`motion`]): the scale of the balance of a motion that moves little
+    /// energy (see [`Self::relative_residual`]).
+    pub axial_motion_peak: f64,
+    /// The same for the torsion, ½(ψφ′)² + ½(ψ(φ − φ_t))² (+ ½j(ψφ_t′)² with a top drive).
+    pub torsional_motion_peak: f64,
 }
 
 impl EnergyBalance {
@@ -74,9 +80,17 @@ impl EnergyBalance {
                 - self.torsional_bit_rock_work
                 - self.torsional_impact_loss)
     }
-    /// Largest residual of the two balances relative to the sum of the magnitudes of its
-    /// terms (0 where a balance has no terms, as the torsion at Ψ = 0; NaN where a term is
-    /// not finite).
+    /// Largest residual of the two balances relative to its scale: the sum of the magnitudes
+    /// of its terms (the energy that flowed through it), or the largest energy of the motion
+    /// ([`Self::axial_motion_peak`], [`Self::torsional_motion_peak`]) where that is larger (0
+    /// where a balance has no terms, as the torsion at Ψ = 0; NaN where a term is not finite).
+    ///
+    /// The second scale is for a motion that moves little energy: an undamped axial
+    /// oscillation at κ = 1, where the bit–rock force drops out of eq. (18), exchanges with the
+    /// rig about 1e-6 of the 0.045 it holds over 100 τ, and the integrator's error, a fraction
+    /// of the energy it holds, would read 1.0 relative to the flow alone at rtol 1e-8. Where
+    /// energy flows through the balance (damping, cutting, stick-slip), the sum is the larger
+    /// and the figure is the flow's.
     ///
     /// Near the linear regime this figure is ill-conditioned: the lab-frame kinetic energy
     /// holds ν²·(NΩ/2π)·u′, first order in the perturbation, beside terms of second order, so
@@ -107,15 +121,17 @@ impl EnergyBalance {
                 0.0
             }
         };
-        let sa = self.axial_stored_change.abs()
+        let sa = (self.axial_stored_change.abs()
             + self.axial_rig_work.abs()
             + self.axial_damping_loss
-            + self.axial_bit_rock_work.abs();
-        let st = self.torsional_stored_change.abs()
+            + self.axial_bit_rock_work.abs())
+        .max(self.axial_motion_peak);
+        let st = (self.torsional_stored_change.abs()
             + self.torsional_rig_work.abs()
             + self.torsional_damping_loss
             + self.torsional_bit_rock_work.abs()
-            + self.torsional_impact_loss;
+            + self.torsional_impact_loss)
+            .max(self.torsional_motion_peak);
         let (a, t) = (
             rel(self.axial_residual(), sa, self.axial_rounding),
             rel(self.torsional_residual(), st, self.torsional_rounding),
@@ -174,6 +190,20 @@ pub(crate) fn magnitudes(m: &Model, y: &State) -> (f64, f64) {
     let (a, t) = parts(m, y);
     let sum = |v: [f64; 3]| v.iter().map(|x| x.abs()).sum::<f64>();
     (sum(a), sum(t))
+}
+
+/// The energies of the motion about the steady state (axial, torsional) in the moving frame:
+/// ½ν²u′² + ½k_s u² (k_s = 0 under a hook load) and ½(ψφ′)² + ½(ψ(φ − φ_t))² + ½j(ψφ_t′)²
+/// (the top drive's part with one only).
+pub(crate) fn motion(m: &Model, y: &State) -> (f64, f64) {
+    let p = &m.p;
+    let axial = 0.5 * (p.nu * p.nu * y[1] * y[1] + m.spring * y[0] * y[0]);
+    let (speed, twist) = (m.psi_s * y[3], m.psi_s * (y[2] - y[4]));
+    let top = match m.top {
+        TopBoundary::Rigid => 0.0,
+        TopBoundary::Controlled(g) => 0.5 * g.inertia_ratio * (m.psi_s * y[5]).powi(2),
+    };
+    (axial, 0.5 * (speed * speed + twist * twist) + top)
 }
 
 /// Stored energies (axial, torsional) of a state.

@@ -451,6 +451,8 @@ pub struct Simulator {
     stored_start: (f64, f64),
     /// [`energy::magnitudes`] at the start: the rounding scale of the stored energies.
     magnitudes_start: (f64, f64),
+    /// The largest energies of the motion at a step's end so far ([`energy::motion`]).
+    motion_peak: (f64, f64),
     angle_log: AngleLog,
     stick_onset: f64,
     /// The path of a blade re-cutting its own track below the front, written to the surface
@@ -579,6 +581,7 @@ impl Simulator {
         let mut sim = Self {
             stored_start: energy::stored(&m, &y),
             magnitudes_start: energy::magnitudes(&m, &y),
+            motion_peak: energy::motion(&m, &y),
             tracker: settle::Tracker::new(
                 config.settle,
                 params.nu,
@@ -1423,6 +1426,8 @@ impl Simulator {
         self.t = t1;
         self.y = y1;
         self.steps += 1;
+        let (ma, mt) = energy::motion(&m, &y1);
+        self.motion_peak = (self.motion_peak.0.max(ma), self.motion_peak.1.max(mt));
         if let Some(s) = observed
             && self.settled.is_none()
         {
@@ -1617,6 +1622,7 @@ impl Simulator {
             (ma + self.magnitudes_start.0, mt + self.magnitudes_start.1),
             self.steps,
         );
+        (energy.axial_motion_peak, energy.torsional_motion_peak) = self.motion_peak;
         let (theta_end, z_end) = (m.angle(self.t, &self.y), m.position(self.t, &self.y));
         let y = self.y;
         let final_state = Resume {
