@@ -160,6 +160,12 @@ pub fn run(a: &SimulateArgs) -> Result<ExitCode> {
             m.lift_off_events,
             f(m.stick_slip_period)
         )?;
+        if m.ssi.is_none() && m.stick_fraction >= 1.0 {
+            writeln!(
+                out,
+                "the bit was at rest throughout the window: no SSI (its mean speed is 0)"
+            )?;
+        }
         match run.settled {
             Some(s) if s.steady => {
                 writeln!(out, "settled to the steady state at τ = {:.3}", s.time)?

@@ -1033,6 +1033,67 @@ fn a_blade_re_cutting_its_track_past_each_wrap_reads_beyond_the_joins_of_earlier
     );
 }
 
+/// Every number of `m` is finite (JSON would write a NaN as null, silently).
+fn assert_measures_finite(m: &drillstab::simulate::measures::Measures, what: &str) {
+    let numbers = [
+        ("growth_rate", m.growth_rate),
+        ("dominant_frequency", m.dominant_frequency),
+        ("ssi", m.ssi),
+        ("ssi_peak_to_peak", m.ssi_peak_to_peak),
+        ("stick_fraction", Some(m.stick_fraction)),
+        ("stick_slip_period", m.stick_slip_period),
+        ("off_bottom_fraction", Some(m.off_bottom_fraction)),
+        ("peak_speed_ratio", m.peak_speed_ratio),
+        ("min_bit_speed", m.min_bit_speed),
+        ("axial_peak_to_peak", m.axial_peak_to_peak),
+        ("mean_rop_ratio", m.mean_rop_ratio),
+        ("mean_torque", m.mean_torque),
+        ("torque_peak_to_peak", m.torque_peak_to_peak),
+        ("mean_weight", m.mean_weight),
+        ("settle_time", m.settle_time),
+        ("cycle_period", m.cycle_period),
+        ("window_start", Some(m.window_start)),
+    ];
+    for (name, v) in numbers {
+        assert!(v.is_none_or(f64::is_finite), "{what}: {name} = {v:?}");
+    }
+}
+
+#[test]
+fn a_bit_stuck_throughout_the_window_has_no_ratio_to_its_mean_speed() {
+    // A whole-domain draw (1000 τ, u(0) 0.3): the bit sticks at τ 0.23 and never slips again
+    // (Ψκ = 15 ≥ 1 under the feed), so the window (the second half of the run) holds a bit at
+    // rest: (max − min)/(2·mean) of its speed was 0/0, a NaN that the JSON wrote as null.
+    let p = DimensionlessParams {
+        n_blades: 8,
+        nu: 0.414,
+        kappa: 0.229,
+        c_axial: 0.03,
+        c_torsional: 0.16,
+        psi: 66.766,
+        omega: 5.612,
+    };
+    let config = SimulationConfig {
+        duration: 1000.0,
+        perturbation: 0.3,
+        ..SimulationConfig::default()
+    };
+    let run = simulate(&p, &config).unwrap();
+    assert!(
+        matches!(run.stop, StopReason::Stalled { .. }),
+        "{:?}",
+        run.stop
+    );
+    let m = measures(&run, p.psi, advance(&p));
+    assert_eq!(m.stick_fraction, 1.0);
+    assert_eq!(m.min_bit_speed, Some(0.0));
+    assert_eq!(
+        (m.ssi, m.ssi_peak_to_peak, m.peak_speed_ratio),
+        (None, None, None)
+    );
+    assert_measures_finite(&m, "stuck throughout");
+}
+
 /// Runs each case for `duration` from its u(0) (in parallel) and checks what both grid
 /// tests require: it reaches its end or stalls where the theory says (the feed imposed and
 /// Ψκ ≥ 1), its energy balance closes to 1e-6 and no sample cuts backwards. Returns the
@@ -1053,6 +1114,8 @@ fn run_and_check(
                 ..SimulationConfig::default()
             };
             let run = simulate(p, &config).unwrap_or_else(|e| panic!("{p:?} {boundary:?}: {e}"));
+            let m = measures(&run, p.psi, advance(p));
+            assert_measures_finite(&m, &format!("{p:?} {boundary:?}"));
             (
                 run.stop,
                 run.energy.relative_residual(),

@@ -21,9 +21,11 @@ pub struct Measures {
     pub growth_rate: Option<f64>,
     /// Angular frequency of that motion (π / mean spacing of the envelope peaks).
     pub dominant_frequency: Option<f64>,
-    /// Stick-slip severity (max − min)/(2·mean) of the bit speed.
+    /// Stick-slip severity (max − min)/(2·mean) of the bit speed; `None` when the bit did not
+    /// turn forward on average over the window (mean speed ≤ 0, e.g. stuck throughout a
+    /// stall), where the ratio is undefined.
     pub ssi: Option<f64>,
-    /// The other convention, (max − min)/mean.
+    /// The other convention, (max − min)/mean (`None` as `ssi`).
     pub ssi_peak_to_peak: Option<f64>,
     /// Fraction of time with the bit stopped (over the window).
     pub stick_fraction: f64,
@@ -34,7 +36,7 @@ pub struct Measures {
     pub stick_slip_note: Option<String>,
     /// Fraction of time off bottom (over the window).
     pub off_bottom_fraction: f64,
-    /// Peak bit speed over mean bit speed.
+    /// Peak bit speed over mean bit speed (`None` as `ssi`).
     pub peak_speed_ratio: Option<f64>,
     /// Lowest bit speed over Ω (negative: it turned backwards off bottom).
     pub min_bit_speed: Option<f64>,
@@ -99,6 +101,8 @@ pub fn measures(run: &Trajectory, psi: f64, advance: f64) -> Measures {
         Some((lo, hi, mean))
     };
     let speed = stat(&|x| x.bit_speed);
+    // the ratios to the mean speed, where the bit turned forward on average
+    let turning = speed.filter(|&(_, _, m)| m > 0.0);
     let frac = |r: Regime| {
         if tail.is_empty() {
             0.0
@@ -134,13 +138,13 @@ pub fn measures(run: &Trajectory, psi: f64, advance: f64) -> Measures {
     Measures {
         growth_rate,
         dominant_frequency,
-        ssi: speed.map(|(lo, hi, m)| (hi - lo) / (2.0 * m)),
-        ssi_peak_to_peak: speed.map(|(lo, hi, m)| (hi - lo) / m),
+        ssi: turning.map(|(lo, hi, m)| (hi - lo) / (2.0 * m)),
+        ssi_peak_to_peak: turning.map(|(lo, hi, m)| (hi - lo) / m),
         stick_fraction: frac(Regime::Stuck),
         stick_slip_period,
         stick_slip_note,
         off_bottom_fraction: frac(Regime::OffBottom),
-        peak_speed_ratio: speed.map(|(_, hi, m)| hi / m),
+        peak_speed_ratio: turning.map(|(_, hi, m)| hi / m),
         min_bit_speed: speed.map(|(lo, _, _)| lo),
         axial_peak_to_peak: stat(&|x| x.u).map(|(lo, hi, _)| hi - lo),
         mean_rop_ratio: stat(&|x| 1.0 + x.du / advance).map(|(_, _, m)| m),
