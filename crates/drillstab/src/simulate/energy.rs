@@ -59,8 +59,8 @@ pub struct EnergyBalance {
     /// The same for the torsional residual.
     pub torsional_rounding: f64,
     /// The largest axial energy of the motion about the steady state at a step's end,
-    /// ½ν²u′² + ½k_s u² ([`motion`]): the scale of the balance of a motion that moves little
-    /// energy (see [`Self::relative_residual`]).
+    /// ½ν²u′² + ½k_s u² (k_s = κ with the feed imposed, 0 under a hook load): the scale of
+    /// the balance of a motion that moves little energy (see [`Self::relative_residual`]).
     pub axial_motion_peak: f64,
     /// The same for the torsion, ½(ψφ′)² + ½(ψ(φ − φ_t))² (+ ½j(ψφ_t′)² with a top drive).
     pub torsional_motion_peak: f64,
