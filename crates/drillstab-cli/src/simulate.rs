@@ -86,7 +86,7 @@ pub fn run(a: &SimulateArgs) -> Result<ExitCode> {
         None => defaults.energy_target,
         Some("none") => None,
         Some(text) => match text.parse::<f64>() {
-            Ok(e) if e > 0.0 && e <= 1e-2 => Some(e),
+            Ok(e) if e > 0.0 && e <= drillstab::simulate::MAX_ENERGY_TARGET => Some(e),
             _ => anyhow::bail!("energy-target must be a number in (0, 1e-2] or none, got {text}"),
         },
     };
@@ -160,10 +160,16 @@ pub fn run(a: &SimulateArgs) -> Result<ExitCode> {
             m.lift_off_events,
             f(m.stick_slip_period)
         )?;
-        if m.ssi.is_none() && m.stick_fraction >= 1.0 {
+        // a window with samples but no SSI: the bit's mean speed over it was not positive
+        if m.ssi.is_none() && m.min_bit_speed.is_some() {
             writeln!(
                 out,
-                "the bit was at rest throughout the window: no SSI (its mean speed is 0)"
+                "no SSI: {}",
+                if m.stick_fraction >= 1.0 {
+                    "the bit was at rest throughout the window (its mean speed is 0)"
+                } else {
+                    "the bit turned backwards on average over the window (off bottom)"
+                }
             )?;
         }
         match run.settled {
@@ -198,7 +204,9 @@ pub fn run(a: &SimulateArgs) -> Result<ExitCode> {
             }
         )?;
         // without a target, the library's default one is what the warning measures against
-        let target = energy_target.or(defaults.energy_target).unwrap_or(1e-6);
+        let target = energy_target
+            .or(defaults.energy_target)
+            .unwrap_or(drillstab::simulate::DEFAULT_ENERGY_TARGET);
         if residual.is_nan() || residual > target {
             if run.energy.integration_residual() == 0.0 {
                 writeln!(

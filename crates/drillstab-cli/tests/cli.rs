@@ -1079,3 +1079,46 @@ fn simulate_runs_a_run_again_for_its_energy_target() {
     );
     assert_eq!(again["energy_target"].as_f64(), Some(1e-7));
 }
+
+#[test]
+fn simulate_says_why_a_run_has_no_ssi() {
+    // two whole-domain draws (1000 τ, u(0) 0.3) whose window's mean bit speed is not
+    // positive, so (max − min)/(2·mean) is undefined: a bit at rest throughout (stuck from
+    // τ 0.23 for good), and one turning backwards off bottom for most of its window
+    for (flags, mean_speed, says) in [
+        (
+            ["8", "0.414", "0.229", "0.03", "0.16", "66.766", "5.612"],
+            "at rest",
+            "the bit was at rest throughout the window",
+        ),
+        (
+            ["1", "0.096", "0.927", "0.13", "0.23", "70.417", "0.039"],
+            "backwards",
+            "the bit turned backwards on average over the window",
+        ),
+    ] {
+        let mut args = vec!["simulate"];
+        for (name, value) in [
+            "--blades", "--nu", "--kappa", "--ca", "--ct", "--psi", "--omega",
+        ]
+        .iter()
+        .zip(flags)
+        {
+            args.extend([*name, value]);
+        }
+        args.extend(["--duration", "1000", "--perturb", "0.3"]);
+        let text = drillstab(&args);
+        assert!(text.status.success(), "{mean_speed}");
+        let out = String::from_utf8_lossy(&text.stdout);
+        assert!(out.contains(&format!("no SSI: {says}")), "{out}");
+        args.push("--json");
+        let summary = json(&args);
+        assert!(summary["ssi"].is_null(), "{summary}");
+        assert!(summary["peak_speed_ratio"].is_null(), "{summary}");
+        let min = summary["min_bit_speed"].as_f64().unwrap();
+        match mean_speed {
+            "at rest" => assert_eq!((min, summary["stick_fraction"].as_f64()), (0.0, Some(1.0))),
+            _ => assert!(min < 0.0 && summary["off_bottom_fraction"].as_f64() > Some(0.5)),
+        }
+    }
+}

@@ -1557,7 +1557,7 @@ impl Simulation {
 /// for one run at rtol 1e-8): a run whose energy balance misses it beyond rounding is run again
 /// at a tighter tolerance (the CLI's `--energy-target`).
 #[pyfunction]
-#[pyo3(signature = (point=None, *, duration=200.0, perturb=1e-6, energy_target=Some(1e-6), wf=None, tf=None, n_blades=None, nu=None, kappa=None, c_axial=None, c_torsional=None, psi=None, omega=None))]
+#[pyo3(signature = (point=None, *, duration=200.0, perturb=1e-6, energy_target=Some(drillstab::simulate::DEFAULT_ENERGY_TARGET), wf=None, tf=None, n_blades=None, nu=None, kappa=None, c_axial=None, c_torsional=None, psi=None, omega=None))]
 fn simulate(
     py: Python<'_>,
     point: Option<&Bound<'_, PyAny>>,
@@ -2101,7 +2101,7 @@ impl Rig {
             Some(slf.as_any()),
             duration,
             perturb,
-            Some(1e-6),
+            Some(drillstab::simulate::DEFAULT_ENERGY_TARGET),
             None,
             None,
             None,

@@ -92,6 +92,10 @@ def test_simulate_bad_input():
     raises_same(["simulate", "--duration", "NaN"], lambda: drillstab.simulate(duration=math.nan))
     raises_same(["simulate", "--duration", "-1"], lambda: drillstab.simulate(duration=-1))
     raises_same(["simulate", "--omega", "0"], lambda: drillstab.simulate(omega=0))
+    # the energy target's range is the library's (the CLI words its own parse error)
+    for target in (0.0, 0.5, math.nan):
+        with pytest.raises(ValueError, match=r"^energy_target must be in \(0, 1e-2\], got "):
+            drillstab.simulate(energy_target=target)
 
 
 def write(tmp_path, name, text):

@@ -3,12 +3,24 @@ budget cancelled (the call returns long before the work would have finished), an
 usable afterwards."""
 
 import _thread
+import signal
 import threading
 import time
 
 import pytest
 
 import drillstab
+
+
+@pytest.fixture(autouse=True)
+def python_handles_ctrl_c():
+    # Python turns SIGINT into KeyboardInterrupt only if SIGINT was not ignored when it
+    # started, and interrupt_main does nothing otherwise; a background job of a
+    # non-interactive shell (`nohup ... &`) starts with it ignored. Ctrl-C as a user at a
+    # terminal has it: install Python's own handler for the test, then put back what was there.
+    before = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, before)
 
 
 def interrupt_after(seconds):

@@ -64,34 +64,8 @@ fn points(which: &str, seed: u64) -> Vec<DimensionlessParams> {
             }
             v
         }
-        "domain" => {
-            let mut next = xorshift(seed);
-            (0..200)
-                .map(|_| DimensionlessParams {
-                    n_blades: 1 + (next() * 8.0) as u32 % 8,
-                    nu: 0.01 * 100f64.powf(next()),
-                    kappa: next(),
-                    c_axial: 0.3 * next(),
-                    c_torsional: 0.3 * next(),
-                    psi: 100.0 * next(),
-                    omega: 0.01 * 1e5f64.powf(next()),
-                })
-                .collect()
-        }
-        "dense" => {
-            let mut next = xorshift(0x9E37_79B9_7F4A_7C15);
-            (0..200)
-                .map(|_| DimensionlessParams {
-                    n_blades: 1 + (next() * 8.0) as u32 % 8,
-                    nu: 0.01 * 100f64.powf(next()),
-                    kappa: next(),
-                    c_axial: 0.3 * next(),
-                    c_torsional: 0.3 * next(),
-                    psi: 20.0 * next(),
-                    omega: 0.1 * 200f64.powf(next()),
-                })
-                .collect()
-        }
+        "domain" => draws(seed, 100.0, (0.01, 1000.0)),
+        "dense" => draws(0x9E37_79B9_7F4A_7C15, 20.0, (0.1, 20.0)),
         _ => {
             let mut v = Vec::new();
             for kappa in [0.01, 0.5, 1.0] {
@@ -109,6 +83,23 @@ fn points(which: &str, seed: u64) -> Vec<DimensionlessParams> {
             v
         }
     }
+}
+
+/// 200 seeded draws: N 1–8, ν 0.01–1 (log), κ 0–1, c_A and c_T 0–0.3, Ψ 0–`psi_max`, Ω over
+/// `omega` (log).
+fn draws(seed: u64, psi_max: f64, omega: (f64, f64)) -> Vec<DimensionlessParams> {
+    let mut next = xorshift(seed);
+    (0..200)
+        .map(|_| DimensionlessParams {
+            n_blades: 1 + (next() * 8.0) as u32 % 8,
+            nu: 0.01 * 100f64.powf(next()),
+            kappa: next(),
+            c_axial: 0.3 * next(),
+            c_torsional: 0.3 * next(),
+            psi: psi_max * next(),
+            omega: omega.0 * (omega.1 / omega.0).powf(next()),
+        })
+        .collect()
 }
 
 fn main() {

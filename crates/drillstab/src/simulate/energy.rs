@@ -121,17 +121,9 @@ impl EnergyBalance {
                 0.0
             }
         };
-        let sa = (self.axial_stored_change.abs()
-            + self.axial_rig_work.abs()
-            + self.axial_damping_loss
-            + self.axial_bit_rock_work.abs())
-        .max(self.axial_motion_peak);
-        let st = (self.torsional_stored_change.abs()
-            + self.torsional_rig_work.abs()
-            + self.torsional_damping_loss
-            + self.torsional_bit_rock_work.abs()
-            + self.torsional_impact_loss)
-            .max(self.torsional_motion_peak);
+        let (wa, wt) = self.works();
+        let sa = (self.axial_stored_change.abs() + wa).max(self.axial_motion_peak);
+        let st = (self.torsional_stored_change.abs() + wt).max(self.torsional_motion_peak);
         let (a, t) = (
             rel(self.axial_residual(), sa, self.axial_rounding),
             rel(self.torsional_residual(), st, self.torsional_rounding),
@@ -149,19 +141,21 @@ impl EnergyBalance {
     /// number of steps the works were summed over.
     pub(crate) fn set_rounding(&mut self, stored: (f64, f64), steps: usize) {
         let walk = (steps.max(1) as f64).sqrt();
-        self.axial_rounding = f64::EPSILON
-            * (16.0 * stored.0
-                + walk
-                    * (self.axial_rig_work.abs()
-                        + self.axial_damping_loss
-                        + self.axial_bit_rock_work.abs()));
-        self.torsional_rounding = f64::EPSILON
-            * (16.0 * stored.1
-                + walk
-                    * (self.torsional_rig_work.abs()
-                        + self.torsional_damping_loss
-                        + self.torsional_bit_rock_work.abs()
-                        + self.torsional_impact_loss));
+        let (wa, wt) = self.works();
+        self.axial_rounding = f64::EPSILON * (16.0 * stored.0 + walk * wa);
+        self.torsional_rounding = f64::EPSILON * (16.0 * stored.1 + walk * wt);
+    }
+
+    /// The sums of the magnitudes of the works and losses of each balance (axial,
+    /// torsional): the energy that flowed through it besides the stored change.
+    fn works(&self) -> (f64, f64) {
+        (
+            self.axial_rig_work.abs() + self.axial_damping_loss + self.axial_bit_rock_work.abs(),
+            self.torsional_rig_work.abs()
+                + self.torsional_damping_loss
+                + self.torsional_bit_rock_work.abs()
+                + self.torsional_impact_loss,
+        )
     }
 }
 

@@ -149,7 +149,7 @@ impl Default for SimulationConfig {
             resume: None,
             budget: crate::budget::Budget::unlimited(),
             top_drive: crate::top_drive::linear::TopBoundary::Rigid,
-            energy_target: Some(1e-6),
+            energy_target: Some(DEFAULT_ENERGY_TARGET),
         }
     }
 }
@@ -172,8 +172,10 @@ impl SimulationConfig {
         if let Some(h) = self.fixed_step {
             pos("fixed_step", h)?;
         }
-        if let Some(e) = self.energy_target {
-            pos("energy_target", e)?;
+        if let Some(e) = self.energy_target
+            && !(e > 0.0 && e <= MAX_ENERGY_TARGET)
+        {
+            return Err(Error::invalid("energy_target", e, "in (0, 1e-2]"));
         }
         if !self.perturbation.is_finite() {
             return Err(Error::invalid("perturb", self.perturbation, "finite"));
@@ -1690,6 +1692,12 @@ pub fn simulate(params: &DimensionlessParams, config: &SimulationConfig) -> Resu
     Ok(run)
 }
 
+/// The default energy target ([`SimulationConfig::energy_target`]): the residual the
+/// simulation's tests hold every run to.
+pub const DEFAULT_ENERGY_TARGET: f64 = 1e-6;
+/// The loosest energy target accepted: above it the balance no longer checks the
+/// integration.
+pub const MAX_ENERGY_TARGET: f64 = 1e-2;
 /// Most reruns [`simulate`] makes for the energy target.
 pub const MAX_RERUNS: usize = 2;
 /// The fraction of the energy target a rerun aims at.
